@@ -1,0 +1,190 @@
+//! The bit-rock interaction with its cutting history: depths of cut from the histories,
+//! forces from the law, and the commit of an accepted step.
+//!
+//! This is what BitRock.fmu and the C API's bit-rock handle wrap for a drill-string model
+//! that owns the bit's motion; [`crate::model::Model`] composes it with the lumped string.
+
+use super::contact::{Contact, Kinematics};
+use super::delay::DelayLine;
+use super::lateral::LateralHistory;
+use super::nodes::AngleGrid;
+use super::params::{MAX_BLADES, ModelKind, Params, StartMode};
+use super::profile::AxialProfile;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::TAU;
+
+/// The axial history of the model in use.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub enum AxialHistory {
+    /// DBTD: the axial cutting profile U(Phi).
+    Profile(AxialProfile),
+    /// RGD: the single delay line.
+    Delay(DelayLine),
+}
+
+/// Bit-rock interaction state: parameters and every history buffer.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct BitRock {
+    params: Params,
+    axial: AxialHistory,
+    lateral: Option<LateralHistory>,
+    /// Blade offsets (cos, sin)(theta_i), derived.
+    #[serde(skip)]
+    offsets: Vec<[f64; 2]>,
+}
+
+/// Steady (non-vibrating) drilling at the nominal inputs: depth of cut per blade (m), the
+/// rock's axial force (N) and torque (N m).
+pub fn steady_drilling(p: &Params) -> (f64, f64, f64) {
+    if p.omega0 <= 0.0 {
+        return (0.0, 0.0, 0.0);
+    }
+    let n = p.n_blades as f64;
+    let d = TAU * p.v0 / (n * p.omega0);
+    let cut = d.min(p.d_ac);
+    let la = (p.kappa * d).min(p.l_am);
+    let fz = n * (p.zeta * p.eps * p.r * cut + p.r * la * p.sigma + p.k_p * (d - p.d_ac).max(0.0));
+    let tb = n * (0.5 * p.eps * p.r * p.r * cut + 0.5 * p.gamma * p.mu * p.sigma * la * p.r * p.r);
+    (d, fz, tb)
+}
+
+impl BitRock {
+    /// A bit-rock interaction whose history matches the start mode, with the bit at
+    /// rotation angle `theta0` (rad) and axial position `z0` (m). Parameters are assumed
+    /// validated.
+    pub fn new(params: Params, theta0: f64, z0: f64) -> BitRock {
+        let p = params;
+        let grid = AngleGrid::new(p.angular_nodes, p.n_blades);
+        let steady = p.start == StartMode::Steady && p.omega0 > 0.0;
+        // Axial position at which the bit stood when it was at rotation angle theta.
+        let z_at = |theta: f64| if steady { z0 - p.v0 * (theta0 - theta) / p.omega0 } else { z0 };
+        let k0 = grid.floor(theta0);
+        let axial = match p.model {
+            ModelKind::Rgd => AxialHistory::Delay(DelayLine::new(grid, k0, |k| z_at(grid.angle(k)))),
+            ModelKind::Dbtd => {
+                // Global node a was last crossed by the blade with the smallest rotation
+                // since, at rotation angle theta0 minus that lag.
+                let spacing = TAU / p.n_blades as f64;
+                AxialProfile::new(grid, p.n_blades, |a| {
+                    let lag = (theta0 - grid.angle(a)).rem_euclid(spacing);
+                    z_at(theta0 - lag)
+                })
+                .into()
+            }
+        };
+        let lateral = (p.model == ModelKind::Dbtd && p.lateral_cutting)
+            .then(|| LateralHistory::new(grid, p.n_blades, p.r, p.regen_order, k0));
+        let mut b = BitRock { params, axial, lateral, offsets: Vec::new() };
+        b.rebuild();
+        b
+    }
+
+    /// Recomputes the derived data after deserialization.
+    pub fn rebuild(&mut self) {
+        let n = self.params.n_blades as usize;
+        self.offsets = (0..n)
+            .map(|i| {
+                let (s, c) = (TAU * i as f64 / n as f64).sin_cos();
+                [c, s]
+            })
+            .collect();
+        if let Some(l) = &mut self.lateral {
+            l.rebuild();
+        }
+    }
+
+    /// The parameters.
+    pub fn params(&self) -> &Params {
+        &self.params
+    }
+
+    /// Unit radial directions of the blades at rotation angle theta.
+    #[inline]
+    fn directions(&self, theta: f64, out: &mut [[f64; 2]; MAX_BLADES]) -> usize {
+        let (s, c) = theta.sin_cos();
+        for (o, off) in out.iter_mut().zip(&self.offsets) {
+            *o = [c * off[0] - s * off[1], s * off[0] + c * off[1]];
+        }
+        self.offsets.len()
+    }
+
+    /// Depths of cut and interaction at the state `kin`, without touching the history.
+    pub fn evaluate(&self, kin: &Kinematics) -> Contact {
+        let mut dirs = [[0.0; 2]; MAX_BLADES];
+        let n = self.directions(kin.theta, &mut dirs);
+        let mut d_a = [0.0; MAX_BLADES];
+        let mut d_l = [f64::NEG_INFINITY; MAX_BLADES];
+        match &self.axial {
+            AxialHistory::Profile(u) => {
+                for (i, d) in d_a.iter_mut().enumerate().take(n) {
+                    *d = u.depth(kin.theta, kin.z, i);
+                }
+            }
+            AxialHistory::Delay(line) => {
+                let d = kin.z - line.delayed_z(kin.theta);
+                d_a[..n].fill(d);
+            }
+        }
+        if let Some(lat) = &self.lateral {
+            let c = [kin.x, kin.y];
+            for i in 0..n {
+                d_l[i] = lat.depth(c, kin.theta, dirs[i]);
+            }
+        }
+        Contact::evaluate(&self.params, kin, &dirs[..n], &d_a, &d_l)
+    }
+
+    /// Lateral depths by the brute-force scan (test oracle); minus infinity when lateral
+    /// cutting is off.
+    pub fn lateral_depths_brute(&self, kin: &Kinematics) -> [f64; MAX_BLADES] {
+        let mut dirs = [[0.0; 2]; MAX_BLADES];
+        let n = self.directions(kin.theta, &mut dirs);
+        let mut d_l = [f64::NEG_INFINITY; MAX_BLADES];
+        if let Some(lat) = &self.lateral {
+            for i in 0..n {
+                d_l[i] = lat.depth_brute([kin.x, kin.y], kin.theta, dirs[i]);
+            }
+        }
+        d_l
+    }
+
+    /// Commits an accepted step from `from` to `to`; `contact` is the interaction that
+    /// acted during the step (its lateral pull-backs are recorded).
+    pub fn commit(&mut self, from: &Kinematics, to: &Kinematics, contact: &Contact) {
+        match &mut self.axial {
+            AxialHistory::Profile(u) => u.commit(from.theta, to.theta, from.z, to.z, self.params.d_ac),
+            AxialHistory::Delay(line) => line.commit(from.theta, to.theta, from.z, to.z),
+        }
+        if let Some(lat) = &mut self.lateral {
+            lat.commit(from.theta, to.theta, [from.x, from.y], [to.x, to.y], &contact.pull[..contact.n]);
+        }
+    }
+
+    /// The axial profile, for DBTD.
+    pub fn profile(&self) -> Option<&AxialProfile> {
+        match &self.axial {
+            AxialHistory::Profile(u) => Some(u),
+            AxialHistory::Delay(_) => None,
+        }
+    }
+
+    /// The lateral history, when lateral cutting is on.
+    pub fn lateral(&self) -> Option<&LateralHistory> {
+        self.lateral.as_ref()
+    }
+
+    /// Bytes held by the histories.
+    pub fn memory_bytes(&self) -> usize {
+        let axial = match &self.axial {
+            AxialHistory::Profile(u) => u.memory_bytes(),
+            AxialHistory::Delay(d) => d.memory_bytes(),
+        };
+        axial + self.lateral.as_ref().map_or(0, |l| l.memory_bytes())
+    }
+}
+
+impl From<AxialProfile> for AxialHistory {
+    fn from(u: AxialProfile) -> Self {
+        AxialHistory::Profile(u)
+    }
+}

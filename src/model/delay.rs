@@ -1,0 +1,55 @@
+//! RGD single delay: d = z(t) - z(t - tau) with theta(t) - theta(t - tau) = 2 pi / N.
+//!
+//! The axial position is recorded at every rotation-angle node the bit crosses (the latest
+//! crossing wins after a backward rotation), and z(t - tau) is the linear interpolation of
+//! that record at theta(t) - 2 pi / N. The ring holds two blade spacings plus a margin, so
+//! the memory is fixed; if the bit has turned backwards by more than a blade spacing the
+//! query is clamped to the oldest node held.
+
+use super::nodes::{AngleGrid, NodeRing};
+use serde::{Deserialize, Serialize};
+
+/// Axial positions at the rotation-angle nodes.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct DelayLine {
+    grid: AngleGrid,
+    ring: NodeRing<f64>,
+}
+
+impl DelayLine {
+    /// A record ending at node `k_hi`, node k holding `z(k)`.
+    pub fn new(grid: AngleGrid, k_hi: i64, z: impl Fn(i64) -> f64) -> Self {
+        let cap = (2 * grid.per_blade + 8) as usize;
+        DelayLine { grid, ring: NodeRing::new(cap, k_hi, z) }
+    }
+
+    /// Delayed axial position z(t - tau) for the bit at angle `theta`, m.
+    #[inline]
+    pub fn delayed_z(&self, theta: f64) -> f64 {
+        let q = theta - std::f64::consts::TAU / (self.grid.per_rev / self.grid.per_blade) as f64;
+        let x = q / self.grid.delta;
+        let mut k = x.floor() as i64;
+        let mut frac = x - k as f64;
+        if k < self.ring.k_lo() {
+            k = self.ring.k_lo();
+            frac = 0.0;
+        }
+        if k + 1 > self.ring.k_hi() {
+            return *self.ring.get(self.ring.k_hi());
+        }
+        let (z0, z1) = (*self.ring.get(k), *self.ring.get(k + 1));
+        z0 + frac * (z1 - z0)
+    }
+
+    /// Commits an accepted step from (theta0, z0) to (theta1, z1).
+    pub fn commit(&mut self, theta0: f64, theta1: f64, z0: f64, z1: f64) {
+        for (k, lambda) in self.grid.crossings(theta0, theta1) {
+            self.ring.put(k, z0 + lambda * (z1 - z0));
+        }
+    }
+
+    /// Bytes held.
+    pub fn memory_bytes(&self) -> usize {
+        self.ring.capacity() * std::mem::size_of::<f64>()
+    }
+}

@@ -1,0 +1,207 @@
+//! Vibration indices over a window of recorded, uniformly sampled output (Eqs. 17-19).
+//!
+//! - Dominant frequency: the largest peak of the amplitude spectrum of the signal with its
+//!   mean removed (the DC bin excluded), refined by a parabola through the peak bin and
+//!   its neighbours.
+//! - SSI (Eq. 17): the window is cut into n = floor(T f) consecutive cycles of length 1/f
+//!   from its start; SSI is the mean over cycles of (max - min) of the angular speed,
+//!   divided by 2 omega0.
+//! - SSFI (Eq. 18): printed, it equals sqrt(n) times the coefficient of variation of the
+//!   cycle maxima, which grows with the window length; we report the coefficient of
+//!   variation itself, std(a_i) / mean(a_i) with the population standard deviation, and
+//!   give the printed form as [`Cycles::ssfi_printed`].
+//! - LVII (Eq. 19): n_c / (T f), with n_c the lateral contact events in the window (a
+//!   blade's lateral depth rising above the contact threshold from below it).
+
+use rustfft::{FftPlanner, num_complex::Complex};
+use serde::Serialize;
+
+/// Dominant frequency of `signal` sampled every `dt` seconds, Hz (0 if it is constant or
+/// shorter than 4 samples).
+pub fn dominant_frequency(signal: &[f64], dt: f64) -> f64 {
+    let n = signal.len();
+    if n < 4 || !(dt > 0.0) {
+        return 0.0;
+    }
+    let mean = signal.iter().sum::<f64>() / n as f64;
+    let mut buf: Vec<Complex<f64>> = signal.iter().map(|&v| Complex::new(v - mean, 0.0)).collect();
+    FftPlanner::new().plan_fft_forward(n).process(&mut buf);
+    let half = n / 2;
+    let mag: Vec<f64> = buf[..=half].iter().map(|c| c.norm()).collect();
+    let (k, &peak) = mag
+        .iter()
+        .enumerate()
+        .skip(1)
+        .max_by(|a, b| a.1.total_cmp(b.1))
+        .expect("at least two bins");
+    if !(peak > 1e-12 * n as f64 * (1.0 + mean.abs())) {
+        return 0.0;
+    }
+    let mut shift = 0.0;
+    if k > 1 && k < half {
+        let (a, b, c) = (mag[k - 1], mag[k], mag[k + 1]);
+        let den = a - 2.0 * b + c;
+        if den < 0.0 {
+            shift = (0.5 * (a - c) / den).clamp(-0.5, 0.5);
+        }
+    }
+    (k as f64 + shift) / (n as f64 * dt)
+}
+
+/// Per-cycle extremes of the angular speed over a window.
+#[derive(Clone, Debug, Default, Serialize)]
+pub struct Cycles {
+    /// Number of complete cycles n = floor(T f).
+    pub n: usize,
+    /// Maximum angular speed in each cycle, rad/s.
+    pub max: Vec<f64>,
+    /// Minimum angular speed in each cycle, rad/s.
+    pub min: Vec<f64>,
+}
+
+impl Cycles {
+    /// Cuts `omega` (sampled every `dt` s) into floor(T f) cycles of length 1/f.
+    pub fn new(omega: &[f64], dt: f64, f: f64) -> Cycles {
+        let t = omega.len() as f64 * dt;
+        if !(f > 0.0) || omega.is_empty() {
+            return Cycles::default();
+        }
+        let n = (t * f).floor() as usize;
+        let per = 1.0 / (f * dt);
+        let mut c = Cycles { n, max: Vec::with_capacity(n), min: Vec::with_capacity(n) };
+        for i in 0..n {
+            let a = (i as f64 * per).round() as usize;
+            let b = (((i + 1) as f64 * per).round() as usize).min(omega.len());
+            let seg = &omega[a..b.max(a + 1).min(omega.len())];
+            c.max.push(seg.iter().copied().fold(f64::NEG_INFINITY, f64::max));
+            c.min.push(seg.iter().copied().fold(f64::INFINITY, f64::min));
+        }
+        c
+    }
+
+    /// Stick-slip index (Eq. 17) for the top-drive speed `omega0` (rad/s).
+    pub fn ssi(&self, omega0: f64) -> f64 {
+        if self.n == 0 || omega0 == 0.0 {
+            return 0.0;
+        }
+        let sum: f64 = self.max.iter().zip(&self.min).map(|(a, b)| a - b).sum();
+        sum / (2.0 * self.n as f64 * omega0)
+    }
+
+    /// Stick-slip fluctuation index: coefficient of variation of the cycle maxima.
+    pub fn ssfi(&self) -> f64 {
+        if self.n == 0 {
+            return 0.0;
+        }
+        let n = self.n as f64;
+        let mean = self.max.iter().sum::<f64>() / n;
+        if mean == 0.0 {
+            return 0.0;
+        }
+        let var = self.max.iter().map(|a| (a - mean) * (a - mean)).sum::<f64>() / n;
+        var.sqrt() / mean.abs()
+    }
+
+    /// SSFI as printed in Eq. 18 (sqrt(n) times [`Cycles::ssfi`]).
+    pub fn ssfi_printed(&self) -> f64 {
+        (self.n as f64).sqrt() * self.ssfi()
+    }
+}
+
+/// Lateral vibration intensity index (Eq. 19): contact events per torsional cycle.
+pub fn lvii(contact_events: u64, window: f64, f_torsional: f64) -> f64 {
+    if !(window > 0.0 && f_torsional > 0.0) {
+        return 0.0;
+    }
+    contact_events as f64 / (window * f_torsional)
+}
+
+/// Direction of the bit centre's whirl relative to the rotation.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Whirl {
+    /// The centre winds about the hole axis in the direction of rotation.
+    Forward,
+    /// The centre winds against the rotation.
+    Backward,
+    /// Less than one net turn in the window.
+    None,
+}
+
+/// Net winding of the centre trajectory (x, y) about the hole axis, in turns (positive
+/// counter-clockwise), and the whirl it means for a bit turning with sign `rotation`.
+pub fn whirl(x: &[f64], y: &[f64], rotation: f64) -> (Whirl, f64) {
+    let mut turns = 0.0;
+    let mut prev: Option<f64> = None;
+    for (&a, &b) in x.iter().zip(y) {
+        if a == 0.0 && b == 0.0 {
+            continue;
+        }
+        let ang = b.atan2(a);
+        if let Some(p) = prev {
+            let mut d = ang - p;
+            if d > std::f64::consts::PI {
+                d -= std::f64::consts::TAU;
+            } else if d < -std::f64::consts::PI {
+                d += std::f64::consts::TAU;
+            }
+            turns += d;
+        }
+        prev = Some(ang);
+    }
+    turns /= std::f64::consts::TAU;
+    let w = if turns.abs() < 1.0 || rotation == 0.0 {
+        Whirl::None
+    } else if turns * rotation > 0.0 {
+        Whirl::Forward
+    } else {
+        Whirl::Backward
+    };
+    (w, turns)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frequency_of_a_sine_is_found_between_bins() {
+        let dt = 0.01;
+        let s: Vec<f64> = (0..6000).map(|i| 3.0 + (std::f64::consts::TAU * 0.299 * i as f64 * dt).sin()).collect();
+        let f = dominant_frequency(&s, dt);
+        assert!((f - 0.299).abs() < 0.003, "{f}");
+        assert_eq!(dominant_frequency(&[1.0; 100], dt), 0.0);
+    }
+
+    #[test]
+    fn ssi_of_full_stick_slip_and_steady_rotation() {
+        // Speed swings between 0 and 2 omega0 each cycle: SSI = 1.
+        let (dt, f, w0) = (0.001, 0.5, 4.0);
+        let s: Vec<f64> = (0..20000).map(|i| w0 * (1.0 - (std::f64::consts::TAU * f * i as f64 * dt).cos())).collect();
+        let c = Cycles::new(&s, dt, f);
+        assert_eq!(c.n, 10);
+        assert!((c.ssi(w0) - 1.0).abs() < 1e-3, "{}", c.ssi(w0));
+        assert!(c.ssfi() < 1e-6);
+        assert!(Cycles::new(&vec![w0; 20000], dt, f).ssi(w0) == 0.0);
+    }
+
+    #[test]
+    fn ssfi_is_the_coefficient_of_variation_of_the_maxima() {
+        let c = Cycles { n: 4, max: vec![1.0, 3.0, 1.0, 3.0], min: vec![0.0; 4] };
+        assert!((c.ssfi() - 0.5).abs() < 1e-12);
+        assert!((c.ssfi_printed() - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn whirl_direction_from_winding() {
+        let t: Vec<f64> = (0..1000).map(|i| i as f64 * 0.02).collect();
+        let x: Vec<f64> = t.iter().map(|t| t.cos()).collect();
+        let y: Vec<f64> = t.iter().map(|t| -t.sin()).collect();
+        let (w, turns) = whirl(&x, &y, 1.0);
+        assert_eq!(w, Whirl::Backward);
+        assert!((turns + 20.0 / std::f64::consts::TAU).abs() < 0.01);
+        assert_eq!(whirl(&x, &y, -1.0).0, Whirl::Forward);
+        assert_eq!(whirl(&x[..100], &y[..100], 1.0).0, Whirl::None);
+        assert!((lvii(30, 10.0, 0.3) - 10.0).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,405 @@
+//! Lateral cutting history (Eqs. 12-16): blade-tip trajectories and the lateral depth.
+//!
+//! At every rotation-angle node k the bit crosses, the tip of each blade j is recorded at
+//! `C_k + (r - e_kj) (cos, sin)(theta_k + theta_j)`, where `C_k` is the bit centre at the
+//! crossing and `e_kj` the part of that blade's penetration beyond d_lc (not cut, Eq. 9).
+//! Blade j's trajectory is the polyline through its tips at consecutive nodes.
+//!
+//! The lateral depth of blade i is `r - rho`, where rho is the largest distance from the
+//! current bit centre at which the blade's ray (direction theta + theta_i) meets a
+//! trajectory segment of the window. A segment (k, k+1) belongs to the window when
+//! `k >= k_now - lag_max` and `k + 1 <= k_now - lag_min` with `k_now = floor(theta/delta)`,
+//! `lag_min` = half a blade spacing (this excludes the blade's own current pass, which lies
+//! at radius r and would hide every earlier cut) and `lag_max` = s blade spacings plus half
+//! a spacing (so the s-th earlier pass is held whole). Where no segment meets the ray the
+//! depth is minus infinity: no wall, no contact.
+//!
+//! Query cost. Segments are filed in buckets by the polar angle (about the hole axis) that
+//! they span, each bucket sorted by the largest distance of its segments from the axis. A
+//! query visits only the buckets that its ray can cross at the radii present in the
+//! history and stops in each as soon as no remaining segment can lie farther out than the
+//! best hit found: a handful of segment tests, whatever s is. [`LateralHistory::depth_brute`]
+//! scans every segment of the window and is kept as the test oracle: both give the same
+//! segment maximum (up to the last bit of round-off in the stopping test).
+
+use super::nodes::AngleGrid;
+use serde::{Deserialize, Serialize};
+use std::f64::consts::{PI, TAU};
+
+/// One filed segment: blade `blade`'s trajectory between nodes `k` and `k + 1`.
+#[derive(Clone, Copy, Debug)]
+struct Entry {
+    /// Largest distance of the segment from the hole axis, m.
+    hi: f64,
+    k: i64,
+    stamp0: u32,
+    stamp1: u32,
+    blade: u16,
+}
+
+/// Derived, rebuildable search structures (not part of the serialized state).
+#[derive(Clone, Debug, Default)]
+struct Index {
+    /// cos/sin of each global angle node.
+    unit: Vec<[f64; 2]>,
+    buckets: Vec<Vec<Entry>>,
+    purge_at: Vec<u32>,
+    bucket_width: f64,
+    /// Highest k whose segments (k, k+1) are filed.
+    k_filed: i64,
+    /// Upper bound of |C_k| over the ring, m.
+    c_max: f64,
+    /// Upper bound of the pull-back e_kj over the ring, m.
+    pull_max: f64,
+    /// Largest polar-angle span of a filed segment, rad.
+    span_max: f64,
+    /// k_hi when the bounds were last recomputed exactly.
+    bounds_at: i64,
+}
+
+/// The trajectory history of all blades.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct LateralHistory {
+    grid: AngleGrid,
+    n: usize,
+    r: f64,
+    lag_min: i64,
+    lag_max: i64,
+    cap: i64,
+    /// Highest node written.
+    k_hi: i64,
+    /// Per ring slot: bit centre at the crossing, m.
+    centre: Vec<[f64; 2]>,
+    /// Per ring slot and blade: pull-back beyond d_lc, m.
+    pull: Vec<f64>,
+    /// Per ring slot: write counter (identifies the version of the node).
+    stamp: Vec<u32>,
+    next_stamp: u32,
+    #[serde(skip)]
+    tips: Vec<[f64; 2]>,
+    #[serde(skip)]
+    radius: Vec<f64>,
+    #[serde(skip)]
+    index: Index,
+}
+
+/// Distance along the ray `c + rho e` (rho > 0) to the segment p0-p1, if they meet.
+#[inline]
+fn ray_hit(c: [f64; 2], e: [f64; 2], p0: [f64; 2], p1: [f64; 2]) -> Option<f64> {
+    let w = [p1[0] - p0[0], p1[1] - p0[1]];
+    let den = e[0] * w[1] - e[1] * w[0];
+    if den == 0.0 {
+        return None;
+    }
+    let a = [p0[0] - c[0], p0[1] - c[1]];
+    let u = (a[0] * e[1] - a[1] * e[0]) / den;
+    let rho = (a[0] * w[1] - a[1] * w[0]) / den;
+    ((0.0..=1.0).contains(&u) && rho > 0.0).then_some(rho)
+}
+
+/// Wraps an angle into [0, 2 pi).
+#[inline]
+fn wrap(a: f64) -> f64 {
+    let w = a.rem_euclid(TAU);
+    if w >= TAU { 0.0 } else { w }
+}
+
+impl LateralHistory {
+    /// A history whose wall is the circle of radius r about the hole axis (every centre
+    /// at the origin), with nodes up to `k_hi` written.
+    pub fn new(grid: AngleGrid, n_blades: u32, r: f64, regen_order: u32, k_hi: i64) -> Self {
+        let n = n_blades as usize;
+        let lag_min = (grid.per_blade / 2).max(1);
+        let lag_max = regen_order as i64 * grid.per_blade + grid.per_blade / 2;
+        let cap = lag_max + 2 * grid.per_blade + 4;
+        let slots = cap as usize;
+        let mut h = LateralHistory {
+            grid,
+            n,
+            r,
+            lag_min,
+            lag_max,
+            cap,
+            k_hi,
+            centre: vec![[0.0; 2]; slots],
+            pull: vec![0.0; slots * n],
+            stamp: vec![0; slots],
+            next_stamp: 1,
+            tips: Vec::new(),
+            radius: Vec::new(),
+            index: Index::default(),
+        };
+        h.rebuild();
+        h
+    }
+
+    #[inline]
+    fn slot(&self, k: i64) -> usize {
+        k.rem_euclid(self.cap) as usize
+    }
+
+    #[inline]
+    fn holds(&self, k: i64) -> bool {
+        k <= self.k_hi && k > self.k_hi - self.cap
+    }
+
+    /// Tip of blade j at node k (both held), m.
+    #[inline]
+    fn tip(&self, k: i64, blade: usize) -> [f64; 2] {
+        self.tips[self.slot(k) * self.n + blade]
+    }
+
+    #[inline]
+    fn in_window(&self, k: i64, k_now: i64) -> bool {
+        k >= k_now - self.lag_max && k + 1 <= k_now - self.lag_min && self.holds(k) && self.holds(k + 1)
+    }
+
+    /// Recomputes the derived tips and the search index from the recorded nodes (after
+    /// deserialization, or to reset the bounds).
+    pub fn rebuild(&mut self) {
+        let per_rev = self.grid.per_rev as usize;
+        let unit = (0..per_rev)
+            .map(|a| {
+                let t = a as f64 * self.grid.delta;
+                [t.cos(), t.sin()]
+            })
+            .collect();
+        let n_buckets = (per_rev / 2).max(8);
+        self.index = Index {
+            unit,
+            buckets: vec![Vec::new(); n_buckets],
+            purge_at: vec![16; n_buckets],
+            bucket_width: TAU / n_buckets as f64,
+            k_filed: self.k_hi - self.cap,
+            c_max: 0.0,
+            pull_max: 0.0,
+            span_max: 0.0,
+            bounds_at: self.k_hi,
+        };
+        let slots = self.cap as usize;
+        self.tips = vec![[0.0; 2]; slots * self.n];
+        self.radius = vec![0.0; slots * self.n];
+        for k in self.k_hi - self.cap + 1..=self.k_hi {
+            self.derive_tips(k);
+        }
+        self.recompute_bounds();
+        self.file_up_to(self.k_hi - self.lag_min - 1);
+    }
+
+    fn derive_tips(&mut self, k: i64) {
+        let s = self.slot(k);
+        let c = self.centre[s];
+        for j in 0..self.n {
+            let a = (k + j as i64 * self.grid.per_blade).rem_euclid(self.grid.per_rev) as usize;
+            let u = self.index.unit[a];
+            let rr = self.r - self.pull[s * self.n + j];
+            let p = [c[0] + rr * u[0], c[1] + rr * u[1]];
+            self.tips[s * self.n + j] = p;
+            self.radius[s * self.n + j] = p[0].hypot(p[1]);
+        }
+    }
+
+    fn recompute_bounds(&mut self) {
+        let mut c_max = 0.0f64;
+        let mut pull_max = 0.0f64;
+        for s in 0..self.cap as usize {
+            c_max = c_max.max(self.centre[s][0].hypot(self.centre[s][1]));
+            for j in 0..self.n {
+                pull_max = pull_max.max(self.pull[s * self.n + j]);
+            }
+        }
+        self.index.c_max = c_max;
+        self.index.pull_max = pull_max;
+        self.index.bounds_at = self.k_hi;
+    }
+
+    /// Files the segments (k, k+1) of every blade for k up to `k_last`.
+    fn file_up_to(&mut self, k_last: i64) {
+        let start = self.index.k_filed.max(self.k_hi - self.cap + 1) + 1;
+        for k in start..=k_last {
+            self.file_segment(k);
+        }
+        self.index.k_filed = self.index.k_filed.max(k_last);
+    }
+
+    fn file_segment(&mut self, k: i64) {
+        if !(self.holds(k) && self.holds(k + 1)) {
+            return;
+        }
+        let (s0, s1) = (self.slot(k), self.slot(k + 1));
+        for j in 0..self.n {
+            let (p0, p1) = (self.tips[s0 * self.n + j], self.tips[s1 * self.n + j]);
+            let hi = self.radius[s0 * self.n + j].max(self.radius[s1 * self.n + j]);
+            let a0 = p0[1].atan2(p0[0]);
+            let mut d = p1[1].atan2(p1[0]) - a0;
+            if d > PI {
+                d -= TAU;
+            } else if d < -PI {
+                d += TAU;
+            }
+            self.index.span_max = self.index.span_max.max(d.abs());
+            let pad = 1e-9;
+            let (lo, top) = (a0 + d.min(0.0) - pad, a0 + d.max(0.0) + pad);
+            let entry = Entry { hi, k, stamp0: self.stamp[s0], stamp1: self.stamp[s1], blade: j as u16 };
+            self.for_buckets(lo, top, |h, b| h.insert(b, entry));
+        }
+    }
+
+    /// Calls `f` for every bucket overlapping the polar-angle range [lo, top] (rad).
+    #[inline]
+    fn for_buckets(&mut self, lo: f64, top: f64, mut f: impl FnMut(&mut Self, usize)) {
+        let nb = self.index.buckets.len() as i64;
+        let w = self.index.bucket_width;
+        let b0 = (lo / w).floor() as i64;
+        let b1 = (top / w).floor() as i64;
+        for b in b0..=b1.min(b0 + nb - 1) {
+            f(self, b.rem_euclid(nb) as usize);
+        }
+    }
+
+    fn insert(&mut self, b: usize, entry: Entry) {
+        if self.index.buckets[b].len() as u32 >= self.index.purge_at[b] {
+            let k_lo = self.k_hi - self.cap + 1;
+            let (stamp, cap) = (&self.stamp, self.cap);
+            self.index.buckets[b].retain(|e| {
+                e.k >= k_lo
+                    && stamp[e.k.rem_euclid(cap) as usize] == e.stamp0
+                    && stamp[(e.k + 1).rem_euclid(cap) as usize] == e.stamp1
+            });
+            self.index.purge_at[b] = (2 * self.index.buckets[b].len() as u32).max(16);
+        }
+        let list = &mut self.index.buckets[b];
+        let at = list.partition_point(|e| e.hi > entry.hi);
+        list.insert(at, entry);
+    }
+
+    /// Records node k: bit centre `c` (m) at the crossing and each blade's pull-back
+    /// `pull[j]` (m).
+    fn put(&mut self, k: i64, c: [f64; 2], pull: &[f64]) {
+        if k > self.k_hi {
+            self.k_hi = k;
+        } else if !self.holds(k) {
+            return;
+        }
+        let s = self.slot(k);
+        self.centre[s] = c;
+        self.pull[s * self.n..(s + 1) * self.n].copy_from_slice(&pull[..self.n]);
+        self.stamp[s] = self.next_stamp;
+        self.next_stamp = self.next_stamp.wrapping_add(1).max(1);
+        self.derive_tips(k);
+        self.index.c_max = self.index.c_max.max(c[0].hypot(c[1]));
+        for &p in &pull[..self.n] {
+            self.index.pull_max = self.index.pull_max.max(p);
+        }
+        // A rewritten node (the bit came back over it) changes segments already filed.
+        if k - 1 <= self.index.k_filed {
+            self.file_segment(k - 1);
+        }
+        if k <= self.index.k_filed {
+            self.file_segment(k);
+        }
+    }
+
+    /// Commits an accepted step: the bit turned from `theta0` to `theta1` while its centre
+    /// moved from `c0` to `c1`; `pull[j]` is blade j's penetration beyond d_lc (m).
+    pub fn commit(&mut self, theta0: f64, theta1: f64, c0: [f64; 2], c1: [f64; 2], pull: &[f64]) {
+        for (k, l) in self.grid.crossings(theta0, theta1) {
+            let c = [c0[0] + l * (c1[0] - c0[0]), c0[1] + l * (c1[1] - c0[1])];
+            self.put(k, c, pull);
+        }
+        if self.k_hi - self.index.bounds_at >= self.cap {
+            self.recompute_bounds();
+        }
+        self.file_up_to(self.k_hi - self.lag_min - 1);
+    }
+
+    /// Lateral depth (m) of a blade whose ray leaves the bit centre `c` (m) along the unit
+    /// vector `e`, with the bit at rotation angle `theta` (rad), by the index. Minus
+    /// infinity where no history meets the ray.
+    pub fn depth(&self, c: [f64; 2], theta: f64, e: [f64; 2]) -> f64 {
+        let k_now = self.grid.floor(theta);
+        let ix = &self.index;
+        let r_hi = self.r + ix.c_max;
+        let r_lo = (self.r - ix.c_max - ix.pull_max) * (0.5 * ix.span_max).min(1.0).cos();
+        let cc = c[0] * c[0] + c[1] * c[1];
+        let ce = c[0] * e[0] + c[1] * e[1];
+        if r_lo * r_lo <= cc {
+            return self.depth_brute(c, theta, e);
+        }
+        let angle_at = |rad: f64| {
+            let rho = -ce + (ce * ce - cc + rad * rad).sqrt();
+            (c[1] + rho * e[1]).atan2(c[0] + rho * e[0])
+        };
+        let (a_lo, a_hi) = (angle_at(r_lo), angle_at(r_hi));
+        let mut d = a_hi - a_lo;
+        if d > PI {
+            d -= TAU;
+        } else if d < -PI {
+            d += TAU;
+        }
+        let pad = 1e-9;
+        let (lo, top) = (a_lo + d.min(0.0) - pad, a_lo + d.max(0.0) + pad);
+        let nb = ix.buckets.len() as i64;
+        let w = ix.bucket_width;
+        let (b0, b1) = ((lo / w).floor() as i64, (top / w).floor() as i64);
+        let mut best = f64::NEG_INFINITY;
+        let mut best_r = f64::NEG_INFINITY;
+        for b in b0..=b1.min(b0 + nb - 1) {
+            for entry in &ix.buckets[b.rem_euclid(nb) as usize] {
+                if entry.hi <= best_r {
+                    break;
+                }
+                let k = entry.k;
+                if !self.in_window(k, k_now)
+                    || self.stamp[self.slot(k)] != entry.stamp0
+                    || self.stamp[self.slot(k + 1)] != entry.stamp1
+                {
+                    continue;
+                }
+                let j = entry.blade as usize;
+                if let Some(rho) = ray_hit(c, e, self.tip(k, j), self.tip(k + 1, j)) {
+                    if rho > best {
+                        best = rho;
+                        best_r = (cc + 2.0 * rho * ce + rho * rho).sqrt();
+                    }
+                }
+            }
+        }
+        self.r - best
+    }
+
+    /// The same depth by scanning every segment of the window (test oracle).
+    pub fn depth_brute(&self, c: [f64; 2], theta: f64, e: [f64; 2]) -> f64 {
+        let k_now = self.grid.floor(theta);
+        let mut best = f64::NEG_INFINITY;
+        for k in k_now - self.lag_max..k_now - self.lag_min {
+            if !self.in_window(k, k_now) {
+                continue;
+            }
+            for j in 0..self.n {
+                if let Some(rho) = ray_hit(c, e, self.tip(k, j), self.tip(k + 1, j)) {
+                    best = best.max(rho);
+                }
+            }
+        }
+        self.r - best
+    }
+
+    /// Number of segments of the window (what the brute-force scan tests per blade).
+    pub fn window_segments(&self) -> usize {
+        (self.lag_max - self.lag_min) as usize * self.n
+    }
+
+    /// Bytes held, including the derived index.
+    pub fn memory_bytes(&self) -> usize {
+        let nodes = self.centre.capacity() * 16 + self.pull.capacity() * 8 + self.stamp.capacity() * 4;
+        let derived = self.tips.capacity() * 16 + self.radius.capacity() * 8 + self.index.unit.capacity() * 16;
+        let filed: usize = self.index.buckets.iter().map(|b| b.capacity() * std::mem::size_of::<Entry>()).sum();
+        nodes + derived + filed + self.index.buckets.capacity() * std::mem::size_of::<Vec<Entry>>()
+    }
+
+    /// Wraps an angle into [0, 2 pi) (exposed for tests).
+    pub fn wrap_angle(a: f64) -> f64 {
+        wrap(a)
+    }
+}

@@ -1,0 +1,119 @@
+//! The angular grid shared by every history: rotation-angle nodes and their crossings.
+//!
+//! The bit's unwrapped rotation angle theta is divided into nodes theta_k = k * delta with
+//! `delta = 2 pi / angular_nodes`. Blade j sits `j * nodes_per_blade` nodes ahead of blade 0,
+//! so all blades share one grid exactly and every history stays N-periodic when the
+//! motion is. Histories are written when theta crosses a node, never per time step, so a
+//! stuck bit or a stopped top drive adds nothing to them.
+
+use serde::{Deserialize, Serialize};
+
+/// The rotation-angle grid.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct AngleGrid {
+    /// Node spacing, rad.
+    pub delta: f64,
+    /// Nodes per revolution.
+    pub per_rev: i64,
+    /// Nodes per blade spacing (2 pi / N).
+    pub per_blade: i64,
+}
+
+impl AngleGrid {
+    /// Grid of `per_rev` nodes per revolution for `n_blades` blades (`per_rev % n == 0`).
+    pub fn new(per_rev: u32, n_blades: u32) -> Self {
+        AngleGrid {
+            delta: std::f64::consts::TAU / per_rev as f64,
+            per_rev: per_rev as i64,
+            per_blade: (per_rev / n_blades) as i64,
+        }
+    }
+
+    /// Index of the last node at or below the angle `theta` (rad).
+    #[inline]
+    pub fn floor(&self, theta: f64) -> i64 {
+        (theta / self.delta).floor() as i64
+    }
+
+    /// Angle of node `k`, rad.
+    #[inline]
+    pub fn angle(&self, k: i64) -> f64 {
+        k as f64 * self.delta
+    }
+
+    /// The nodes crossed when theta moves from `from` to `to` (either direction), in the
+    /// order of crossing, each with the fraction in [0, 1] of the move at which it is
+    /// reached.
+    #[inline]
+    pub fn crossings(&self, from: f64, to: f64) -> impl Iterator<Item = (i64, f64)> + use<> {
+        let (a, b) = (self.floor(from), self.floor(to));
+        let (lo, hi, forward) = if b > a { (a + 1, b, true) } else { (b + 1, a, false) };
+        let count = if a == b || from == to { 0 } else { hi - lo + 1 };
+        let (span, delta) = (to - from, self.delta);
+        (0..count).map(move |i| {
+            let k = if forward { lo + i } else { hi - i };
+            (k, ((k as f64 * delta - from) / span).clamp(0.0, 1.0))
+        })
+    }
+}
+
+/// A ring of per-node records that keeps the `cap` most recent node indices.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct NodeRing<T> {
+    cap: i64,
+    /// Highest node index written so far.
+    k_hi: i64,
+    slots: Vec<T>,
+}
+
+impl<T: Clone> NodeRing<T> {
+    /// A ring of `cap` nodes ending at node `k_hi`, every node set to `init(k)`.
+    pub fn new(cap: usize, k_hi: i64, init: impl Fn(i64) -> T) -> Self {
+        let cap = cap.max(2) as i64;
+        let mut slots = vec![init(k_hi); cap as usize];
+        for k in k_hi - cap + 1..=k_hi {
+            slots[k.rem_euclid(cap) as usize] = init(k);
+        }
+        NodeRing { cap, k_hi, slots }
+    }
+
+    /// Highest node index written so far.
+    pub fn k_hi(&self) -> i64 {
+        self.k_hi
+    }
+
+    /// Lowest node index still held.
+    pub fn k_lo(&self) -> i64 {
+        self.k_hi - self.cap + 1
+    }
+
+    /// Number of nodes held.
+    pub fn capacity(&self) -> usize {
+        self.cap as usize
+    }
+
+    /// Whether node `k` is held.
+    #[inline]
+    pub fn holds(&self, k: i64) -> bool {
+        k <= self.k_hi && k > self.k_hi - self.cap
+    }
+
+    /// The record of node `k`; `k` must be held.
+    #[inline]
+    pub fn get(&self, k: i64) -> &T {
+        debug_assert!(self.holds(k));
+        &self.slots[k.rem_euclid(self.cap) as usize]
+    }
+
+    /// Writes node `k`. Writing above `k_hi` advances the ring (nodes skipped on the way
+    /// are filled by the caller beforehand: crossings come one node at a time).
+    #[inline]
+    pub fn put(&mut self, k: i64, value: T) {
+        if k > self.k_hi {
+            self.k_hi = k;
+        } else if !self.holds(k) {
+            return;
+        }
+        self.slots[k.rem_euclid(self.cap) as usize] = value;
+    }
+}

@@ -1,0 +1,450 @@
+//! Model parameters (Appendix B of the paper, in SI units) and their validation.
+//!
+//! Every parameter has a name, a unit and a description in [`PARAMETERS`], the one table
+//! that the command-line tool, the FMU and the C API read, so that they cannot drift apart.
+
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// Which bit model runs.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum ModelKind {
+    /// 4-DOF drill-bit time-delay model: axial profile U(Phi), lateral trajectory history.
+    #[default]
+    Dbtd,
+    /// Axial-torsional RGD model: no lateral motion, single state-dependent delay.
+    Rgd,
+}
+
+/// How the history (profile, trajectories, delay buffer) is initialised at t = 0.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum StartMode {
+    /// As if the bit had been drilling steadily at the nominal inputs: the bottom is the
+    /// helical surface of depth of cut 2 pi v0 / (N omega0) per blade, the springs are at
+    /// their steady stretch and the bit moves at (omega0, v0).
+    #[default]
+    Steady,
+    /// From rest on a flat bottom, springs relaxed, bit touching the rock.
+    Rest,
+}
+
+/// All parameters of one model instance, SI units throughout.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Params {
+    /// Equivalent mass of the string and bit, kg.
+    pub m: f64,
+    /// Equivalent moment of inertia, kg m^2 (Appendix B prints "kg").
+    pub j: f64,
+    /// Equivalent axial stiffness, N/m.
+    pub k_a: f64,
+    /// Equivalent lateral stiffness, N/m.
+    pub k_b: f64,
+    /// Equivalent torsional stiffness, N m/rad.
+    pub k_t: f64,
+    /// Equivalent axial damping, N s/m.
+    pub c_a: f64,
+    /// Equivalent lateral damping, N s/m.
+    pub c_b: f64,
+    /// Equivalent torsional damping, N m s/rad.
+    pub c_t: f64,
+    /// Bit radius, m.
+    pub r: f64,
+    /// Bit (gauge) height, m.
+    pub b: f64,
+    /// Intrinsic specific energy of the rock, Pa.
+    pub eps: f64,
+    /// Contact strength of the rock, Pa.
+    pub sigma: f64,
+    /// Cutter face inclination, -.
+    pub zeta: f64,
+    /// Bit-rock friction coefficient, -.
+    pub mu: f64,
+    /// Bit geometry parameter, -.
+    pub gamma: f64,
+    /// Wear-flat coefficient, -.
+    pub kappa: f64,
+    /// Maximum axial wear-flat length, m.
+    pub l_am: f64,
+    /// Maximum lateral wear-flat length, m.
+    pub l_lm: f64,
+    /// Maximum axial depth of cut (cutter exposure), m.
+    pub d_ac: f64,
+    /// Maximum lateral depth of cut (gauge exposure), m.
+    pub d_lc: f64,
+    /// Penalty stiffness of the rigid-body collision beyond the depth limits, N/m (not in
+    /// the paper; see docs/model.md).
+    pub k_p: f64,
+    /// Extra viscous damping of a blade in lateral contact, N s/m, acting on the normal
+    /// velocity while the lateral depth is positive. 0 = the literal equations.
+    pub c_contact: f64,
+    /// Number of blades, 1..=16, equally spaced.
+    pub n_blades: u32,
+    /// Regeneration order s: lateral passes kept in the trajectory history, >= 1.
+    pub regen_order: u32,
+    /// Angular nodes per revolution of the axial profile and of the trajectory and delay
+    /// histories; a multiple of the blade count.
+    pub angular_nodes: u32,
+    /// Internal fixed time step, s.
+    pub dt: f64,
+    /// DBTD or RGD.
+    pub model: ModelKind,
+    /// Lateral cutting (Eqs. 12-16) on or off; off leaves only the axial-cutting lateral
+    /// forces and the lateral spring and damper.
+    pub lateral_cutting: bool,
+    /// History initialisation.
+    pub start: StartMode,
+    /// Initial lateral offset of the bit centre along x, m (breaks the symmetry).
+    pub x0: f64,
+    /// Initial lateral offset of the bit centre along y, m.
+    pub y0: f64,
+    /// Nominal (initial) top-drive speed, rad/s.
+    pub omega0: f64,
+    /// Nominal (initial) hook speed, m/s.
+    pub v0: f64,
+    /// Nominal (initial) weight on bit W0, N.
+    pub w0: f64,
+}
+
+/// Revolutions per minute to rad/s.
+pub const RPM: f64 = std::f64::consts::PI / 30.0;
+/// Metres per hour to m/s.
+pub const M_PER_H: f64 = 1.0 / 3600.0;
+
+impl Default for Params {
+    fn default() -> Self {
+        Params {
+            m: 4.2e4,
+            j: 184.0,
+            k_a: 6.2e5,
+            k_b: 2.6e5,
+            k_t: 690.0,
+            c_a: 4.9e3,
+            c_b: 3.2e3,
+            c_t: 8.74,
+            r: 0.108,
+            b: 0.100,
+            eps: 30e6,
+            sigma: 30e6,
+            zeta: 0.6,
+            mu: 0.6,
+            gamma: 1.0,
+            kappa: 14.0,
+            l_am: 1.2e-3,
+            l_lm: 2.0e-3,
+            d_ac: 8.0e-3,
+            d_lc: 2.0e-3,
+            k_p: 1.0e9,
+            c_contact: 0.0,
+            n_blades: 4,
+            regen_order: 12,
+            angular_nodes: 7200,
+            dt: 2.0e-4,
+            model: ModelKind::Dbtd,
+            lateral_cutting: true,
+            start: StartMode::Steady,
+            x0: 1.0e-4,
+            y0: 0.0,
+            omega0: 40.0 * RPM,
+            v0: 18.0 * M_PER_H,
+            w0: 50e3,
+        }
+    }
+}
+
+/// A parameter value that the model refuses, naming the parameter and the value.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ParamError {
+    /// The value is NaN or infinite.
+    NotFinite { name: &'static str, value: f64 },
+    /// The value must be strictly positive.
+    NotPositive { name: &'static str, value: f64 },
+    /// The value must not be negative.
+    Negative { name: &'static str, value: f64 },
+    /// The value lies outside its allowed range.
+    OutOfRange { name: &'static str, value: f64, min: f64, max: f64 },
+    /// `angular_nodes` must be a multiple of the blade count.
+    NotMultipleOfBlades { name: &'static str, value: f64, n_blades: u32 },
+    /// The value must be a whole number (or 0/1 for a switch).
+    NotInteger { name: &'static str, value: f64 },
+    /// No parameter has this name.
+    UnknownName(String),
+}
+
+impl fmt::Display for ParamError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ParamError::NotFinite { name, value } => {
+                write!(f, "parameter {name} = {value} is not a finite number")
+            }
+            ParamError::NotPositive { name, value } => {
+                write!(f, "parameter {name} = {value} must be greater than zero")
+            }
+            ParamError::Negative { name, value } => {
+                write!(f, "parameter {name} = {value} must not be negative")
+            }
+            ParamError::OutOfRange { name, value, min, max } => {
+                write!(f, "parameter {name} = {value} is outside {min}..={max}")
+            }
+            ParamError::NotMultipleOfBlades { name, value, n_blades } => write!(
+                f,
+                "parameter {name} = {value} must be a multiple of the blade count {n_blades}"
+            ),
+            ParamError::NotInteger { name, value } => {
+                write!(f, "parameter {name} = {value} must be a whole number")
+            }
+            ParamError::UnknownName(name) => write!(f, "no parameter is named {name:?}"),
+        }
+    }
+}
+
+impl std::error::Error for ParamError {}
+
+/// The kind of value a parameter holds, for tools that present it (FMI types, C API).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ParamKind {
+    /// A real number in SI units.
+    Real,
+    /// A whole number.
+    Integer,
+    /// A switch, 0 or 1.
+    Boolean,
+}
+
+/// What the table knows of one parameter.
+pub struct ParamInfo {
+    /// Name used by `--set`, parameter files, the FMU and the C API.
+    pub name: &'static str,
+    /// SI unit ("1" for dimensionless).
+    pub unit: &'static str,
+    /// One line for people.
+    pub description: &'static str,
+    /// Value kind.
+    pub kind: ParamKind,
+    /// Reads the value as f64.
+    pub get: fn(&Params) -> f64,
+    /// Writes the value; integer and switch values must be whole.
+    pub set: fn(&mut Params, f64),
+}
+
+macro_rules! real {
+    ($field:ident, $unit:expr, $desc:expr) => {
+        ParamInfo {
+            name: stringify!($field),
+            unit: $unit,
+            description: $desc,
+            kind: ParamKind::Real,
+            get: |p| p.$field,
+            set: |p, v| p.$field = v,
+        }
+    };
+}
+
+macro_rules! integer {
+    ($field:ident, $desc:expr) => {
+        ParamInfo {
+            name: stringify!($field),
+            unit: "1",
+            description: $desc,
+            kind: ParamKind::Integer,
+            get: |p| p.$field as f64,
+            set: |p, v| p.$field = v as u32,
+        }
+    };
+}
+
+/// Every parameter, in a fixed order (the FMU's value references follow it).
+pub static PARAMETERS: &[ParamInfo] = &[
+    real!(m, "kg", "equivalent mass of string and bit"),
+    real!(j, "kg.m2", "equivalent moment of inertia"),
+    real!(k_a, "N/m", "equivalent axial stiffness"),
+    real!(k_b, "N/m", "equivalent lateral stiffness"),
+    real!(k_t, "N.m/rad", "equivalent torsional stiffness"),
+    real!(c_a, "N.s/m", "equivalent axial damping"),
+    real!(c_b, "N.s/m", "equivalent lateral damping"),
+    real!(c_t, "N.m.s/rad", "equivalent torsional damping"),
+    real!(r, "m", "bit radius"),
+    real!(b, "m", "bit gauge height"),
+    real!(eps, "Pa", "intrinsic specific energy of the rock"),
+    real!(sigma, "Pa", "contact strength of the rock"),
+    real!(zeta, "1", "cutter face inclination"),
+    real!(mu, "1", "bit-rock friction coefficient"),
+    real!(gamma, "1", "bit geometry parameter"),
+    real!(kappa, "1", "wear-flat coefficient"),
+    real!(l_am, "m", "maximum axial wear-flat length"),
+    real!(l_lm, "m", "maximum lateral wear-flat length"),
+    real!(d_ac, "m", "maximum axial depth of cut"),
+    real!(d_lc, "m", "maximum lateral depth of cut"),
+    real!(k_p, "N/m", "penalty stiffness beyond the depth-of-cut limits"),
+    real!(c_contact, "N.s/m", "extra lateral contact damping (0 = literal model)"),
+    integer!(n_blades, "number of equally spaced blades, 1..16"),
+    integer!(regen_order, "regeneration order s of the lateral history"),
+    integer!(angular_nodes, "angular nodes per revolution of the histories"),
+    real!(dt, "s", "internal fixed time step"),
+    ParamInfo {
+        name: "model",
+        unit: "1",
+        description: "0 = DBTD, 1 = RGD",
+        kind: ParamKind::Integer,
+        get: |p| match p.model {
+            ModelKind::Dbtd => 0.0,
+            ModelKind::Rgd => 1.0,
+        },
+        set: |p, v| p.model = if v == 1.0 { ModelKind::Rgd } else { ModelKind::Dbtd },
+    },
+    ParamInfo {
+        name: "lateral_cutting",
+        unit: "1",
+        description: "lateral cutting on (1) or off (0)",
+        kind: ParamKind::Boolean,
+        get: |p| p.lateral_cutting as u8 as f64,
+        set: |p, v| p.lateral_cutting = v != 0.0,
+    },
+    ParamInfo {
+        name: "start",
+        unit: "1",
+        description: "history at t = 0: 0 = steady drilling, 1 = rest on a flat bottom",
+        kind: ParamKind::Integer,
+        get: |p| match p.start {
+            StartMode::Steady => 0.0,
+            StartMode::Rest => 1.0,
+        },
+        set: |p, v| p.start = if v == 1.0 { StartMode::Rest } else { StartMode::Steady },
+    },
+    real!(x0, "m", "initial lateral offset of the bit centre, x"),
+    real!(y0, "m", "initial lateral offset of the bit centre, y"),
+    real!(omega0, "rad/s", "nominal top-drive speed (initial input)"),
+    real!(v0, "m/s", "nominal hook speed (initial input)"),
+    real!(w0, "N", "nominal weight on bit W0 (initial input)"),
+];
+
+/// Largest blade count supported (per-blade outputs are sized for it).
+pub const MAX_BLADES: usize = 16;
+
+impl ParamInfo {
+    /// Checks a raw value against this parameter's kind before it is stored.
+    fn check_kind(&self, value: f64) -> Result<(), ParamError> {
+        if !value.is_finite() {
+            return Err(ParamError::NotFinite { name: self.name, value });
+        }
+        match self.kind {
+            ParamKind::Real => Ok(()),
+            ParamKind::Integer if value.fract() == 0.0 && (0.0..=u32::MAX as f64).contains(&value) => {
+                if matches!(self.name, "model" | "start") && value > 1.0 {
+                    return Err(ParamError::OutOfRange { name: self.name, value, min: 0.0, max: 1.0 });
+                }
+                Ok(())
+            }
+            ParamKind::Boolean if value == 0.0 || value == 1.0 => Ok(()),
+            _ => Err(ParamError::NotInteger { name: self.name, value }),
+        }
+    }
+}
+
+impl Params {
+    /// Looks a parameter up by name.
+    pub fn info(name: &str) -> Result<&'static ParamInfo, ParamError> {
+        PARAMETERS
+            .iter()
+            .find(|p| p.name == name)
+            .ok_or_else(|| ParamError::UnknownName(name.to_string()))
+    }
+
+    /// Reads a parameter by name.
+    pub fn get(&self, name: &str) -> Result<f64, ParamError> {
+        Ok((Self::info(name)?.get)(self))
+    }
+
+    /// Writes a parameter by name. The value is checked for its kind (finite, whole for
+    /// integers, 0/1 for switches); call [`Params::validate`] for the physical checks.
+    pub fn set(&mut self, name: &str, value: f64) -> Result<(), ParamError> {
+        let info = Self::info(name)?;
+        info.check_kind(value)?;
+        (info.set)(self, value);
+        Ok(())
+    }
+
+    /// Refuses non-physical values with an error naming the parameter and the value.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        for info in PARAMETERS {
+            let value = (info.get)(self);
+            if !value.is_finite() {
+                return Err(ParamError::NotFinite { name: info.name, value });
+            }
+        }
+        let positive = [
+            ("m", self.m),
+            ("j", self.j),
+            ("k_a", self.k_a),
+            ("k_b", self.k_b),
+            ("k_t", self.k_t),
+            ("r", self.r),
+            ("b", self.b),
+            ("eps", self.eps),
+            ("sigma", self.sigma),
+            ("kappa", self.kappa),
+            ("l_am", self.l_am),
+            ("l_lm", self.l_lm),
+            ("d_ac", self.d_ac),
+            ("d_lc", self.d_lc),
+            ("k_p", self.k_p),
+            ("dt", self.dt),
+        ];
+        for (name, value) in positive {
+            if value <= 0.0 {
+                return Err(ParamError::NotPositive { name, value });
+            }
+        }
+        let non_negative = [
+            ("c_a", self.c_a),
+            ("c_b", self.c_b),
+            ("c_t", self.c_t),
+            ("zeta", self.zeta),
+            ("mu", self.mu),
+            ("gamma", self.gamma),
+            ("c_contact", self.c_contact),
+            ("v0", self.v0),
+            ("w0", self.w0),
+        ];
+        for (name, value) in non_negative {
+            if value < 0.0 {
+                return Err(ParamError::Negative { name, value });
+            }
+        }
+        let n = self.n_blades as f64;
+        if !(1..=MAX_BLADES as u32).contains(&self.n_blades) {
+            return Err(ParamError::OutOfRange { name: "n_blades", value: n, min: 1.0, max: MAX_BLADES as f64 });
+        }
+        if !(1..=1000).contains(&self.regen_order) {
+            let value = self.regen_order as f64;
+            return Err(ParamError::OutOfRange { name: "regen_order", value, min: 1.0, max: 1000.0 });
+        }
+        let nodes = self.angular_nodes;
+        if !(64..=1_000_000).contains(&nodes) {
+            let value = nodes as f64;
+            return Err(ParamError::OutOfRange { name: "angular_nodes", value, min: 64.0, max: 1e6 });
+        }
+        if nodes % self.n_blades != 0 {
+            return Err(ParamError::NotMultipleOfBlades {
+                name: "angular_nodes",
+                value: nodes as f64,
+                n_blades: self.n_blades,
+            });
+        }
+        if self.dt > 0.01 {
+            return Err(ParamError::OutOfRange { name: "dt", value: self.dt, min: 0.0, max: 0.01 });
+        }
+        for (name, value) in [("x0", self.x0), ("y0", self.y0)] {
+            if value.abs() >= self.d_lc {
+                let max = self.d_lc;
+                return Err(ParamError::OutOfRange { name, value, min: -max, max });
+            }
+        }
+        if self.omega0.abs() > 100.0 {
+            return Err(ParamError::OutOfRange { name: "omega0", value: self.omega0, min: -100.0, max: 100.0 });
+        }
+        Ok(())
+    }
+}
