@@ -75,12 +75,19 @@ impl BitRock {
         let lateral = (p.model == ModelKind::Dbtd && p.lateral_cutting)
             .then(|| LateralHistory::new(grid, p.n_blades, p.r, p.regen_order, k0));
         let mut b = BitRock { params, axial, lateral, offsets: Vec::new() };
-        b.rebuild();
+        b.derive_offsets();
         b
     }
 
     /// Recomputes the derived data after deserialization.
     pub fn rebuild(&mut self) {
+        self.derive_offsets();
+        if let Some(l) = &mut self.lateral {
+            l.rebuild();
+        }
+    }
+
+    fn derive_offsets(&mut self) {
         let n = self.params.n_blades as usize;
         self.offsets = (0..n)
             .map(|i| {
@@ -88,9 +95,6 @@ impl BitRock {
                 [c, s]
             })
             .collect();
-        if let Some(l) = &mut self.lateral {
-            l.rebuild();
-        }
     }
 
     /// The parameters.

@@ -26,15 +26,29 @@ use super::nodes::AngleGrid;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{PI, TAU};
 
-/// One filed segment: blade `blade`'s trajectory between nodes `k` and `k + 1`.
+/// Segments filed under one index entry.
+const CHUNK: i64 = 4;
+
+/// One filed chunk: blade `key % 16`'s trajectory over the segments (k, k+1) for k in
+/// `c * CHUNK .. (c + 1) * CHUNK`, `c = key / 16`. A node rewritten after a backward rotation files its segments again; the
+/// stale entries stay until purged, which is harmless: a query always tests the current
+/// geometry, and the fresh entry carries the current bound.
 #[derive(Clone, Copy, Debug)]
 struct Entry {
-    /// Largest distance of the segment from the hole axis, m.
+    /// Largest distance of the segment from the hole axis when filed, m.
     hi: f64,
-    k: i64,
-    stamp0: u32,
-    stamp1: u32,
-    blade: u16,
+    key: i64,
+}
+
+impl Entry {
+    #[inline]
+    fn chunk(&self) -> i64 {
+        self.key >> 4
+    }
+    #[inline]
+    fn blade(&self) -> usize {
+        (self.key & 15) as usize
+    }
 }
 
 /// Derived, rebuildable search structures (not part of the serialized state).
@@ -42,11 +56,16 @@ struct Entry {
 struct Index {
     /// cos/sin of each global angle node.
     unit: Vec<[f64; 2]>,
-    buckets: Vec<Vec<Entry>>,
+    /// All buckets in one arena, `bucket_cap` entries each, so that buckets adjacent in
+    /// angle are adjacent in memory (the sweep of the blades is then a streaming access).
+    entries: Vec<Entry>,
+    lens: Vec<u32>,
     purge_at: Vec<u32>,
+    n_buckets: usize,
+    bucket_cap: usize,
     bucket_width: f64,
-    /// Highest k whose segments (k, k+1) are filed.
-    k_filed: i64,
+    /// Highest chunk filed.
+    chunk_filed: i64,
     /// Upper bound of |C_k| over the ring, m.
     c_max: f64,
     /// Upper bound of the pull-back e_kj over the ring, m.
@@ -72,11 +91,11 @@ pub struct LateralHistory {
     centre: Vec<[f64; 2]>,
     /// Per ring slot and blade: pull-back beyond d_lc, m.
     pull: Vec<f64>,
-    /// Per ring slot: write counter (identifies the version of the node).
-    stamp: Vec<u32>,
-    next_stamp: u32,
     #[serde(skip)]
     tips: Vec<[f64; 2]>,
+    /// Polar angle of each tip about the hole axis, rad (derived).
+    #[serde(skip)]
+    tip_angle: Vec<f64>,
     #[serde(skip)]
     radius: Vec<f64>,
     #[serde(skip)]
@@ -111,7 +130,7 @@ impl LateralHistory {
         let n = n_blades as usize;
         let lag_min = (grid.per_blade / 2).max(1);
         let lag_max = regen_order as i64 * grid.per_blade + grid.per_blade / 2;
-        let cap = lag_max + 2 * grid.per_blade + 4;
+        let cap = lag_max + grid.per_blade + 4;
         let slots = cap as usize;
         let mut h = LateralHistory {
             grid,
@@ -123,9 +142,8 @@ impl LateralHistory {
             k_hi,
             centre: vec![[0.0; 2]; slots],
             pull: vec![0.0; slots * n],
-            stamp: vec![0; slots],
-            next_stamp: 1,
             tips: Vec::new(),
+            tip_angle: Vec::new(),
             radius: Vec::new(),
             index: Index::default(),
         };
@@ -149,9 +167,19 @@ impl LateralHistory {
         self.tips[self.slot(k) * self.n + blade]
     }
 
+    /// Oldest node any window can reach: a backward rotation may bring the window back by
+    /// at most one blade spacing below the newest node.
+    #[inline]
+    fn k_oldest(&self) -> i64 {
+        self.k_hi - self.lag_max - self.grid.per_blade
+    }
+
     #[inline]
     fn in_window(&self, k: i64, k_now: i64) -> bool {
-        k >= k_now - self.lag_max && k + 1 <= k_now - self.lag_min && self.holds(k) && self.holds(k + 1)
+        k >= (k_now - self.lag_max).max(self.k_oldest())
+            && k + 1 <= k_now - self.lag_min
+            && self.holds(k)
+            && self.holds(k + 1)
     }
 
     /// Recomputes the derived tips and the search index from the recorded nodes (after
@@ -164,13 +192,19 @@ impl LateralHistory {
                 [t.cos(), t.sin()]
             })
             .collect();
-        let n_buckets = (per_rev / 2).max(8);
+        let n_buckets = (per_rev / 4).max(8);
+        // A bucket spans two nodes: about three segments of each pass in the window.
+        let passes = (self.lag_max + self.grid.per_blade) / self.grid.per_blade + 1;
+        let bucket_cap = (4 * passes as usize).max(16);
         self.index = Index {
             unit,
-            buckets: vec![Vec::new(); n_buckets],
-            purge_at: vec![16; n_buckets],
+            entries: vec![Entry { hi: 0.0, key: 0 }; n_buckets * bucket_cap],
+            lens: vec![0; n_buckets],
+            purge_at: vec![(bucket_cap as u32 * 2) / 3; n_buckets],
+            n_buckets,
+            bucket_cap,
             bucket_width: TAU / n_buckets as f64,
-            k_filed: self.k_hi - self.cap,
+            chunk_filed: (self.k_hi - self.cap).div_euclid(CHUNK) - 1,
             c_max: 0.0,
             pull_max: 0.0,
             span_max: 0.0,
@@ -178,6 +212,7 @@ impl LateralHistory {
         };
         let slots = self.cap as usize;
         self.tips = vec![[0.0; 2]; slots * self.n];
+        self.tip_angle = vec![0.0; slots * self.n];
         self.radius = vec![0.0; slots * self.n];
         for k in self.k_hi - self.cap + 1..=self.k_hi {
             self.derive_tips(k);
@@ -195,6 +230,7 @@ impl LateralHistory {
             let rr = self.r - self.pull[s * self.n + j];
             let p = [c[0] + rr * u[0], c[1] + rr * u[1]];
             self.tips[s * self.n + j] = p;
+            self.tip_angle[s * self.n + j] = p[1].atan2(p[0]);
             self.radius[s * self.n + j] = p[0].hypot(p[1]);
         }
     }
@@ -213,42 +249,54 @@ impl LateralHistory {
         self.index.bounds_at = self.k_hi;
     }
 
-    /// Files the segments (k, k+1) of every blade for k up to `k_last`.
+    /// Files the chunks of every blade whose first segment is at most `k_last`.
     fn file_up_to(&mut self, k_last: i64) {
-        let start = self.index.k_filed.max(self.k_hi - self.cap + 1) + 1;
-        for k in start..=k_last {
-            self.file_segment(k);
+        let first = self.index.chunk_filed.max((self.k_hi - self.cap + 1).div_euclid(CHUNK) - 1) + 1;
+        let last = k_last.div_euclid(CHUNK);
+        for c in first..=last {
+            self.file_chunk(c);
         }
-        self.index.k_filed = self.index.k_filed.max(k_last);
+        self.index.chunk_filed = self.index.chunk_filed.max(last);
     }
 
-    fn file_segment(&mut self, k: i64) {
-        if !(self.holds(k) && self.holds(k + 1)) {
+    /// Files chunk `c`: segments (k, k+1) for k in c*CHUNK .. (c+1)*CHUNK, of every blade,
+    /// under one entry per blade bounded by the largest tip radius of its nodes.
+    fn file_chunk(&mut self, c: i64) {
+        let k0 = c * CHUNK;
+        let nodes = k0..=k0 + CHUNK;
+        if !nodes.clone().all(|k| self.holds(k)) {
             return;
         }
-        let (s0, s1) = (self.slot(k), self.slot(k + 1));
         for j in 0..self.n {
-            let (p0, p1) = (self.tips[s0 * self.n + j], self.tips[s1 * self.n + j]);
-            let hi = self.radius[s0 * self.n + j].max(self.radius[s1 * self.n + j]);
-            let a0 = p0[1].atan2(p0[0]);
-            let mut d = p1[1].atan2(p1[0]) - a0;
-            if d > PI {
-                d -= TAU;
-            } else if d < -PI {
-                d += TAU;
+            let mut hi = 0.0f64;
+            let (mut lo, mut top, mut acc) = (0.0f64, 0.0f64, 0.0f64);
+            let mut prev = self.tip_angle[self.slot(k0) * self.n + j];
+            let a0 = prev;
+            for k in nodes.clone() {
+                let i = self.slot(k) * self.n + j;
+                hi = hi.max(self.radius[i]);
+                let mut d = self.tip_angle[i] - prev;
+                if d > PI {
+                    d -= TAU;
+                } else if d < -PI {
+                    d += TAU;
+                }
+                self.index.span_max = self.index.span_max.max(d.abs());
+                acc += d;
+                lo = lo.min(acc);
+                top = top.max(acc);
+                prev = self.tip_angle[i];
             }
-            self.index.span_max = self.index.span_max.max(d.abs());
             let pad = 1e-9;
-            let (lo, top) = (a0 + d.min(0.0) - pad, a0 + d.max(0.0) + pad);
-            let entry = Entry { hi, k, stamp0: self.stamp[s0], stamp1: self.stamp[s1], blade: j as u16 };
-            self.for_buckets(lo, top, |h, b| h.insert(b, entry));
+            let entry = Entry { hi, key: (c << 4) | j as i64 };
+            self.for_buckets(a0 + lo - pad, a0 + top + pad, |h, b| h.insert(b, entry));
         }
     }
 
     /// Calls `f` for every bucket overlapping the polar-angle range [lo, top] (rad).
     #[inline]
     fn for_buckets(&mut self, lo: f64, top: f64, mut f: impl FnMut(&mut Self, usize)) {
-        let nb = self.index.buckets.len() as i64;
+        let nb = self.index.n_buckets as i64;
         let w = self.index.bucket_width;
         let b0 = (lo / w).floor() as i64;
         let b1 = (top / w).floor() as i64;
@@ -257,20 +305,56 @@ impl LateralHistory {
         }
     }
 
+    /// The filed entries of bucket b, by decreasing bound.
+    #[inline]
+    fn bucket(&self, b: usize) -> &[Entry] {
+        let start = b * self.index.bucket_cap;
+        &self.index.entries[start..start + self.index.lens[b] as usize]
+    }
+
     fn insert(&mut self, b: usize, entry: Entry) {
-        if self.index.buckets[b].len() as u32 >= self.index.purge_at[b] {
-            let k_lo = self.k_hi - self.cap + 1;
-            let (stamp, cap) = (&self.stamp, self.cap);
-            self.index.buckets[b].retain(|e| {
-                e.k >= k_lo
-                    && stamp[e.k.rem_euclid(cap) as usize] == e.stamp0
-                    && stamp[(e.k + 1).rem_euclid(cap) as usize] == e.stamp1
-            });
-            self.index.purge_at[b] = (2 * self.index.buckets[b].len() as u32).max(16);
+        let ix = &mut self.index;
+        if ix.lens[b] >= ix.purge_at[b] {
+            let oldest = self.k_hi - self.lag_max - self.grid.per_blade;
+            let start = b * ix.bucket_cap;
+            let mut kept = 0;
+            for i in 0..ix.lens[b] as usize {
+                let e = ix.entries[start + i];
+                if (e.chunk() + 1) * CHUNK >= oldest {
+                    ix.entries[start + kept] = e;
+                    kept += 1;
+                }
+            }
+            ix.lens[b] = kept as u32;
+            if kept + 1 >= ix.bucket_cap {
+                self.grow();
+            }
+            let ix = &mut self.index;
+            let len = ix.lens[b];
+            ix.purge_at[b] = (len + (len / 2).max(8)).min(ix.bucket_cap as u32 - 1);
         }
-        let list = &mut self.index.buckets[b];
-        let at = list.partition_point(|e| e.hi > entry.hi);
-        list.insert(at, entry);
+        let ix = &mut self.index;
+        let start = b * ix.bucket_cap;
+        let len = ix.lens[b] as usize;
+        let list = &mut ix.entries[start..start + len + 1];
+        let at = list[..len].partition_point(|e| e.hi > entry.hi);
+        list.copy_within(at..len, at + 1);
+        list[at] = entry;
+        ix.lens[b] += 1;
+    }
+
+    /// Doubles the capacity of every bucket.
+    fn grow(&mut self) {
+        let ix = &mut self.index;
+        let cap = ix.bucket_cap * 2;
+        let mut entries = vec![Entry { hi: 0.0, key: 0 }; ix.n_buckets * cap];
+        for b in 0..ix.n_buckets {
+            let len = ix.lens[b] as usize;
+            let (from, to) = (b * ix.bucket_cap, b * cap);
+            entries[to..to + len].copy_from_slice(&ix.entries[from..from + len]);
+        }
+        ix.entries = entries;
+        ix.bucket_cap = cap;
     }
 
     /// Records node k: bit centre `c` (m) at the crossing and each blade's pull-back
@@ -284,19 +368,18 @@ impl LateralHistory {
         let s = self.slot(k);
         self.centre[s] = c;
         self.pull[s * self.n..(s + 1) * self.n].copy_from_slice(&pull[..self.n]);
-        self.stamp[s] = self.next_stamp;
-        self.next_stamp = self.next_stamp.wrapping_add(1).max(1);
         self.derive_tips(k);
         self.index.c_max = self.index.c_max.max(c[0].hypot(c[1]));
         for &p in &pull[..self.n] {
             self.index.pull_max = self.index.pull_max.max(p);
         }
-        // A rewritten node (the bit came back over it) changes segments already filed.
-        if k - 1 <= self.index.k_filed {
-            self.file_segment(k - 1);
+        // A rewritten node (the bit came back over it) changes chunks already filed.
+        let (c0, c1) = ((k - 1).div_euclid(CHUNK), k.div_euclid(CHUNK));
+        if c0 <= self.index.chunk_filed {
+            self.file_chunk(c0);
         }
-        if k <= self.index.k_filed {
-            self.file_segment(k);
+        if c1 != c0 && c1 <= self.index.chunk_filed {
+            self.file_chunk(c1);
         }
     }
 
@@ -339,28 +422,27 @@ impl LateralHistory {
         }
         let pad = 1e-9;
         let (lo, top) = (a_lo + d.min(0.0) - pad, a_lo + d.max(0.0) + pad);
-        let nb = ix.buckets.len() as i64;
+        let nb = ix.n_buckets as i64;
         let w = ix.bucket_width;
         let (b0, b1) = ((lo / w).floor() as i64, (top / w).floor() as i64);
         let mut best = f64::NEG_INFINITY;
         let mut best_r = f64::NEG_INFINITY;
         for b in b0..=b1.min(b0 + nb - 1) {
-            for entry in &ix.buckets[b.rem_euclid(nb) as usize] {
+            for entry in self.bucket(b.rem_euclid(nb) as usize) {
                 if entry.hi <= best_r {
                     break;
                 }
-                let k = entry.k;
-                if !self.in_window(k, k_now)
-                    || self.stamp[self.slot(k)] != entry.stamp0
-                    || self.stamp[self.slot(k + 1)] != entry.stamp1
-                {
-                    continue;
-                }
-                let j = entry.blade as usize;
-                if let Some(rho) = ray_hit(c, e, self.tip(k, j), self.tip(k + 1, j)) {
-                    if rho > best {
-                        best = rho;
-                        best_r = (cc + 2.0 * rho * ce + rho * rho).sqrt();
+                let j = entry.blade();
+                let k0 = entry.chunk() * CHUNK;
+                for k in k0..k0 + CHUNK {
+                    if !self.in_window(k, k_now) {
+                        continue;
+                    }
+                    if let Some(rho) = ray_hit(c, e, self.tip(k, j), self.tip(k + 1, j)) {
+                        if rho > best {
+                            best = rho;
+                            best_r = (cc + 2.0 * rho * ce + rho * rho).sqrt();
+                        }
                     }
                 }
             }
@@ -372,7 +454,7 @@ impl LateralHistory {
     pub fn depth_brute(&self, c: [f64; 2], theta: f64, e: [f64; 2]) -> f64 {
         let k_now = self.grid.floor(theta);
         let mut best = f64::NEG_INFINITY;
-        for k in k_now - self.lag_max..k_now - self.lag_min {
+        for k in (k_now - self.lag_max).max(self.k_oldest())..k_now - self.lag_min {
             if !self.in_window(k, k_now) {
                 continue;
             }
@@ -385,6 +467,12 @@ impl LateralHistory {
         self.r - best
     }
 
+    /// Filed entries in the index: (buckets, entries, longest bucket).
+    pub fn index_stats(&self) -> (usize, usize, usize) {
+        let l = &self.index.lens;
+        (l.len(), l.iter().map(|&n| n as usize).sum(), l.iter().map(|&n| n as usize).max().unwrap_or(0))
+    }
+
     /// Number of segments of the window (what the brute-force scan tests per blade).
     pub fn window_segments(&self) -> usize {
         (self.lag_max - self.lag_min) as usize * self.n
@@ -392,10 +480,11 @@ impl LateralHistory {
 
     /// Bytes held, including the derived index.
     pub fn memory_bytes(&self) -> usize {
-        let nodes = self.centre.capacity() * 16 + self.pull.capacity() * 8 + self.stamp.capacity() * 4;
-        let derived = self.tips.capacity() * 16 + self.radius.capacity() * 8 + self.index.unit.capacity() * 16;
-        let filed: usize = self.index.buckets.iter().map(|b| b.capacity() * std::mem::size_of::<Entry>()).sum();
-        nodes + derived + filed + self.index.buckets.capacity() * std::mem::size_of::<Vec<Entry>>()
+        let nodes = self.centre.capacity() * 16 + self.pull.capacity() * 8;
+        let derived = self.tips.capacity() * 16 + (self.radius.capacity() + self.tip_angle.capacity()) * 8
+            + self.index.unit.capacity() * 16;
+        let filed = self.index.entries.capacity() * std::mem::size_of::<Entry>() + self.index.lens.capacity() * 8;
+        nodes + derived + filed
     }
 
     /// Wraps an angle into [0, 2 pi) (exposed for tests).
