@@ -4,7 +4,7 @@
 //! summaries. The C API and the FMI 2.0 Co-Simulation export wrap them.
 #![deny(unsafe_op_in_unsafe_fn)]
 
-pub mod model;
-pub mod run;
 pub mod capi;
 pub mod fmi2;
+pub mod model;
+pub mod run;

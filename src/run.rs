@@ -21,7 +21,11 @@ impl RunConfig {
     /// Sampling at 1 kHz and the window after the start-up transient: the first quarter
     /// of the run, at most 10 s.
     pub fn new(duration: f64) -> RunConfig {
-        RunConfig { duration, sample_interval: 1e-3, window_start: (0.25 * duration).min(10.0) }
+        RunConfig {
+            duration,
+            sample_interval: 1e-3,
+            window_start: (0.25 * duration).min(10.0),
+        }
     }
 }
 
@@ -154,7 +158,7 @@ pub fn csv_row(o: &Outputs, n_blades: usize) -> String {
         if d.is_finite() {
             s.push_str(&format!(",{d}"));
         } else {
-            s.push_str(",");
+            s.push(',');
         }
     }
     s
@@ -172,12 +176,17 @@ pub fn simulate(
     let mut model = Model::new(params)?;
     let dt = params.dt;
     if !(cfg.duration.is_finite() && cfg.duration > 0.0) {
-        return Err(RunError::Model(ModelError::BadDuration { value: cfg.duration }));
+        return Err(RunError::Model(ModelError::BadDuration {
+            value: cfg.duration,
+        }));
     }
     let every = ((cfg.sample_interval / dt).round() as u64).max(1);
     let total = (cfg.duration / dt).round() as u64;
     let n = params.n_blades as usize;
-    let mut series = Series { dt: every as f64 * dt, ..Default::default() };
+    let mut series = Series {
+        dt: every as f64 * dt,
+        ..Default::default()
+    };
     let mut events_at_window = None;
     let mut stuck = 0u64;
     let mut samples = 0u64;
@@ -226,7 +235,12 @@ pub fn simulate(
     let cycles = Cycles::new(&series.omega, series.dt, f_t);
     let events = end.contact_events - events_at_window.unwrap_or(end.contact_events);
     let (whirl, whirl_turns) = indices::whirl(&series.x, &series.y, params.omega0);
-    let max_lateral = series.x.iter().zip(&series.y).map(|(x, y)| x.hypot(*y)).fold(0.0, f64::max);
+    let max_lateral = series
+        .x
+        .iter()
+        .zip(&series.y)
+        .map(|(x, y)| x.hypot(*y))
+        .fold(0.0, f64::max);
     let summary = Summary {
         model: match params.model {
             crate::model::ModelKind::Dbtd => "dbtd".into(),
@@ -240,7 +254,9 @@ pub fn simulate(
         mean_rop_m_per_h: mean(end.kin.z - z0) / M_PER_H,
         mean_rpm: mean(end.kin.theta - window_theta0) / crate::model::RPM,
         steady_depth_mm: crate::model::steady_drilling(&params).0 * 1e3,
-        mean_depth_mm: series.d_a.iter().map(|d| d.max(0.0)).sum::<f64>() / series.d_a.len().max(1) as f64 * 1e3,
+        mean_depth_mm: series.d_a.iter().map(|d| d.max(0.0)).sum::<f64>()
+            / series.d_a.len().max(1) as f64
+            * 1e3,
         stick_fraction: stuck as f64 / samples.max(1) as f64,
         ssi: cycles.ssi(params.omega0),
         ssfi: cycles.ssfi(),
@@ -256,7 +272,11 @@ pub fn simulate(
         wall_seconds: started.elapsed().as_secs_f64(),
         steps: total,
     };
-    Ok(Run { model, series, summary })
+    Ok(Run {
+        model,
+        series,
+        summary,
+    })
 }
 
 /// Why a run failed.

@@ -1,1 +1,312 @@
-fn main() {}
+//! `dbtd`: the command-line tool.
+//!
+//! `dbtd simulate` runs one case (by default the paper's baseline: DBTD, 40 r/min,
+//! 18 m/h, 50 kN, 60 s), prints a readable summary, and can write the time series (CSV)
+//! and the summary (JSON). `dbtd params` lists every parameter with its unit and default.
+
+use clap::{Parser, Subcommand, ValueEnum};
+use dbtd::model::{M_PER_H, ModelKind, PARAMETERS, Params, RPM};
+use dbtd::run::{RunConfig, Summary, simulate};
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+#[derive(Parser)]
+#[command(
+    name = "dbtd",
+    version,
+    about = "Drill-bit time-delay dynamics (DBTD and RGD models)"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Simulate one case and summarise it.
+    Simulate(SimulateArgs),
+    /// List every parameter with its unit, default and description.
+    Params,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ModelArg {
+    Dbtd,
+    Rgd,
+}
+
+#[derive(clap::Args)]
+#[command(allow_negative_numbers = true)]
+struct SimulateArgs {
+    /// Model: the 4-DOF DBTD model or the axial-torsional RGD model.
+    #[arg(long, value_enum)]
+    model: Option<ModelArg>,
+    /// Top-drive speed, r/min [default: 40].
+    #[arg(long)]
+    rpm: Option<f64>,
+    /// Hook speed (nominal rate of penetration), m/h [default: 18].
+    #[arg(long)]
+    rop: Option<f64>,
+    /// Weight on bit W0, N [default: 50000].
+    #[arg(long)]
+    wob: Option<f64>,
+    /// Simulated time, s.
+    #[arg(long, default_value_t = 60.0)]
+    duration: f64,
+    /// Internal time step, s [default: 0.0002].
+    #[arg(long)]
+    dt: Option<f64>,
+    /// Set any parameter by name (repeatable), e.g. --set regen_order=6.
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    set: Vec<String>,
+    /// Parameter file (TOML or JSON) of parameter names and values.
+    #[arg(long, value_name = "FILE")]
+    params: Option<PathBuf>,
+    /// The literal equations of the paper: no lateral contact damping (c_contact = 0).
+    #[arg(long)]
+    literal: bool,
+    /// Write the time series (CSV, units in the header).
+    #[arg(long, value_name = "FILE.csv")]
+    out: Option<PathBuf>,
+    /// Output sample interval for the CSV and the indices, s.
+    #[arg(long, default_value_t = 1e-3)]
+    sample: f64,
+    /// Write the summary as JSON.
+    #[arg(long, value_name = "FILE.json")]
+    summary: Option<PathBuf>,
+    /// No progress bar and no printed summary.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Simulate(args) => run_simulate(args),
+        Command::Params => {
+            print_params();
+            Ok(())
+        }
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(message) => {
+            eprintln!("dbtd: error: {message}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn print_params() {
+    let p = Params::default();
+    println!(
+        "{:<16} {:>14}  {:<10} description",
+        "name", "default", "unit"
+    );
+    for info in PARAMETERS {
+        println!(
+            "{:<16} {:>14}  {:<10} {}",
+            info.name,
+            (info.get)(&p),
+            info.unit,
+            info.description
+        );
+    }
+}
+
+/// Reads a TOML or JSON parameter file over the defaults.
+fn read_params_file(path: &Path) -> Result<Params, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let is_json =
+        path.extension().is_some_and(|e| e == "json") || text.trim_start().starts_with('{');
+    let parsed: Result<Params, String> = if is_json {
+        serde_json::from_str(&text).map_err(|e| e.to_string())
+    } else {
+        toml::from_str(&text).map_err(|e| e.to_string())
+    };
+    parsed.map_err(|e| format!("bad parameter file {}: {e}", path.display()))
+}
+
+/// The parameters of a `simulate` invocation: defaults, then the file, then the named
+/// options, then each --set, then validation.
+fn build_params(args: &SimulateArgs) -> Result<Params, String> {
+    let mut p = match &args.params {
+        Some(path) => read_params_file(path)?,
+        None => Params::default(),
+    };
+    if let Some(m) = args.model {
+        p.model = match m {
+            ModelArg::Dbtd => ModelKind::Dbtd,
+            ModelArg::Rgd => ModelKind::Rgd,
+        };
+    }
+    let named = [
+        ("--rpm", args.rpm, RPM, "omega0"),
+        ("--rop", args.rop, M_PER_H, "v0"),
+        ("--wob", args.wob, 1.0, "w0"),
+        ("--dt", args.dt, 1.0, "dt"),
+    ];
+    for (flag, value, scale, name) in named {
+        if let Some(v) = value {
+            if !v.is_finite() {
+                return Err(format!("{flag} {v} is not a finite number"));
+            }
+            p.set(name, v * scale).map_err(|e| e.to_string())?;
+        }
+    }
+    if args.literal {
+        p.c_contact = 0.0;
+    }
+    for item in &args.set {
+        let (name, value) = item
+            .split_once('=')
+            .ok_or_else(|| format!("--set {item:?}: expected NAME=VALUE"))?;
+        let value: f64 = value
+            .trim()
+            .parse()
+            .map_err(|_| format!("--set {item:?}: {value:?} is not a number"))?;
+        p.set(name.trim(), value).map_err(|e| e.to_string())?;
+    }
+    p.validate().map_err(|e| e.to_string())?;
+    Ok(p)
+}
+
+fn run_simulate(args: SimulateArgs) -> Result<(), String> {
+    let params = build_params(&args)?;
+    if !(args.duration.is_finite() && args.duration > 0.0) {
+        return Err(format!(
+            "--duration {} must be a positive number of seconds",
+            args.duration
+        ));
+    }
+    if !(args.sample.is_finite() && args.sample >= params.dt) {
+        return Err(format!(
+            "--sample {} must be at least the time step {}",
+            args.sample, params.dt
+        ));
+    }
+    let mut cfg = RunConfig::new(args.duration);
+    cfg.sample_interval = args.sample;
+    let mut csv = match &args.out {
+        Some(path) => Some(BufWriter::new(
+            std::fs::File::create(path)
+                .map_err(|e| format!("cannot create {}: {e}", path.display()))?,
+        )),
+        None => None,
+    };
+    let bar = progress_bar(args.quiet, &params, args.duration);
+    let started = std::time::Instant::now();
+    let run = simulate(
+        params,
+        cfg,
+        csv.as_mut().map(|w| w as &mut dyn Write),
+        |f| {
+            if let Some(b) = &bar {
+                if started.elapsed().as_secs_f64() > 1.0 {
+                    b.set_position((f * 1000.0) as u64);
+                }
+            }
+        },
+    )
+    .map_err(|e| e.to_string())?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    if let Some(mut w) = csv {
+        w.flush()
+            .map_err(|e| format!("writing the time series: {e}"))?;
+    }
+    if let Some(path) = &args.summary {
+        let json = serde_json::to_string_pretty(&run.summary).expect("summary serializes");
+        std::fs::write(path, json + "\n")
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    }
+    if !args.quiet {
+        print_summary(&run.summary, &params);
+    }
+    Ok(())
+}
+
+fn progress_bar(quiet: bool, p: &Params, duration: f64) -> Option<indicatif::ProgressBar> {
+    // Runs expected to take under a second get no bar; the bar appears after a second.
+    let expected = duration / p.dt
+        * if p.model == ModelKind::Rgd {
+            2e-7
+        } else {
+            1e-6
+        };
+    if quiet || expected < 0.5 {
+        return None;
+    }
+    let bar = indicatif::ProgressBar::with_draw_target(
+        Some(1000),
+        indicatif::ProgressDrawTarget::stderr(),
+    );
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{spinner} simulating [{bar:40}] {percent}% eta {eta}",
+        )
+        .expect("valid template")
+        .progress_chars("=> "),
+    );
+    Some(bar)
+}
+
+fn print_summary(s: &Summary, p: &Params) {
+    println!(
+        "dbtd simulate: {} model, {} r/min, {} m/h, {} kN, {} s",
+        s.model.to_uppercase(),
+        s.rpm_input,
+        s.rop_input_m_per_h,
+        s.wob_input_n / 1e3,
+        s.duration_s
+    );
+    if p.model == ModelKind::Dbtd && p.lateral_cutting {
+        if p.c_contact > 0.0 {
+            println!(
+                "  lateral contact damping c_contact = {} N.s/m (added assumption; --literal for the paper's equations)",
+                p.c_contact
+            );
+        } else {
+            println!("  literal equations (no lateral contact damping)");
+        }
+    }
+    println!(
+        "  summary window        {:.1} .. {:.1} s",
+        s.window_start_s, s.duration_s
+    );
+    println!(
+        "  mean ROP              {:.3} m/h   (hook speed {} m/h)",
+        s.mean_rop_m_per_h, s.rop_input_m_per_h
+    );
+    println!("  mean bit speed        {:.3} r/min", s.mean_rpm);
+    println!(
+        "  depth of cut          {:.3} mm mean, {:.3} mm steady",
+        s.mean_depth_mm, s.steady_depth_mm
+    );
+    println!(
+        "  stuck                 {:.1} % of the time",
+        100.0 * s.stick_fraction
+    );
+    println!("  SSI / SSFI            {:.3} / {:.3}", s.ssi, s.ssfi);
+    println!(
+        "  LVII                  {:.3}  ({} lateral contact events)",
+        s.lvii, s.contact_events
+    );
+    println!(
+        "  dominant frequencies  torsional {:.3} Hz, axial {:.3} Hz, lateral {:.3} Hz",
+        s.f_torsional_hz, s.f_axial_hz, s.f_lateral_hz
+    );
+    println!(
+        "  whirl                 {:?} ({:.1} turns), max offset {:.3} mm",
+        s.whirl, s.whirl_turns, s.max_lateral_mm
+    );
+    println!(
+        "  {} steps in {:.2} s ({:.0} x real time)",
+        s.steps,
+        s.wall_seconds,
+        s.duration_s / s.wall_seconds.max(1e-9)
+    );
+}

@@ -57,10 +57,18 @@ impl BitRock {
         let grid = AngleGrid::new(p.angular_nodes, p.n_blades);
         let steady = p.start == StartMode::Steady && p.omega0 > 0.0;
         // Axial position at which the bit stood when it was at rotation angle theta.
-        let z_at = |theta: f64| if steady { z0 - p.v0 * (theta0 - theta) / p.omega0 } else { z0 };
+        let z_at = |theta: f64| {
+            if steady {
+                z0 - p.v0 * (theta0 - theta) / p.omega0
+            } else {
+                z0
+            }
+        };
         let k0 = grid.floor(theta0);
         let axial = match p.model {
-            ModelKind::Rgd => AxialHistory::Delay(DelayLine::new(grid, k0, |k| z_at(grid.angle(k)))),
+            ModelKind::Rgd => {
+                AxialHistory::Delay(DelayLine::new(grid, k0, |k| z_at(grid.angle(k))))
+            }
             ModelKind::Dbtd => {
                 // Global node a was last crossed by the blade with the smallest rotation
                 // since, at rotation angle theta0 minus that lag.
@@ -74,7 +82,12 @@ impl BitRock {
         };
         let lateral = (p.model == ModelKind::Dbtd && p.lateral_cutting)
             .then(|| LateralHistory::new(grid, p.n_blades, p.r, p.regen_order, k0));
-        let mut b = BitRock { params, axial, lateral, offsets: Vec::new() };
+        let mut b = BitRock {
+            params,
+            axial,
+            lateral,
+            offsets: Vec::new(),
+        };
         b.derive_offsets();
         b
     }
@@ -156,11 +169,19 @@ impl BitRock {
     /// acted during the step (its lateral pull-backs are recorded).
     pub fn commit(&mut self, from: &Kinematics, to: &Kinematics, contact: &Contact) {
         match &mut self.axial {
-            AxialHistory::Profile(u) => u.commit(from.theta, to.theta, from.z, to.z, self.params.d_ac),
+            AxialHistory::Profile(u) => {
+                u.commit(from.theta, to.theta, from.z, to.z, self.params.d_ac)
+            }
             AxialHistory::Delay(line) => line.commit(from.theta, to.theta, from.z, to.z),
         }
         if let Some(lat) = &mut self.lateral {
-            lat.commit(from.theta, to.theta, [from.x, from.y], [to.x, to.y], &contact.pull[..contact.n]);
+            lat.commit(
+                from.theta,
+                to.theta,
+                [from.x, from.y],
+                [to.x, to.y],
+                &contact.pull[..contact.n],
+            );
         }
     }
 

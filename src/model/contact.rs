@@ -114,12 +114,18 @@ impl Contact {
         d_l: &[f64; MAX_BLADES],
     ) -> Contact {
         let n = dirs.len();
-        let mut c = Contact { n, d_a: *d_a, d_l: *d_l, ..Contact::default() };
+        let mut c = Contact {
+            n,
+            d_a: *d_a,
+            d_l: *d_l,
+            ..Contact::default()
+        };
         let r = p.r;
         let r2 = r * r;
         for (i, e) in dirs.iter().enumerate() {
             let et = [-e[1], e[0]];
-            let (mut f_n_fixed, mut f_t_fixed, mut f_n_cut, mut f_t_cut, mut f_t_fric) = (0.0, 0.0, 0.0, 0.0, 0.0);
+            let (mut f_n_fixed, mut f_t_fixed, mut f_n_cut, mut f_t_cut, mut f_t_fric) =
+                (0.0, 0.0, 0.0, 0.0, 0.0);
             let da = d_a[i];
             if da >= 0.0 {
                 let cut = da.min(p.d_ac);
@@ -198,14 +204,33 @@ impl Contact {
             let tb = t_drive.clamp(torque_range[0], torque_range[1]);
             held_rotation = tb == t_drive;
             if tb >= self.t_lat + t_fric {
-                let s_c = if self.t_cut > 0.0 { ((tb - self.t_lat - t_fric) / self.t_cut).min(1.0) } else { 0.0 };
+                let s_c = if self.t_cut > 0.0 {
+                    ((tb - self.t_lat - t_fric) / self.t_cut).min(1.0)
+                } else {
+                    0.0
+                };
                 (s_c, 1.0)
             } else {
-                (0.0, if t_fric > 0.0 { ((tb - self.t_lat) / t_fric).max(-1.0) } else { 0.0 })
+                (
+                    0.0,
+                    if t_fric > 0.0 {
+                        ((tb - self.t_lat) / t_fric).max(-1.0)
+                    } else {
+                        0.0
+                    },
+                )
             }
         };
-        let tb = if held_rotation { t_drive } else { self.t_lat + s_f * t_fric + s_c * self.t_cut };
-        let fz = if held_axial { f_drive } else { fz_reg + s_z * self.fz_fric };
+        let tb = if held_rotation {
+            t_drive
+        } else {
+            self.t_lat + s_f * t_fric + s_c * self.t_cut
+        };
+        let fz = if held_axial {
+            f_drive
+        } else {
+            fz_reg + s_z * self.fz_fric
+        };
         let sf = s_f * s_z;
         Loads {
             fx: self.f_fixed[0] + s_c * self.f_cut[0] + sf * self.f_fric[0],

@@ -20,7 +20,10 @@ impl DelayLine {
     /// A record ending at node `k_hi`, node k holding `z(k)`.
     pub fn new(grid: AngleGrid, k_hi: i64, z: impl Fn(i64) -> f64) -> Self {
         let cap = (2 * grid.per_blade + 8) as usize;
-        DelayLine { grid, ring: NodeRing::new(cap, k_hi, z) }
+        DelayLine {
+            grid,
+            ring: NodeRing::new(cap, k_hi, z),
+        }
     }
 
     /// Delayed axial position z(t - tau) for the bit at angle `theta`, m.

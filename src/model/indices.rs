@@ -20,11 +20,19 @@ use serde::Serialize;
 /// shorter than 4 samples).
 pub fn dominant_frequency(signal: &[f64], dt: f64) -> f64 {
     let n = signal.len();
-    if n < 4 || !(dt > 0.0) {
+    if n < 4 || dt.is_nan() || dt <= 0.0 {
         return 0.0;
     }
     let mean = signal.iter().sum::<f64>() / n as f64;
-    let mut buf: Vec<Complex<f64>> = signal.iter().map(|&v| Complex::new(v - mean, 0.0)).collect();
+    let var = signal.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n as f64;
+    // A signal that only carries round-off has no dominant frequency.
+    if var.sqrt() <= 1e-9 * (mean.abs() + 1e-6) {
+        return 0.0;
+    }
+    let mut buf: Vec<Complex<f64>> = signal
+        .iter()
+        .map(|&v| Complex::new(v - mean, 0.0))
+        .collect();
     FftPlanner::new().plan_fft_forward(n).process(&mut buf);
     let half = n / 2;
     let mag: Vec<f64> = buf[..=half].iter().map(|c| c.norm()).collect();
@@ -34,7 +42,7 @@ pub fn dominant_frequency(signal: &[f64], dt: f64) -> f64 {
         .skip(1)
         .max_by(|a, b| a.1.total_cmp(b.1))
         .expect("at least two bins");
-    if !(peak > 1e-12 * n as f64 * (1.0 + mean.abs())) {
+    if peak.is_nan() || peak <= 1e-12 * n as f64 * (1.0 + mean.abs()) {
         return 0.0;
     }
     let mut shift = 0.0;
@@ -63,18 +71,24 @@ impl Cycles {
     /// Cuts `omega` (sampled every `dt` s) into floor(T f) cycles of length 1/f.
     pub fn new(omega: &[f64], dt: f64, f: f64) -> Cycles {
         let t = omega.len() as f64 * dt;
-        if !(f > 0.0) || omega.is_empty() {
+        if f.is_nan() || f <= 0.0 || omega.is_empty() {
             return Cycles::default();
         }
         let n = (t * f).floor() as usize;
         let per = 1.0 / (f * dt);
-        let mut c = Cycles { n, max: Vec::with_capacity(n), min: Vec::with_capacity(n) };
+        let mut c = Cycles {
+            n,
+            max: Vec::with_capacity(n),
+            min: Vec::with_capacity(n),
+        };
         for i in 0..n {
             let a = (i as f64 * per).round() as usize;
             let b = (((i + 1) as f64 * per).round() as usize).min(omega.len());
             let seg = &omega[a..b.max(a + 1).min(omega.len())];
-            c.max.push(seg.iter().copied().fold(f64::NEG_INFINITY, f64::max));
-            c.min.push(seg.iter().copied().fold(f64::INFINITY, f64::min));
+            c.max
+                .push(seg.iter().copied().fold(f64::NEG_INFINITY, f64::max));
+            c.min
+                .push(seg.iter().copied().fold(f64::INFINITY, f64::min));
         }
         c
     }
@@ -98,7 +112,12 @@ impl Cycles {
         if mean == 0.0 {
             return 0.0;
         }
-        let var = self.max.iter().map(|a| (a - mean) * (a - mean)).sum::<f64>() / n;
+        let var = self
+            .max
+            .iter()
+            .map(|a| (a - mean) * (a - mean))
+            .sum::<f64>()
+            / n;
         var.sqrt() / mean.abs()
     }
 
@@ -110,7 +129,7 @@ impl Cycles {
 
 /// Lateral vibration intensity index (Eq. 19): contact events per torsional cycle.
 pub fn lvii(contact_events: u64, window: f64, f_torsional: f64) -> f64 {
-    if !(window > 0.0 && f_torsional > 0.0) {
+    if window.is_nan() || f_torsional.is_nan() || window <= 0.0 || f_torsional <= 0.0 {
         return 0.0;
     }
     contact_events as f64 / (window * f_torsional)
@@ -167,7 +186,9 @@ mod tests {
     #[test]
     fn frequency_of_a_sine_is_found_between_bins() {
         let dt = 0.01;
-        let s: Vec<f64> = (0..6000).map(|i| 3.0 + (std::f64::consts::TAU * 0.299 * i as f64 * dt).sin()).collect();
+        let s: Vec<f64> = (0..6000)
+            .map(|i| 3.0 + (std::f64::consts::TAU * 0.299 * i as f64 * dt).sin())
+            .collect();
         let f = dominant_frequency(&s, dt);
         assert!((f - 0.299).abs() < 0.003, "{f}");
         assert_eq!(dominant_frequency(&[1.0; 100], dt), 0.0);
@@ -177,7 +198,9 @@ mod tests {
     fn ssi_of_full_stick_slip_and_steady_rotation() {
         // Speed swings between 0 and 2 omega0 each cycle: SSI = 1.
         let (dt, f, w0) = (0.001, 0.5, 4.0);
-        let s: Vec<f64> = (0..20000).map(|i| w0 * (1.0 - (std::f64::consts::TAU * f * i as f64 * dt).cos())).collect();
+        let s: Vec<f64> = (0..20000)
+            .map(|i| w0 * (1.0 - (std::f64::consts::TAU * f * i as f64 * dt).cos()))
+            .collect();
         let c = Cycles::new(&s, dt, f);
         assert_eq!(c.n, 10);
         assert!((c.ssi(w0) - 1.0).abs() < 1e-3, "{}", c.ssi(w0));
@@ -187,7 +210,11 @@ mod tests {
 
     #[test]
     fn ssfi_is_the_coefficient_of_variation_of_the_maxima() {
-        let c = Cycles { n: 4, max: vec![1.0, 3.0, 1.0, 3.0], min: vec![0.0; 4] };
+        let c = Cycles {
+            n: 4,
+            max: vec![1.0, 3.0, 1.0, 3.0],
+            min: vec![0.0; 4],
+        };
         assert!((c.ssfi() - 0.5).abs() < 1e-12);
         assert!((c.ssfi_printed() - 1.0).abs() < 1e-12);
     }

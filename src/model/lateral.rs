@@ -177,7 +177,7 @@ impl LateralHistory {
     #[inline]
     fn in_window(&self, k: i64, k_now: i64) -> bool {
         k >= (k_now - self.lag_max).max(self.k_oldest())
-            && k + 1 <= k_now - self.lag_min
+            && k < k_now - self.lag_min
             && self.holds(k)
             && self.holds(k + 1)
     }
@@ -251,7 +251,11 @@ impl LateralHistory {
 
     /// Files the chunks of every blade whose first segment is at most `k_last`.
     fn file_up_to(&mut self, k_last: i64) {
-        let first = self.index.chunk_filed.max((self.k_hi - self.cap + 1).div_euclid(CHUNK) - 1) + 1;
+        let first = self
+            .index
+            .chunk_filed
+            .max((self.k_hi - self.cap + 1).div_euclid(CHUNK) - 1)
+            + 1;
         let last = k_last.div_euclid(CHUNK);
         for c in first..=last {
             self.file_chunk(c);
@@ -288,7 +292,10 @@ impl LateralHistory {
                 prev = self.tip_angle[i];
             }
             let pad = 1e-9;
-            let entry = Entry { hi, key: (c << 4) | j as i64 };
+            let entry = Entry {
+                hi,
+                key: (c << 4) | j as i64,
+            };
             self.for_buckets(a0 + lo - pad, a0 + top + pad, |h, b| h.insert(b, entry));
         }
     }
@@ -470,7 +477,11 @@ impl LateralHistory {
     /// Filed entries in the index: (buckets, entries, longest bucket).
     pub fn index_stats(&self) -> (usize, usize, usize) {
         let l = &self.index.lens;
-        (l.len(), l.iter().map(|&n| n as usize).sum(), l.iter().map(|&n| n as usize).max().unwrap_or(0))
+        (
+            l.len(),
+            l.iter().map(|&n| n as usize).sum(),
+            l.iter().map(|&n| n as usize).max().unwrap_or(0),
+        )
     }
 
     /// Number of segments of the window (what the brute-force scan tests per blade).
@@ -481,9 +492,11 @@ impl LateralHistory {
     /// Bytes held, including the derived index.
     pub fn memory_bytes(&self) -> usize {
         let nodes = self.centre.capacity() * 16 + self.pull.capacity() * 8;
-        let derived = self.tips.capacity() * 16 + (self.radius.capacity() + self.tip_angle.capacity()) * 8
+        let derived = self.tips.capacity() * 16
+            + (self.radius.capacity() + self.tip_angle.capacity()) * 8
             + self.index.unit.capacity() * 16;
-        let filed = self.index.entries.capacity() * std::mem::size_of::<Entry>() + self.index.lens.capacity() * 8;
+        let filed = self.index.entries.capacity() * std::mem::size_of::<Entry>()
+            + self.index.lens.capacity() * 8;
         nodes + derived + filed
     }
 

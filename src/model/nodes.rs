@@ -47,7 +47,11 @@ impl AngleGrid {
     #[inline]
     pub fn crossings(&self, from: f64, to: f64) -> impl Iterator<Item = (i64, f64)> + use<> {
         let (a, b) = (self.floor(from), self.floor(to));
-        let (lo, hi, forward) = if b > a { (a + 1, b, true) } else { (b + 1, a, false) };
+        let (lo, hi, forward) = if b > a {
+            (a + 1, b, true)
+        } else {
+            (b + 1, a, false)
+        };
         let count = if a == b || from == to { 0 } else { hi - lo + 1 };
         let (span, delta) = (to - from, self.delta);
         (0..count).map(move |i| {

@@ -78,7 +78,9 @@ pub struct Params {
     /// the paper; see docs/model.md).
     pub k_p: f64,
     /// Extra viscous damping of a blade in lateral contact, N s/m, acting on the normal
-    /// velocity while the lateral depth is positive. 0 = the literal equations.
+    /// velocity while the lateral depth is positive. Not in the paper: an added
+    /// assumption that keeps the lateral motion bounded (docs/model.md); 0 = the literal
+    /// equations, whose lateral motion grows without bound at 40-120 r/min.
     pub c_contact: f64,
     /// Number of blades, 1..=16, equally spaced.
     pub n_blades: u32,
@@ -137,7 +139,7 @@ impl Default for Params {
             d_ac: 8.0e-3,
             d_lc: 2.0e-3,
             k_p: 1.0e9,
-            c_contact: 0.0,
+            c_contact: 1.0e6,
             n_blades: 4,
             regen_order: 12,
             angular_nodes: 7200,
@@ -164,9 +166,18 @@ pub enum ParamError {
     /// The value must not be negative.
     Negative { name: &'static str, value: f64 },
     /// The value lies outside its allowed range.
-    OutOfRange { name: &'static str, value: f64, min: f64, max: f64 },
+    OutOfRange {
+        name: &'static str,
+        value: f64,
+        min: f64,
+        max: f64,
+    },
     /// `angular_nodes` must be a multiple of the blade count.
-    NotMultipleOfBlades { name: &'static str, value: f64, n_blades: u32 },
+    NotMultipleOfBlades {
+        name: &'static str,
+        value: f64,
+        n_blades: u32,
+    },
     /// The value must be a whole number (or 0/1 for a switch).
     NotInteger { name: &'static str, value: f64 },
     /// No parameter has this name.
@@ -185,10 +196,19 @@ impl fmt::Display for ParamError {
             ParamError::Negative { name, value } => {
                 write!(f, "parameter {name} = {value} must not be negative")
             }
-            ParamError::OutOfRange { name, value, min, max } => {
+            ParamError::OutOfRange {
+                name,
+                value,
+                min,
+                max,
+            } => {
                 write!(f, "parameter {name} = {value} is outside {min}..={max}")
             }
-            ParamError::NotMultipleOfBlades { name, value, n_blades } => write!(
+            ParamError::NotMultipleOfBlades {
+                name,
+                value,
+                n_blades,
+            } => write!(
                 f,
                 "parameter {name} = {value} must be a multiple of the blade count {n_blades}"
             ),
@@ -277,11 +297,22 @@ pub static PARAMETERS: &[ParamInfo] = &[
     real!(l_lm, "m", "maximum lateral wear-flat length"),
     real!(d_ac, "m", "maximum axial depth of cut"),
     real!(d_lc, "m", "maximum lateral depth of cut"),
-    real!(k_p, "N/m", "penalty stiffness beyond the depth-of-cut limits"),
-    real!(c_contact, "N.s/m", "extra lateral contact damping (0 = literal model)"),
+    real!(
+        k_p,
+        "N/m",
+        "penalty stiffness beyond the depth-of-cut limits"
+    ),
+    real!(
+        c_contact,
+        "N.s/m",
+        "lateral contact damping, an added assumption (0 = literal model)"
+    ),
     integer!(n_blades, "number of equally spaced blades, 1..16"),
     integer!(regen_order, "regeneration order s of the lateral history"),
-    integer!(angular_nodes, "angular nodes per revolution of the histories"),
+    integer!(
+        angular_nodes,
+        "angular nodes per revolution of the histories"
+    ),
     real!(dt, "s", "internal fixed time step"),
     ParamInfo {
         name: "model",
@@ -292,7 +323,13 @@ pub static PARAMETERS: &[ParamInfo] = &[
             ModelKind::Dbtd => 0.0,
             ModelKind::Rgd => 1.0,
         },
-        set: |p, v| p.model = if v == 1.0 { ModelKind::Rgd } else { ModelKind::Dbtd },
+        set: |p, v| {
+            p.model = if v == 1.0 {
+                ModelKind::Rgd
+            } else {
+                ModelKind::Dbtd
+            }
+        },
     },
     ParamInfo {
         name: "lateral_cutting",
@@ -311,7 +348,13 @@ pub static PARAMETERS: &[ParamInfo] = &[
             StartMode::Steady => 0.0,
             StartMode::Rest => 1.0,
         },
-        set: |p, v| p.start = if v == 1.0 { StartMode::Rest } else { StartMode::Steady },
+        set: |p, v| {
+            p.start = if v == 1.0 {
+                StartMode::Rest
+            } else {
+                StartMode::Steady
+            }
+        },
     },
     real!(x0, "m", "initial lateral offset of the bit centre, x"),
     real!(y0, "m", "initial lateral offset of the bit centre, y"),
@@ -327,18 +370,31 @@ impl ParamInfo {
     /// Checks a raw value against this parameter's kind before it is stored.
     fn check_kind(&self, value: f64) -> Result<(), ParamError> {
         if !value.is_finite() {
-            return Err(ParamError::NotFinite { name: self.name, value });
+            return Err(ParamError::NotFinite {
+                name: self.name,
+                value,
+            });
         }
         match self.kind {
             ParamKind::Real => Ok(()),
-            ParamKind::Integer if value.fract() == 0.0 && (0.0..=u32::MAX as f64).contains(&value) => {
+            ParamKind::Integer
+                if value.fract() == 0.0 && (0.0..=u32::MAX as f64).contains(&value) =>
+            {
                 if matches!(self.name, "model" | "start") && value > 1.0 {
-                    return Err(ParamError::OutOfRange { name: self.name, value, min: 0.0, max: 1.0 });
+                    return Err(ParamError::OutOfRange {
+                        name: self.name,
+                        value,
+                        min: 0.0,
+                        max: 1.0,
+                    });
                 }
                 Ok(())
             }
             ParamKind::Boolean if value == 0.0 || value == 1.0 => Ok(()),
-            _ => Err(ParamError::NotInteger { name: self.name, value }),
+            _ => Err(ParamError::NotInteger {
+                name: self.name,
+                value,
+            }),
         }
     }
 }
@@ -371,7 +427,10 @@ impl Params {
         for info in PARAMETERS {
             let value = (info.get)(self);
             if !value.is_finite() {
-                return Err(ParamError::NotFinite { name: info.name, value });
+                return Err(ParamError::NotFinite {
+                    name: info.name,
+                    value,
+                });
             }
         }
         let positive = [
@@ -415,16 +474,31 @@ impl Params {
         }
         let n = self.n_blades as f64;
         if !(1..=MAX_BLADES as u32).contains(&self.n_blades) {
-            return Err(ParamError::OutOfRange { name: "n_blades", value: n, min: 1.0, max: MAX_BLADES as f64 });
+            return Err(ParamError::OutOfRange {
+                name: "n_blades",
+                value: n,
+                min: 1.0,
+                max: MAX_BLADES as f64,
+            });
         }
         if !(1..=1000).contains(&self.regen_order) {
             let value = self.regen_order as f64;
-            return Err(ParamError::OutOfRange { name: "regen_order", value, min: 1.0, max: 1000.0 });
+            return Err(ParamError::OutOfRange {
+                name: "regen_order",
+                value,
+                min: 1.0,
+                max: 1000.0,
+            });
         }
         let nodes = self.angular_nodes;
         if !(64..=1_000_000).contains(&nodes) {
             let value = nodes as f64;
-            return Err(ParamError::OutOfRange { name: "angular_nodes", value, min: 64.0, max: 1e6 });
+            return Err(ParamError::OutOfRange {
+                name: "angular_nodes",
+                value,
+                min: 64.0,
+                max: 1e6,
+            });
         }
         if nodes % self.n_blades != 0 {
             return Err(ParamError::NotMultipleOfBlades {
@@ -434,16 +508,31 @@ impl Params {
             });
         }
         if self.dt > 0.01 {
-            return Err(ParamError::OutOfRange { name: "dt", value: self.dt, min: 0.0, max: 0.01 });
+            return Err(ParamError::OutOfRange {
+                name: "dt",
+                value: self.dt,
+                min: 0.0,
+                max: 0.01,
+            });
         }
         for (name, value) in [("x0", self.x0), ("y0", self.y0)] {
             if value.abs() >= self.d_lc {
                 let max = self.d_lc;
-                return Err(ParamError::OutOfRange { name, value, min: -max, max });
+                return Err(ParamError::OutOfRange {
+                    name,
+                    value,
+                    min: -max,
+                    max,
+                });
             }
         }
         if self.omega0.abs() > 100.0 {
-            return Err(ParamError::OutOfRange { name: "omega0", value: self.omega0, min: -100.0, max: 100.0 });
+            return Err(ParamError::OutOfRange {
+                name: "omega0",
+                value: self.omega0,
+                min: -100.0,
+                max: 100.0,
+            });
         }
         Ok(())
     }

@@ -45,11 +45,17 @@ impl fmt::Display for SnapshotError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             SnapshotError::Truncated { len, needed } => {
-                write!(f, "state of {len} bytes is truncated ({needed} bytes needed)")
+                write!(
+                    f,
+                    "state of {len} bytes is truncated ({needed} bytes needed)"
+                )
             }
             SnapshotError::BadMagic => write!(f, "bytes are not a dbtd state (bad magic)"),
             SnapshotError::Version { found, expected } => {
-                write!(f, "state format version {found} is not the supported version {expected}")
+                write!(
+                    f,
+                    "state format version {found} is not the supported version {expected}"
+                )
             }
             SnapshotError::Kind { found, expected } => {
                 write!(f, "state holds kind {found}, expected kind {expected}")
@@ -79,7 +85,10 @@ pub fn encode<T: Serialize>(kind: SnapshotKind, value: &T) -> Vec<u8> {
 /// Decodes a snapshot of `kind`, checking magic, version, kind, length and checksum.
 pub fn decode<T: DeserializeOwned>(kind: SnapshotKind, bytes: &[u8]) -> Result<T, SnapshotError> {
     if bytes.len() < HEADER + 4 {
-        return Err(SnapshotError::Truncated { len: bytes.len(), needed: HEADER + 4 });
+        return Err(SnapshotError::Truncated {
+            len: bytes.len(),
+            needed: HEADER + 4,
+        });
     }
     if &bytes[..8] != MAGIC {
         return Err(SnapshotError::BadMagic);
@@ -87,16 +96,25 @@ pub fn decode<T: DeserializeOwned>(kind: SnapshotKind, bytes: &[u8]) -> Result<T
     let u32_at = |i: usize| u32::from_le_bytes(bytes[i..i + 4].try_into().expect("4 bytes"));
     let version = u32_at(8);
     if version != FORMAT_VERSION {
-        return Err(SnapshotError::Version { found: version, expected: FORMAT_VERSION });
+        return Err(SnapshotError::Version {
+            found: version,
+            expected: FORMAT_VERSION,
+        });
     }
     let found = u32_at(12);
     if found != kind as u32 {
-        return Err(SnapshotError::Kind { found, expected: kind as u32 });
+        return Err(SnapshotError::Kind {
+            found,
+            expected: kind as u32,
+        });
     }
     let len = u64::from_le_bytes(bytes[16..24].try_into().expect("8 bytes"));
     let needed = (HEADER as u64).saturating_add(len).saturating_add(4);
     if (bytes.len() as u64) != needed {
-        return Err(SnapshotError::Truncated { len: bytes.len(), needed: needed.min(usize::MAX as u64) as usize });
+        return Err(SnapshotError::Truncated {
+            len: bytes.len(),
+            needed: needed.min(usize::MAX as u64) as usize,
+        });
     }
     let end = HEADER + len as usize;
     if crc32fast::hash(&bytes[..end]) != u32_at(end) {
@@ -124,7 +142,9 @@ impl crate::model::Model {
     /// A model from a snapshot made by [`crate::model::Model::save_state`].
     pub fn load_state(bytes: &[u8]) -> Result<Self, SnapshotError> {
         let mut m: Self = decode(SnapshotKind::Model, bytes)?;
-        m.params().validate().map_err(|e| SnapshotError::Invalid(e.to_string()))?;
+        m.params()
+            .validate()
+            .map_err(|e| SnapshotError::Invalid(e.to_string()))?;
         m.rebuild();
         Ok(m)
     }
@@ -139,7 +159,9 @@ impl crate::model::BitRock {
     /// An interaction from a snapshot made by [`crate::model::BitRock::save_state`].
     pub fn load_state(bytes: &[u8]) -> Result<Self, SnapshotError> {
         let mut b: Self = decode(SnapshotKind::BitRock, bytes)?;
-        b.params().validate().map_err(|e| SnapshotError::Invalid(e.to_string()))?;
+        b.params()
+            .validate()
+            .map_err(|e| SnapshotError::Invalid(e.to_string()))?;
         b.rebuild();
         Ok(b)
     }

@@ -24,7 +24,11 @@ impl AxialProfile {
     /// A profile from `height(a)` for every global node a.
     pub fn new(grid: AngleGrid, n_blades: u32, height: impl Fn(i64) -> f64) -> Self {
         let u = (0..grid.per_rev).map(height).collect();
-        AxialProfile { grid, n_blades: n_blades as i64, u }
+        AxialProfile {
+            grid,
+            n_blades: n_blades as i64,
+            u,
+        }
     }
 
     /// Global node index of blade `i` standing at rotation node `k`.

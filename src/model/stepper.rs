@@ -37,7 +37,13 @@ pub struct Inputs {
 impl Inputs {
     /// Constant inputs.
     pub fn constant(omega0: f64, v0: f64, w0: f64) -> Inputs {
-        Inputs { omega0, v0, w0, rates: [0.0; 3], t_ref: 0.0 }
+        Inputs {
+            omega0,
+            v0,
+            w0,
+            rates: [0.0; 3],
+            t_ref: 0.0,
+        }
     }
 
     /// (omega0, v0, w0) at time t.
@@ -47,7 +53,11 @@ impl Inputs {
             return (self.omega0, self.v0, self.w0);
         }
         let dt = t - self.t_ref;
-        (self.omega0 + self.rates[0] * dt, self.v0 + self.rates[1] * dt, self.w0 + self.rates[2] * dt)
+        (
+            self.omega0 + self.rates[0] * dt,
+            self.v0 + self.rates[1] * dt,
+            self.w0 + self.rates[2] * dt,
+        )
     }
 }
 
@@ -92,19 +102,42 @@ pub enum ModelError {
     BadDuration { value: f64 },
     /// The step produced a non-finite state; the model is left at `time`.
     NonFinite { time: f64, variable: &'static str },
+    /// The bit centre left the hole: its offset exceeds half the bit radius (the lateral
+    /// motion is unbounded, as with the literal equations at low speed); the model is left
+    /// at `time`.
+    LateralRunaway { time: f64, offset: f64 },
+    /// The axial spring stretched by more than a metre beyond its static stretch: a bit
+    /// bounce that grows without bound (seen with the single-delay RGD model after a
+    /// violent start); the model is left at `time`.
+    AxialRunaway { time: f64, stretch: f64 },
 }
 
 impl fmt::Display for ModelError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             ModelError::Param(e) => e.fmt(f),
-            ModelError::BadInput { name, value } => write!(f, "input {name} = {value} is not a finite number"),
+            ModelError::BadInput { name, value } => {
+                write!(f, "input {name} = {value} is not a finite number")
+            }
             ModelError::BadDuration { value } => {
                 write!(f, "duration {value} s must be finite and positive")
             }
             ModelError::NonFinite { time, variable } => {
-                write!(f, "the step from t = {time} s made {variable} non-finite; the state was kept")
+                write!(
+                    f,
+                    "the step from t = {time} s made {variable} non-finite; the state was kept"
+                )
             }
+            ModelError::LateralRunaway { time, offset } => write!(
+                f,
+                "at t = {time} s the bit centre is {:.1} mm off the hole axis, more than half the bit radius: \
+                 the lateral motion is unbounded (with the literal model, set c_contact > 0)",
+                offset * 1e3
+            ),
+            ModelError::AxialRunaway { time, stretch } => write!(
+                f,
+                "at t = {time} s the axial spring is stretched {stretch:.3} m: the bit bounce grows without bound"
+            ),
         }
     }
 }
@@ -178,7 +211,14 @@ impl Model {
     pub fn new(params: Params) -> Result<Model, ParamError> {
         params.validate()?;
         let p = params;
-        let mut state = BitState { kin: Kinematics { x: p.x0, y: p.y0, ..Default::default() }, ..Default::default() };
+        let mut state = BitState {
+            kin: Kinematics {
+                x: p.x0,
+                y: p.y0,
+                ..Default::default()
+            },
+            ..Default::default()
+        };
         if p.model == ModelKind::Rgd {
             state.kin.x = 0.0;
             state.kin.y = 0.0;
@@ -237,7 +277,11 @@ impl Model {
         if !t.is_finite() {
             return Err(ModelError::BadDuration { value: t });
         }
-        self.clock = Clock { start: t, steps: 0, extra: 0.0 };
+        self.clock = Clock {
+            start: t,
+            steps: 0,
+            extra: 0.0,
+        };
         self.inputs.t_ref = t;
         Ok(())
     }
@@ -254,18 +298,34 @@ impl Model {
     }
 
     /// Sets inputs that vary linearly from now on with the given rates (per second).
-    pub fn set_inputs_with_rates(&mut self, omega0: f64, v0: f64, w0: f64, rates: [f64; 3]) -> Result<(), ModelError> {
+    pub fn set_inputs_with_rates(
+        &mut self,
+        omega0: f64,
+        v0: f64,
+        w0: f64,
+        rates: [f64; 3],
+    ) -> Result<(), ModelError> {
         for (name, value) in [("omega0", omega0), ("v0", v0), ("w0", w0)] {
             if !value.is_finite() {
                 return Err(ModelError::BadInput { name, value });
             }
         }
-        for (name, value) in [("omega0 rate", rates[0]), ("v0 rate", rates[1]), ("w0 rate", rates[2])] {
+        for (name, value) in [
+            ("omega0 rate", rates[0]),
+            ("v0 rate", rates[1]),
+            ("w0 rate", rates[2]),
+        ] {
             if !value.is_finite() {
                 return Err(ModelError::BadInput { name, value });
             }
         }
-        self.inputs = Inputs { omega0, v0, w0, rates, t_ref: self.time() };
+        self.inputs = Inputs {
+            omega0,
+            v0,
+            w0,
+            rates,
+            t_ref: self.time(),
+        };
         Ok(())
     }
 
@@ -293,7 +353,8 @@ impl Model {
     /// Loads on the rock at the current state and inputs.
     pub fn loads(&self) -> Loads {
         let (f, t) = self.drive(self.time());
-        self.contact.resolve(self.state.kin.omega, self.state.kin.vz, f, t)
+        self.contact
+            .resolve(self.state.kin.omega, self.state.kin.vz, f, t)
     }
 
     /// One internal step of length `dt` (the parameter).
@@ -351,8 +412,20 @@ impl Model {
         if let Some((variable, _)) = checks.iter().find(|(_, v)| !v.is_finite()) {
             return Err(ModelError::NonFinite { time: t0, variable });
         }
+        let offset = k1.x.hypot(k1.y);
+        if offset > 0.5 * p.r {
+            return Err(ModelError::LateralRunaway { time: t0, offset });
+        }
+        let stretch = k1.z - z_hook;
+        if stretch.abs() > 1.0 + p.w0.abs() / p.k_a {
+            return Err(ModelError::AxialRunaway { time: t0, stretch });
+        }
         let contact = self.bit.evaluate_after_commit(&k0, &k1, &self.contact);
-        self.state = BitState { kin: k1, phi, z_hook };
+        self.state = BitState {
+            kin: k1,
+            phi,
+            z_hook,
+        };
         self.contact = contact;
         let mask = self.contact_mask();
         self.contact_events += (mask & !self.in_contact).count_ones() as u64;
@@ -426,7 +499,12 @@ impl Model {
 impl BitRock {
     /// Commits the step from `from` to `to` (during which `acting` acted) and evaluates
     /// the interaction at the new state.
-    pub fn evaluate_after_commit(&mut self, from: &Kinematics, to: &Kinematics, acting: &Contact) -> Contact {
+    pub fn evaluate_after_commit(
+        &mut self,
+        from: &Kinematics,
+        to: &Kinematics,
+        acting: &Contact,
+    ) -> Contact {
         self.commit(from, to, acting);
         self.evaluate(to)
     }

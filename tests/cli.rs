@@ -1,0 +1,223 @@
+//! The command-line tool: good runs write what they promise, bad input gets a clear
+//! message and a non-zero exit, never a panic.
+
+use std::process::Command;
+
+fn dbtd(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_dbtd"))
+        .args(args)
+        .output()
+        .expect("run dbtd");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into(),
+        String::from_utf8_lossy(&out.stderr).into(),
+    )
+}
+
+#[test]
+fn simulate_writes_csv_with_units_and_the_json_summary() {
+    let dir = std::env::temp_dir().join(format!("dbtd-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (csv, json) = (dir.join("run.csv"), dir.join("run.json"));
+    let (ok, stdout, stderr) = dbtd(&[
+        "simulate",
+        "--duration",
+        "4",
+        "--rpm",
+        "60",
+        "--out",
+        csv.to_str().unwrap(),
+        "--summary",
+        json.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    assert!(stdout.contains("mean ROP"), "{stdout}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let header = text.lines().next().unwrap();
+    assert!(
+        header.starts_with("time [s],x [m]")
+            && header.contains("omega [rad/s]")
+            && header.contains("d_l4 [m]")
+    );
+    assert_eq!(text.lines().count(), 1 + 4001);
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    for key in [
+        "mean_rop_m_per_h",
+        "mean_rpm",
+        "steady_depth_mm",
+        "stick_fraction",
+        "ssi",
+        "ssfi",
+        "lvii",
+        "f_torsional_hz",
+        "f_axial_hz",
+        "f_lateral_hz",
+        "whirl",
+        "wall_seconds",
+        "steps",
+    ] {
+        assert!(v.get(key).is_some(), "summary lacks {key}");
+    }
+    assert_eq!(v["steps"], 20000);
+    assert!((v["steady_depth_mm"].as_f64().unwrap() - 1.25).abs() < 1e-9);
+    assert!((v["rpm_input"].as_f64().unwrap() - 60.0).abs() < 1e-9);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn parameter_files_and_set_are_applied_in_order() {
+    let dir = std::env::temp_dir().join(format!("dbtd-cli-p-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let toml = dir.join("p.toml");
+    std::fs::write(&toml, "model = \"rgd\"\nomega0 = 12.566370614359172\n").unwrap();
+    let json = dir.join("s.json");
+    let (ok, _, stderr) = dbtd(&[
+        "simulate",
+        "--params",
+        toml.to_str().unwrap(),
+        "--duration",
+        "2",
+        "--set",
+        "v0=0.01",
+        "-q",
+        "--summary",
+        json.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(v["model"], "rgd");
+    assert!((v["rpm_input"].as_f64().unwrap() - 120.0).abs() < 1e-9);
+    assert!((v["rop_input_m_per_h"].as_f64().unwrap() - 36.0).abs() < 1e-9);
+    let jfile = dir.join("p.json");
+    std::fs::write(&jfile, r#"{"n_blades": 3, "angular_nodes": 3600}"#).unwrap();
+    let (ok, _, stderr) = dbtd(&[
+        "simulate",
+        "--params",
+        jfile.to_str().unwrap(),
+        "--duration",
+        "1",
+        "-q",
+    ]);
+    assert!(ok, "{stderr}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn bad_input_is_refused_with_a_message() {
+    let dir = std::env::temp_dir().join(format!("dbtd-cli-b-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad_toml = dir.join("bad.toml");
+    std::fs::write(&bad_toml, "m = \"heavy\"\n").unwrap();
+    let unknown = dir.join("unknown.json");
+    std::fs::write(&unknown, r#"{"mass": 3}"#).unwrap();
+    let cases: Vec<(Vec<String>, &str)> = vec![
+        (
+            vec!["simulate".into(), "--rpm".into(), "abc".into()],
+            "invalid value",
+        ),
+        (
+            vec!["simulate".into(), "--set".into(), "foo=1".into()],
+            "no parameter is named \"foo\"",
+        ),
+        (
+            vec!["simulate".into(), "--set".into(), "m=-1".into()],
+            "parameter m = -1 must be greater than zero",
+        ),
+        (
+            vec!["simulate".into(), "--set".into(), "m".into()],
+            "expected NAME=VALUE",
+        ),
+        (
+            vec!["simulate".into(), "--set".into(), "m=x".into()],
+            "is not a number",
+        ),
+        (
+            vec![
+                "simulate".into(),
+                "--set".into(),
+                "n_blades=20".into(),
+                "--set".into(),
+                "angular_nodes=7200".into(),
+            ],
+            "n_blades = 20",
+        ),
+        (
+            vec!["simulate".into(), "--rpm".into(), "NaN".into()],
+            "--rpm NaN is not a finite number",
+        ),
+        (
+            vec!["simulate".into(), "--duration".into(), "-1".into()],
+            "--duration",
+        ),
+        (
+            vec!["simulate".into(), "--duration".into(), "0".into()],
+            "--duration 0 must be a positive",
+        ),
+        (
+            vec![
+                "simulate".into(),
+                "--params".into(),
+                "/nonexistent/p.toml".into(),
+            ],
+            "cannot read",
+        ),
+        (
+            vec![
+                "simulate".into(),
+                "--params".into(),
+                bad_toml.to_string_lossy().into(),
+            ],
+            "bad parameter file",
+        ),
+        (
+            vec![
+                "simulate".into(),
+                "--params".into(),
+                unknown.to_string_lossy().into(),
+            ],
+            "unknown field",
+        ),
+        (
+            vec![
+                "simulate".into(),
+                "--out".into(),
+                "/nonexistent/dir/x.csv".into(),
+                "--duration".into(),
+                "1".into(),
+            ],
+            "cannot create",
+        ),
+        (
+            vec!["simulate".into(), "--model".into(), "xyz".into()],
+            "invalid value",
+        ),
+        (vec!["frobnicate".into()], "unrecognized subcommand"),
+    ];
+    for (args, expected) in cases {
+        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+        let (ok, _, stderr) = dbtd(&refs);
+        assert!(!ok, "{args:?} should fail");
+        assert!(stderr.contains(expected), "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{args:?} panicked: {stderr}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_runaway_case_fails_cleanly() {
+    let (ok, _, stderr) = dbtd(&["simulate", "--literal", "--duration", "60", "-q"]);
+    assert!(!ok);
+    assert!(stderr.contains("lateral motion is unbounded"), "{stderr}");
+}
+
+#[test]
+fn params_lists_every_parameter() {
+    let (ok, stdout, _) = dbtd(&["params"]);
+    assert!(ok);
+    for info in dbtd::model::PARAMETERS {
+        assert!(stdout.contains(info.name), "{}", info.name);
+    }
+}
