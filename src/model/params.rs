@@ -139,7 +139,7 @@ impl Default for Params {
             d_ac: 8.0e-3,
             d_lc: 2.0e-3,
             k_p: 1.0e9,
-            c_contact: 1.0e6,
+            c_contact: 3.0e6,
             n_blades: 4,
             regen_order: 12,
             angular_nodes: 7200,

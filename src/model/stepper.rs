@@ -180,15 +180,16 @@ pub struct Outputs {
     pub stuck: bool,
     /// The axial motion is stuck.
     pub stuck_axial: bool,
-    /// Lateral contact events so far (a blade's lateral depth rising above
-    /// [`CONTACT_THRESHOLD`] from below it).
+    /// Lateral contact events so far: a blade out of contact (lateral depth at or below
+    /// zero) coming into contact (depth above [`CONTACT_THRESHOLD`]).
     pub contact_events: u64,
     /// Blades currently in lateral contact.
     pub blades_in_contact: u32,
 }
 
-/// Lateral depth above which a blade counts as touching the wall, m.
-pub const CONTACT_THRESHOLD: f64 = 1e-9;
+/// Lateral depth above which a blade out of contact comes into contact, m. It stays in
+/// contact until its depth falls to zero or below (hysteresis: grazing does not count).
+pub const CONTACT_THRESHOLD: f64 = 1e-6;
 
 /// The DBTD (or RGD) model: parameters, state, inputs and history.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -242,7 +243,7 @@ impl Model {
             contact: Contact::default(),
         };
         m.contact = m.bit.evaluate(&m.state.kin);
-        m.in_contact = m.contact_mask();
+        m.in_contact = m.contact_mask(0);
         Ok(m)
     }
 
@@ -329,10 +330,13 @@ impl Model {
         Ok(())
     }
 
-    fn contact_mask(&self) -> u32 {
+    /// Blades in lateral contact after the current evaluation, given those before.
+    fn contact_mask(&self, before: u32) -> u32 {
         let mut mask = 0;
         for i in 0..self.contact.n {
-            if self.contact.d_l[i] > CONTACT_THRESHOLD {
+            let d = self.contact.d_l[i];
+            let was = before & (1 << i) != 0;
+            if d > CONTACT_THRESHOLD || (was && d > 0.0) {
                 mask |= 1 << i;
             }
         }
@@ -427,7 +431,7 @@ impl Model {
             z_hook,
         };
         self.contact = contact;
-        let mask = self.contact_mask();
+        let mask = self.contact_mask(self.in_contact);
         self.contact_events += (mask & !self.in_contact).count_ones() as u64;
         self.in_contact = mask;
         Ok(())
