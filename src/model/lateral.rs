@@ -103,17 +103,32 @@ pub struct LateralHistory {
 }
 
 /// Distance along the ray `c + rho e` (rho > 0) to the segment p0-p1, if they meet.
+/// Misses are decided without a division.
 #[inline]
 fn ray_hit(c: [f64; 2], e: [f64; 2], p0: [f64; 2], p1: [f64; 2]) -> Option<f64> {
     let w = [p1[0] - p0[0], p1[1] - p0[1]];
     let den = e[0] * w[1] - e[1] * w[0];
-    if den == 0.0 {
-        return None;
-    }
     let a = [p0[0] - c[0], p0[1] - c[1]];
-    let u = (a[0] * e[1] - a[1] * e[0]) / den;
-    let rho = (a[0] * w[1] - a[1] * w[0]) / den;
-    ((0.0..=1.0).contains(&u) && rho > 0.0).then_some(rho)
+    // u = un / den in [0, 1] and rho = rn / den > 0.
+    let un = a[0] * e[1] - a[1] * e[0];
+    let rn = a[0] * w[1] - a[1] * w[0];
+    let inside = if den > 0.0 {
+        un >= 0.0 && un <= den && rn > 0.0
+    } else if den < 0.0 {
+        un <= 0.0 && un >= den && rn < 0.0
+    } else {
+        false
+    };
+    inside.then(|| rn / den)
+}
+
+/// Reads the first cache line of `slice` so that a later access finds it in cache (a safe
+/// stand-in for a prefetch: the value is discarded).
+#[inline]
+fn touch(slice: &[Entry]) {
+    if let Some(e) = slice.first() {
+        std::hint::black_box(e.hi);
+    }
 }
 
 /// Wraps an angle into [0, 2 pi).
@@ -434,6 +449,9 @@ impl LateralHistory {
         let (b0, b1) = ((lo / w).floor() as i64, (top / w).floor() as i64);
         let mut best = f64::NEG_INFINITY;
         let mut best_r = f64::NEG_INFINITY;
+        // The blades sweep forward: warm the next buckets for the coming steps.
+        let ahead = (b1 + 1).rem_euclid(nb) as usize;
+        touch(self.bucket(ahead));
         for b in b0..=b1.min(b0 + nb - 1) {
             for entry in self.bucket(b.rem_euclid(nb) as usize) {
                 if entry.hi <= best_r {
