@@ -8,3 +8,4 @@ pub mod capi;
 pub mod fmi2;
 pub mod model;
 pub mod run;
+pub mod sweep;

@@ -221,3 +221,76 @@ fn params_lists_every_parameter() {
         assert!(stdout.contains(info.name), "{}", info.name);
     }
 }
+
+#[test]
+fn sweep_runs_every_case_records_failures_and_resumes() {
+    let dir = std::env::temp_dir().join(format!("dbtd-cli-s-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("map.csv");
+    let args = [
+        "sweep",
+        "--rpm",
+        "40:60:20",
+        "--model",
+        "dbtd,rgd",
+        "--vary",
+        "c_contact=0,3e6",
+        "--duration",
+        "12",
+        "--out",
+        csv.to_str().unwrap(),
+    ];
+    let (ok, stdout, stderr) = dbtd(&args);
+    assert!(ok, "{stderr}");
+    assert!(stdout.contains("8 cases run (2 failed)"), "{stdout}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 9);
+    assert!(
+        lines[0].starts_with("model,rpm,c_contact,mean_rop_m_per_h")
+            && lines[0].ends_with(",error")
+    );
+    // The literal DBTD cases run away; their row carries the error, the others do not.
+    let failed: Vec<&&str> = lines[1..]
+        .iter()
+        .filter(|l| l.contains("lateral motion is unbounded"))
+        .collect();
+    assert_eq!(failed.len(), 2);
+    assert!(
+        failed
+            .iter()
+            .all(|l| l.starts_with("dbtd,") && l.contains(",0,"))
+    );
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("map.json")).unwrap()).unwrap();
+    assert_eq!(json.as_array().unwrap().len(), 8);
+    // Resume: nothing is run again, and a longer map runs only the new cases.
+    let (ok, stdout, _) = dbtd(&args);
+    assert!(
+        ok && stdout.contains("0 cases run") && stdout.contains("8 already"),
+        "{stdout}"
+    );
+    let mut more = args.to_vec();
+    more[2] = "40:80:20";
+    let (ok, stdout, _) = dbtd(&more);
+    assert!(
+        ok && stdout.contains("4 cases run") && stdout.contains("8 already"),
+        "{stdout}"
+    );
+    // Bad sweeps are refused.
+    for (bad, msg) in [
+        (
+            vec!["sweep", "--rpm", "60:30:10", "--out", "x.csv"],
+            "needs A <= B",
+        ),
+        (vec!["sweep", "--out", "x.csv"], "nothing to sweep"),
+        (
+            vec!["sweep", "--vary", "mass=1,2", "--out", "x.csv"],
+            "no parameter",
+        ),
+    ] {
+        let (ok, _, stderr) = dbtd(&bad);
+        assert!(!ok && stderr.contains(msg), "{bad:?}: {stderr}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -26,8 +26,48 @@ struct Cli {
 enum Command {
     /// Simulate one case and summarise it.
     Simulate(SimulateArgs),
+    /// Run a map of cases (ranges A:B:STEP or lists a,b,c) in parallel into a CSV.
+    Sweep(SweepArgs),
     /// List every parameter with its unit, default and description.
     Params,
+}
+
+#[derive(clap::Args)]
+#[command(allow_negative_numbers = true)]
+struct SweepArgs {
+    /// Models to run: dbtd, rgd or dbtd,rgd.
+    #[arg(long)]
+    model: Option<String>,
+    /// Top-drive speeds, r/min (A:B:STEP or a,b,c).
+    #[arg(long)]
+    rpm: Option<String>,
+    /// Hook speeds, m/h.
+    #[arg(long)]
+    rop: Option<String>,
+    /// Weights on bit, N.
+    #[arg(long)]
+    wob: Option<String>,
+    /// Sweep any parameter: NAME=A:B:STEP or NAME=a,b,c (repeatable).
+    #[arg(long = "vary", value_name = "NAME=VALUES")]
+    vary: Vec<String>,
+    /// Fix any parameter for every case (repeatable).
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    set: Vec<String>,
+    /// Parameter file (TOML or JSON) for every case.
+    #[arg(long, value_name = "FILE")]
+    params: Option<PathBuf>,
+    /// Simulated time per case, s.
+    #[arg(long, default_value_t = 60.0)]
+    duration: f64,
+    /// Parallel cases [default: all cores].
+    #[arg(long)]
+    jobs: Option<usize>,
+    /// Output CSV; the JSON goes beside it. An existing CSV is resumed.
+    #[arg(long, value_name = "FILE.csv")]
+    out: PathBuf,
+    /// No progress bar.
+    #[arg(long, short)]
+    quiet: bool,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -84,6 +124,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Simulate(args) => run_simulate(args),
+        Command::Sweep(args) => run_sweep(args),
         Command::Params => {
             print_params();
             Ok(())
@@ -225,6 +266,103 @@ fn run_simulate(args: SimulateArgs) -> Result<(), String> {
     }
     if !args.quiet {
         print_summary(&run.summary, &params);
+    }
+    Ok(())
+}
+
+fn run_sweep(args: SweepArgs) -> Result<(), String> {
+    use dbtd::sweep::Axis;
+    let mut base = match &args.params {
+        Some(path) => read_params_file(path)?,
+        None => Params::default(),
+    };
+    for item in &args.set {
+        let (name, value) = item
+            .split_once('=')
+            .ok_or_else(|| format!("--set {item:?}: expected NAME=VALUE"))?;
+        let value: f64 = value
+            .trim()
+            .parse()
+            .map_err(|_| format!("--set {item:?}: {value:?} is not a number"))?;
+        base.set(name.trim(), value).map_err(|e| e.to_string())?;
+    }
+    let mut axes = Vec::new();
+    for (name, text) in [
+        ("model", &args.model),
+        ("rpm", &args.rpm),
+        ("rop", &args.rop),
+        ("wob", &args.wob),
+    ] {
+        if let Some(t) = text {
+            axes.push(Axis::parse(name, t)?);
+        }
+    }
+    for item in &args.vary {
+        let (name, values) = item
+            .split_once('=')
+            .ok_or_else(|| format!("--vary {item:?}: expected NAME=VALUES"))?;
+        axes.push(Axis::parse(name.trim(), values)?);
+    }
+    if axes.is_empty() {
+        return Err("nothing to sweep: give --rpm, --wob, --rop, --model or --vary".into());
+    }
+    if !(args.duration.is_finite() && args.duration > 0.0) {
+        return Err(format!(
+            "--duration {} must be a positive number of seconds",
+            args.duration
+        ));
+    }
+    let jobs = args
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    if jobs == 0 {
+        return Err("--jobs must be at least 1".into());
+    }
+    let total: usize = axes.iter().map(|a| a.values.len()).product();
+    let json = args.out.with_extension("json");
+    let bar = (!args.quiet).then(|| {
+        let b = indicatif::ProgressBar::with_draw_target(
+            Some(total as u64),
+            indicatif::ProgressDrawTarget::stderr(),
+        );
+        b.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{spinner} sweep [{bar:40}] {pos}/{len} cases, eta {eta}",
+            )
+            .expect("valid template")
+            .progress_chars("=> "),
+        );
+        b
+    });
+    let started = std::time::Instant::now();
+    let outcome = dbtd::sweep::run_sweep(
+        base,
+        &axes,
+        args.duration,
+        jobs,
+        &args.out,
+        &json,
+        &|done, todo| {
+            if let Some(b) = &bar {
+                b.set_length(todo as u64);
+                b.set_position(done as u64);
+            }
+        },
+    )?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    if !args.quiet {
+        println!(
+            "dbtd sweep: {} cases run ({} failed), {} already in {}, {:.1} s on {} threads; JSON in {}",
+            outcome.ran,
+            outcome.failed,
+            outcome.skipped,
+            args.out.display(),
+            started.elapsed().as_secs_f64(),
+            jobs,
+            json.display()
+        );
     }
     Ok(())
 }

@@ -1,0 +1,362 @@
+//! Parameter sweeps: the cartesian product of value ranges, run in parallel, one CSV row
+//! per case (its inputs, then every key of the run summary, then the error if it failed),
+//! appended as each case finishes so that an interrupted sweep resumes where it stopped.
+
+use crate::model::{M_PER_H, Params, RPM};
+use crate::run::{RunConfig, simulate};
+use std::collections::HashSet;
+use std::io::Write;
+use std::path::Path;
+use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// Columns of the summary, in CSV order.
+pub const SUMMARY_COLUMNS: &[&str] = &[
+    "mean_rop_m_per_h",
+    "mean_rpm",
+    "steady_depth_mm",
+    "mean_depth_mm",
+    "stick_fraction",
+    "ssi",
+    "ssfi",
+    "ssfi_printed",
+    "lvii",
+    "contact_events",
+    "f_torsional_hz",
+    "f_axial_hz",
+    "f_lateral_hz",
+    "whirl",
+    "whirl_turns",
+    "max_lateral_mm",
+    "wall_seconds",
+    "steps",
+];
+
+/// One swept quantity: a parameter name (or `model`, `rpm`, `rop`, `wob`) and its values.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Axis {
+    /// Column name.
+    pub name: String,
+    /// Values in the order given (for `model`: 0 = DBTD, 1 = RGD).
+    pub values: Vec<f64>,
+}
+
+/// Parses `A:B:STEP` (B included when reached within a millionth of a step) or `a,b,c`.
+pub fn parse_values(name: &str, text: &str) -> Result<Vec<f64>, String> {
+    if name == "model" {
+        return text
+            .split(',')
+            .map(|m| match m.trim() {
+                "dbtd" => Ok(0.0),
+                "rgd" => Ok(1.0),
+                other => Err(format!("--model {other:?}: expected dbtd or rgd")),
+            })
+            .collect();
+    }
+    let num = |s: &str| -> Result<f64, String> {
+        let v: f64 = s
+            .trim()
+            .parse()
+            .map_err(|_| format!("{name}: {s:?} is not a number"))?;
+        if v.is_finite() {
+            Ok(v)
+        } else {
+            Err(format!("{name}: {s} is not finite"))
+        }
+    };
+    let parts: Vec<&str> = text.split(':').collect();
+    match parts.len() {
+        1 => text.split(',').map(num).collect(),
+        3 => {
+            let (a, b, step) = (num(parts[0])?, num(parts[1])?, num(parts[2])?);
+            if step <= 0.0 || b < a {
+                return Err(format!("{name}: range {text} needs A <= B and STEP > 0"));
+            }
+            let n = ((b - a) / step + 1e-6).floor() as usize;
+            if n > 1_000_000 {
+                return Err(format!("{name}: range {text} has too many values"));
+            }
+            Ok((0..=n).map(|i| a + i as f64 * step).collect())
+        }
+        _ => Err(format!(
+            "{name}: {text:?} is neither A:B:STEP nor a list a,b,c"
+        )),
+    }
+}
+
+/// Applies one axis value to the parameters.
+fn apply(p: &mut Params, name: &str, value: f64) -> Result<(), String> {
+    match name {
+        "rpm" => p.omega0 = value * RPM,
+        "rop" => p.v0 = value * M_PER_H,
+        "wob" => p.w0 = value,
+        other => p.set(other, value).map_err(|e| e.to_string())?,
+    }
+    Ok(())
+}
+
+/// Text of a value in the CSV (models by name, numbers in shortest round-trip form).
+fn cell(name: &str, value: f64) -> String {
+    if name == "model" {
+        if value == 1.0 {
+            "rgd".into()
+        } else {
+            "dbtd".into()
+        }
+    } else {
+        format!("{value}")
+    }
+}
+
+/// All cases: the cartesian product of the axes, first axis slowest.
+pub fn cases(axes: &[Axis]) -> Vec<Vec<f64>> {
+    let mut out = vec![Vec::new()];
+    for axis in axes {
+        out = out
+            .into_iter()
+            .flat_map(|prefix| {
+                axis.values.iter().map(move |&v| {
+                    let mut c = prefix.clone();
+                    c.push(v);
+                    c
+                })
+            })
+            .collect();
+    }
+    out
+}
+
+/// What a sweep did.
+#[derive(Debug, Default)]
+pub struct Outcome {
+    /// Cases run now.
+    pub ran: usize,
+    /// Cases found in the CSV already and skipped.
+    pub skipped: usize,
+    /// Cases that failed (recorded with their error).
+    pub failed: usize,
+}
+
+/// Runs every case of `axes` over `base` for `duration` s on `jobs` threads, appending rows
+/// to `csv_path` and finally writing all rows as JSON to `json_path`. `progress(done,
+/// total)` is called after each case.
+pub fn run_sweep(
+    base: Params,
+    axes: &[Axis],
+    duration: f64,
+    jobs: usize,
+    csv_path: &Path,
+    json_path: &Path,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Outcome, String> {
+    let names: Vec<&str> = axes.iter().map(|a| a.name.as_str()).collect();
+    let header: Vec<String> = names
+        .iter()
+        .map(|s| s.to_string())
+        .chain(SUMMARY_COLUMNS.iter().map(|s| s.to_string()))
+        .chain(["error".into()])
+        .collect();
+    let header_line = header.join(",");
+    // Resume: the cases already written (by their input cells).
+    let mut done = HashSet::new();
+    let existing = std::fs::read_to_string(csv_path).ok();
+    if let Some(text) = &existing {
+        let mut lines = text.lines();
+        match lines.next() {
+            Some(h) if h == header_line => {}
+            Some(_) => {
+                return Err(format!(
+                    "{} exists with other columns; choose another --out",
+                    csv_path.display()
+                ));
+            }
+            None => {}
+        }
+        for line in lines.filter(|l| !l.trim().is_empty()) {
+            let key: Vec<&str> = line.split(',').take(names.len()).collect();
+            done.insert(key.join(","));
+        }
+    }
+    let all = cases(axes);
+    let key_of = |c: &[f64]| {
+        names
+            .iter()
+            .zip(c)
+            .map(|(n, v)| cell(n, *v))
+            .collect::<Vec<_>>()
+            .join(",")
+    };
+    let todo: Vec<Vec<f64>> = all
+        .iter()
+        .filter(|c| !done.contains(&key_of(c)))
+        .cloned()
+        .collect();
+    let mut file = std::fs::OpenOptions::new()
+        .create(true)
+        .append(true)
+        .open(csv_path)
+        .map_err(|e| format!("cannot open {}: {e}", csv_path.display()))?;
+    if existing.as_deref().is_none_or(|t| t.is_empty()) {
+        writeln!(file, "{header_line}").map_err(|e| e.to_string())?;
+    }
+    let file = Mutex::new(file);
+    let next = AtomicUsize::new(0);
+    let finished = AtomicUsize::new(0);
+    let failed = AtomicUsize::new(0);
+    let write_error = Mutex::new(None::<String>);
+    std::thread::scope(|scope| {
+        for _ in 0..jobs.max(1).min(todo.len().max(1)) {
+            scope.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(case) = todo.get(i) else { break };
+                    let (row, ok) = run_case(base, &names, case, duration);
+                    if !ok {
+                        failed.fetch_add(1, Ordering::Relaxed);
+                    }
+                    let mut f = file.lock().expect("csv lock");
+                    if let Err(e) = writeln!(f, "{row}").and_then(|_| f.flush()) {
+                        *write_error.lock().expect("error lock") = Some(e.to_string());
+                    }
+                    drop(f);
+                    let n = finished.fetch_add(1, Ordering::Relaxed) + 1;
+                    progress(n, todo.len());
+                }
+            });
+        }
+    });
+    if let Some(e) = write_error.into_inner().expect("error lock") {
+        return Err(format!("writing {}: {e}", csv_path.display()));
+    }
+    write_json(csv_path, json_path)?;
+    Ok(Outcome {
+        ran: todo.len(),
+        skipped: all.len() - todo.len(),
+        failed: failed.into_inner(),
+    })
+}
+
+/// Runs one case and formats its CSV row (the error column quoted, empty on success);
+/// the flag says whether it succeeded.
+fn run_case(base: Params, names: &[&str], case: &[f64], duration: f64) -> (String, bool) {
+    let inputs: Vec<String> = names.iter().zip(case).map(|(n, v)| cell(n, *v)).collect();
+    let mut p = base;
+    let result = names
+        .iter()
+        .zip(case)
+        .try_for_each(|(n, v)| apply(&mut p, n, *v))
+        .and_then(|_| p.validate().map_err(|e| e.to_string()))
+        .and_then(|_| {
+            simulate(p, RunConfig::new(duration), None, |_| {}).map_err(|e| e.to_string())
+        });
+    match result {
+        Ok(run) => {
+            let v = serde_json::to_value(&run.summary).expect("summary serializes");
+            let cells: Vec<String> = SUMMARY_COLUMNS
+                .iter()
+                .map(|k| match &v[k] {
+                    serde_json::Value::String(s) => s.clone(),
+                    other => other.to_string(),
+                })
+                .collect();
+            (format!("{},{},", inputs.join(","), cells.join(",")), true)
+        }
+        Err(e) => {
+            let empty = vec![String::new(); SUMMARY_COLUMNS.len()];
+            (
+                format!(
+                    "{},{},\"{}\"",
+                    inputs.join(","),
+                    empty.join(","),
+                    e.replace('"', "'")
+                ),
+                false,
+            )
+        }
+    }
+}
+
+/// Writes the CSV's rows as a JSON array of objects (numbers as numbers).
+fn write_json(csv_path: &Path, json_path: &Path) -> Result<(), String> {
+    let text = std::fs::read_to_string(csv_path).map_err(|e| e.to_string())?;
+    let mut lines = text.lines();
+    let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
+    let rows: Vec<serde_json::Value> = lines
+        .filter(|l| !l.trim().is_empty())
+        .map(|line| {
+            let (cells, error) = match line.find(",\"") {
+                Some(i) => (&line[..i], Some(line[i + 2..].trim_end_matches('"'))),
+                None => (line, None),
+            };
+            let mut obj = serde_json::Map::new();
+            for (h, c) in header.iter().zip(cells.split(',')) {
+                if *h == "error" {
+                    continue;
+                }
+                let v = match c.parse::<f64>() {
+                    Ok(x) if x.is_finite() => serde_json::json!(x),
+                    _ if c.is_empty() => serde_json::Value::Null,
+                    _ => serde_json::Value::String(c.to_string()),
+                };
+                obj.insert(h.to_string(), v);
+            }
+            obj.insert(
+                "error".into(),
+                error.map_or(serde_json::Value::Null, |e| {
+                    serde_json::Value::String(e.into())
+                }),
+            );
+            serde_json::Value::Object(obj)
+        })
+        .collect();
+    let json = serde_json::to_string_pretty(&rows).expect("rows serialize");
+    std::fs::write(json_path, json + "\n")
+        .map_err(|e| format!("cannot write {}: {e}", json_path.display()))
+}
+
+impl Axis {
+    /// The axis for `model`, `rpm`, `rop`, `wob` or any parameter name, from its text.
+    pub fn parse(name: &str, text: &str) -> Result<Axis, String> {
+        if !matches!(name, "model" | "rpm" | "rop" | "wob") {
+            Params::info(name).map_err(|e| e.to_string())?;
+        }
+        Ok(Axis {
+            name: name.to_string(),
+            values: parse_values(name, text)?,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_and_lists() {
+        assert_eq!(
+            parse_values("rpm", "30:60:10").unwrap(),
+            vec![30.0, 40.0, 50.0, 60.0]
+        );
+        assert_eq!(parse_values("rpm", "0:0.3:0.1").unwrap().len(), 4);
+        assert_eq!(parse_values("wob", "30e3,50e3").unwrap(), vec![30e3, 50e3]);
+        assert_eq!(parse_values("model", "dbtd,rgd").unwrap(), vec![0.0, 1.0]);
+        assert!(parse_values("rpm", "60:30:10").is_err());
+        assert!(parse_values("rpm", "1:2:0").is_err());
+        assert!(parse_values("rpm", "a,b").is_err());
+        assert!(parse_values("model", "xyz").is_err());
+        assert!(Axis::parse("no_such", "1").is_err());
+        let c = cases(&[
+            Axis::parse("rpm", "1,2").unwrap(),
+            Axis::parse("model", "dbtd,rgd").unwrap(),
+        ]);
+        assert_eq!(
+            c,
+            vec![
+                vec![1.0, 0.0],
+                vec![1.0, 1.0],
+                vec![2.0, 0.0],
+                vec![2.0, 1.0]
+            ]
+        );
+    }
+}
