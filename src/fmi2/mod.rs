@@ -1,1 +1,24 @@
-//! FMI 2.0 Co-Simulation export (fmi2*).
+//! FMI 2.0 Co-Simulation export (fmi2*): DBTD.fmu (the whole model) and BitRock.fmu (the
+//! bit-rock interaction alone) from the one shared library; `fmi2Instantiate` picks the
+//! model by the GUID.
+//!
+//! - [`types`]: the FMI C types, declared from the standard.
+//! - [`variables`]: the variable table of each FMU, the one source of truth.
+//! - [`description`]: modelDescription.xml written from the tables.
+//! - [`instance`]: the state machine, value access, and the models behind it.
+//! - [`state`]: FMU states (copy, serialize, deserialize).
+//! - [`logging`]: categories and the logger call.
+//! - [`exports`]: the `fmi2*` symbols, each behind one boundary helper that catches panics.
+//!
+//! The coupling contract of BitRock.fmu is in docs/fmu.md.
+
+pub mod description;
+pub mod exports;
+pub mod instance;
+pub mod logging;
+pub mod state;
+pub mod types;
+pub mod variables;
+
+pub use description::{guid, model_description};
+pub use variables::{FMU_KINDS, FmuKind};

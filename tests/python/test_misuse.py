@@ -1,0 +1,139 @@
+"""Misuse returns errors (raised by fmpy as exceptions) without crashing the process."""
+
+import ctypes
+import math
+
+import pytest
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2CallbackAllocateMemoryTYPE, \
+    fmi2CallbackFreeMemoryTYPE
+
+from conftest import BITROCK, DBTD
+
+ERR = FMICallException
+
+
+def test_wrong_call_order(slave_factory):
+    s = slave_factory(DBTD)
+    with pytest.raises(ERR):
+        s.fmu.doStep(0.0, 1e-3)  # before initialization
+    with pytest.raises(ERR):
+        s.fmu.exitInitializationMode()
+    with pytest.raises(ERR):
+        s.fmu.terminate()
+    s.init()
+    with pytest.raises(ERR):
+        s.fmu.setupExperiment(startTime=0.0)
+    with pytest.raises(ERR):
+        s.fmu.enterInitializationMode()
+    s.step(1e-3)
+    s.fmu.terminate()
+    with pytest.raises(ERR):
+        s.fmu.doStep(1e-3, 1e-3)
+    s.fmu.reset()  # back to instantiated: a new run works
+    s.init()
+    s.step(1e-3)
+
+
+def test_bad_values_and_references(slave_factory):
+    s = slave_factory(DBTD)
+    s.fmu.setupExperiment(startTime=0.0)
+    s.fmu.enterInitializationMode()
+    with pytest.raises(ERR):
+        s.fmu.setReal([999999], [1.0])  # unknown value reference
+    with pytest.raises(ERR):
+        s.fmu.setInteger(s.vr(["m"]), [1])  # Real variable through SetInteger
+    with pytest.raises(ERR):
+        s.fmu.setReal(s.vr(["omega0"]), [math.nan])
+    with pytest.raises(ERR):
+        s.fmu.setReal(s.vr(["m"]), [math.inf])
+    with pytest.raises(ERR):
+        s.fmu.setReal(s.vr(["WOB"]), [1.0])  # output
+    s.set(n_blades=0)  # accepted as a value, refused by the physics at exit
+    with pytest.raises(ERR):
+        s.fmu.exitInitializationMode()
+    s.set(n_blades=4)
+    s.fmu.exitInitializationMode()
+    with pytest.raises(ERR):
+        s.set(m=1000.0)  # fixed parameter after initialization
+    with pytest.raises(ERR):
+        s.fmu.getReal([424242])
+    with pytest.raises(ERR):
+        s.fmu.doStep(0.0, -1e-3)
+    with pytest.raises(ERR):
+        s.fmu.doStep(0.0, 0.0)
+    with pytest.raises(ERR):
+        s.fmu.doStep(0.5, 1e-3)  # not where the last step ended
+    with pytest.raises(ERR):
+        s.fmu.doStep(math.nan, 1e-3)
+    s.set(omega0=3.0)  # inputs may change
+    s.step(1e-3)
+    with pytest.raises(ERR):
+        s.fmu.getDirectionalDerivative([s.vr(["WOB"])[0]], [s.vr(["w0"])[0]], [1.0])
+    # Nothing above changed the state: outputs are finite and steps go on.
+    assert all(math.isfinite(v) for v in s.reals(["z", "omega", "WOB", "d_l[1]", "d_l[16]"]))
+    s.step(1e-3)
+
+
+def test_drift_tolerance(slave_factory):
+    s = slave_factory(DBTD)
+    s.init()
+    t = 0.0
+    for _ in range(100):
+        s.fmu.doStep(t, 0.001)
+        t += 0.001  # accumulates floating-point drift, as importers do
+    assert abs(t - 0.1) > 0.0
+
+
+def test_instantiate_refusals():
+    from fmpy import read_model_description
+    from conftest import unzipped
+    import os
+    md = read_model_description(str(DBTD))
+    lib = ctypes.CDLL(os.path.join(unzipped(DBTD), "binaries", "linux64", "DBTD.so"))
+    lib.fmi2Instantiate.restype = ctypes.c_void_p
+    lib.fmi2Instantiate.argtypes = [ctypes.c_char_p, ctypes.c_int, ctypes.c_char_p, ctypes.c_char_p,
+                                    ctypes.c_void_p, ctypes.c_int, ctypes.c_int]
+    messages = []
+
+    def log(env, name, status, category, fmt, *args):
+        messages.append(status)
+
+    cb = fmi2CallbackFunctions()
+    cb.logger = fmi2CallbackLoggerTYPE(log)
+    cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(lambda n, s: None)
+    cb.freeMemory = fmi2CallbackFreeMemoryTYPE(lambda p: None)
+    p = ctypes.byref(cb)
+    g = md.guid.encode()
+    assert lib.fmi2Instantiate(b"x", 0, g, None, p, 0, 0) is None  # Model Exchange
+    assert lib.fmi2Instantiate(b"x", 1, b"{not-a-guid}", None, p, 0, 0) is None
+    assert lib.fmi2Instantiate(b"x", 1, g, None, None, 0, 0) is None  # null callbacks
+    assert messages.count(3) == 2  # two refusals were logged as errors
+    c = lib.fmi2Instantiate(b"x", 1, g, None, p, 0, 0)
+    assert c
+    lib.fmi2FreeInstance.argtypes = [ctypes.c_void_p]
+    lib.fmi2FreeInstance(c)
+    # Null instance handles are refused, not dereferenced.
+    lib.fmi2DoStep.argtypes = [ctypes.c_void_p, ctypes.c_double, ctypes.c_double, ctypes.c_int]
+    assert lib.fmi2DoStep(None, 0.0, 1e-3, 1) == 3
+
+
+def test_bitrock_held_torque_equals_applied(slave_factory):
+    """At zero speed with the applied torque within the static range, TOB is the applied one."""
+    s = slave_factory(BITROCK)
+    s.fmu.setupExperiment(startTime=0.0)
+    s.fmu.enterInitializationMode()
+    s.set(omega=0.0)
+    s.fmu.exitInitializationMode()
+    lo, hi = s.get("T_static_min", "T_static_max")
+    assert hi > lo
+    for frac in (0.1, 0.5, 0.9):
+        tq = lo + frac * (hi - lo)
+        s.set(T_drive=tq)
+        tob, held = s.get("TOB", "held_rotation")
+        assert held and tob == tq
+    s.set(T_drive=hi + 100.0)
+    tob, held = s.get("TOB", "held_rotation")
+    assert not held and tob == pytest.approx(hi)
+    with pytest.raises(ERR):
+        s.set(theta=math.nan)
