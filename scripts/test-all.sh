@@ -7,7 +7,7 @@ root=$(pwd)
 
 # System packages: C/C++ compilers for the rigs, valgrind, Python venv support.
 need=()
-for pkg in gcc g++ valgrind python3-venv binutils; do
+for pkg in gcc g++ valgrind python3-venv binutils fonts-dejavu-core; do
   dpkg -s "$pkg" >/dev/null 2>&1 || need+=("$pkg")
 done
 if [ ${#need[@]} -gt 0 ]; then

@@ -7,5 +7,6 @@
 pub mod capi;
 pub mod fmi2;
 pub mod model;
+pub mod plot;
 pub mod run;
 pub mod sweep;

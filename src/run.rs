@@ -48,6 +48,25 @@ pub struct Series {
     pub vx: Vec<f64>,
     /// Axial depth of cut of blade 1, m.
     pub d_a: Vec<f64>,
+    /// Lateral depth of cut of blade 1, m (NaN where there is no wall).
+    pub d_l: Vec<f64>,
+    /// Bit speed, r/min.
+    pub rpm: Vec<f64>,
+}
+
+impl Series {
+    /// The samples as a plottable run.
+    pub fn to_plot(&self) -> crate::plot::RunSeries {
+        crate::plot::RunSeries {
+            t: self.t.clone(),
+            rpm: self.rpm.clone(),
+            vz: self.vz.clone(),
+            d_a: self.d_a.clone(),
+            d_l: self.d_l.clone(),
+            x: self.x.clone(),
+            y: self.y.clone(),
+        }
+    }
 }
 
 /// The summary of a run (the keys of `dbtd simulate --summary`).
@@ -219,6 +238,12 @@ pub fn simulate(
             series.y.push(o.kin.y);
             series.vx.push(o.kin.vx);
             series.d_a.push(o.d_a[0]);
+            series.d_l.push(if o.d_l[0].is_finite() {
+                o.d_l[0]
+            } else {
+                f64::NAN
+            });
+            series.rpm.push(o.rpm);
             stuck += o.stuck as u64;
             samples += 1;
         }

@@ -294,3 +294,90 @@ fn sweep_runs_every_case_records_failures_and_resumes() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn figures_are_drawn_from_runs_and_sweeps() {
+    let dir = std::env::temp_dir().join(format!("dbtd-cli-f-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = |n: &str| dir.join(n).to_string_lossy().into_owned();
+    let (ok, _, stderr) = dbtd(&[
+        "simulate",
+        "--duration",
+        "3",
+        "-q",
+        "--out",
+        &p("run.csv"),
+        "--plot",
+        &p("run.png"),
+    ]);
+    assert!(ok, "{stderr}");
+    let png = std::fs::read(p("run.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    let (ok, _, stderr) = dbtd(&["plot", &p("run.csv"), "--out", &p("run.svg")]);
+    assert!(ok, "{stderr}");
+    let svg = std::fs::read_to_string(p("run.svg")).unwrap();
+    assert!(
+        svg.contains("<svg")
+            && svg.contains("speed [r/min]")
+            && svg.contains("frequency [Hz]")
+            && svg.contains("x [mm]")
+    );
+    let (ok, _, stderr) = dbtd(&[
+        "sweep",
+        "--rpm",
+        "40,80",
+        "--wob",
+        "40e3,60e3",
+        "--model",
+        "rgd",
+        "--duration",
+        "3",
+        "-q",
+        "--out",
+        &p("map.csv"),
+    ]);
+    assert!(ok, "{stderr}");
+    let (ok, _, stderr) = dbtd(&["plot", &p("map.csv"), "--out", &p("map.svg")]);
+    assert!(ok, "{stderr}");
+    let svg = std::fs::read_to_string(p("map.svg")).unwrap();
+    assert!(svg.contains("weight on bit [kN]") && svg.contains("RGD: stuck fraction"));
+    let (ok, _, stderr) = dbtd(&[
+        "sweep",
+        "--rpm",
+        "40,80",
+        "--model",
+        "dbtd,rgd",
+        "--duration",
+        "3",
+        "-q",
+        "--out",
+        &p("ix.csv"),
+        "--plot",
+        &p("ix.svg"),
+    ]);
+    assert!(ok, "{stderr}");
+    let svg = std::fs::read_to_string(p("ix.svg")).unwrap();
+    assert!(
+        svg.contains("SSI against rotary speed") && svg.contains("DBTD") && svg.contains("RGD")
+    );
+    for (args, msg) in [
+        (
+            vec!["plot".to_string(), p("run.csv"), "--out".into(), p("x.gif")],
+            "figures are .png or .svg",
+        ),
+        (
+            vec![
+                "plot".to_string(),
+                p("missing.csv"),
+                "--out".into(),
+                p("x.png"),
+            ],
+            "cannot read",
+        ),
+    ] {
+        let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+        let (ok, _, stderr) = dbtd(&refs);
+        assert!(!ok && stderr.contains(msg), "{stderr}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -28,8 +28,20 @@ enum Command {
     Simulate(SimulateArgs),
     /// Run a map of cases (ranges A:B:STEP or lists a,b,c) in parallel into a CSV.
     Sweep(SweepArgs),
+    /// Draw a figure from a run CSV (time series, spectra, trajectory) or a sweep CSV
+    /// (indices against speed, or a stick-slip map over speed and weight on bit).
+    Plot(PlotArgs),
     /// List every parameter with its unit, default and description.
     Params,
+}
+
+#[derive(clap::Args)]
+struct PlotArgs {
+    /// A CSV written by `dbtd simulate --out` or `dbtd sweep --out`.
+    input: PathBuf,
+    /// The figure, .png or .svg.
+    #[arg(long, short, value_name = "FILE.png|FILE.svg")]
+    out: PathBuf,
 }
 
 #[derive(clap::Args)]
@@ -65,6 +77,9 @@ struct SweepArgs {
     /// Output CSV; the JSON goes beside it. An existing CSV is resumed.
     #[arg(long, value_name = "FILE.csv")]
     out: PathBuf,
+    /// Draw the sweep's figure (.png or .svg).
+    #[arg(long, value_name = "FILE.png|FILE.svg")]
+    plot: Option<PathBuf>,
     /// No progress bar.
     #[arg(long, short)]
     quiet: bool,
@@ -115,6 +130,9 @@ struct SimulateArgs {
     /// Write the summary as JSON.
     #[arg(long, value_name = "FILE.json")]
     summary: Option<PathBuf>,
+    /// Draw the run's figure (.png or .svg): time series, spectra, lateral trajectory.
+    #[arg(long, value_name = "FILE.png|FILE.svg")]
+    plot: Option<PathBuf>,
     /// No progress bar and no printed summary.
     #[arg(long, short)]
     quiet: bool,
@@ -125,6 +143,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Simulate(args) => run_simulate(args),
         Command::Sweep(args) => run_sweep(args),
+        Command::Plot(args) => run_plot(args),
         Command::Params => {
             print_params();
             Ok(())
@@ -264,10 +283,37 @@ fn run_simulate(args: SimulateArgs) -> Result<(), String> {
         std::fs::write(path, json + "\n")
             .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
     }
+    if let Some(path) = &args.plot {
+        let title = format!(
+            "{} at {} r/min, {} m/h, {} kN",
+            run.summary.model.to_uppercase(),
+            run.summary.rpm_input,
+            run.summary.rop_input_m_per_h,
+            run.summary.wob_input_n / 1e3
+        );
+        dbtd::plot::plot_run(&run.series.to_plot(), &title, path)?;
+    }
     if !args.quiet {
         print_summary(&run.summary, &params);
     }
     Ok(())
+}
+
+fn run_plot(args: PlotArgs) -> Result<(), String> {
+    let head = std::fs::read_to_string(&args.input)
+        .map_err(|e| format!("cannot read {}: {e}", args.input.display()))?;
+    let first = head.lines().next().unwrap_or("");
+    if first.starts_with("time [s]") {
+        let s = dbtd::plot::read_run_csv(&args.input)?;
+        let name = args
+            .input
+            .file_name()
+            .map_or(String::new(), |n| n.to_string_lossy().into_owned());
+        dbtd::plot::plot_run(&s, &name, &args.out)
+    } else {
+        let t = dbtd::plot::read_sweep_csv(&args.input)?;
+        dbtd::plot::plot_sweep(&t, &args.out)
+    }
 }
 
 fn run_sweep(args: SweepArgs) -> Result<(), String> {
@@ -351,6 +397,9 @@ fn run_sweep(args: SweepArgs) -> Result<(), String> {
     )?;
     if let Some(b) = bar {
         b.finish_and_clear();
+    }
+    if let Some(path) = &args.plot {
+        dbtd::plot::plot_sweep(&dbtd::plot::read_sweep_csv(&args.out)?, path)?;
     }
     if !args.quiet {
         println!(
