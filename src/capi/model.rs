@@ -1,0 +1,560 @@
+//! The whole model behind an opaque handle: create, step, inputs, outputs, per-blade
+//! depths, state save and restore, clone, free.
+
+use super::boundary::{
+    CResult, Failure, SizedStruct, finite, guard, guard_void, try_mut, try_out, try_ref, try_slice,
+    try_slice_mut, write_sized,
+};
+use super::dbtd_status;
+use super::params::{dbtd_params, write_params};
+use crate::model::persist::declared_len;
+use crate::model::{Model, Outputs};
+
+/// An instance of the whole model (string, bit and bit-rock history). Opaque: create it
+/// with `dbtd_model_create`, `dbtd_model_clone` or `dbtd_model_from_state`, release it
+/// with `dbtd_model_free`. A handle may be used from any thread, one thread at a time;
+/// distinct handles are independent and may run in parallel.
+#[allow(non_camel_case_types)]
+pub struct dbtd_model {
+    model: Model,
+    /// Set while a call changes the model; left set if that call panicked.
+    poisoned: bool,
+}
+
+fn poisoned() -> Failure {
+    Failure::new(
+        dbtd_status::HandlePoisoned,
+        "the handle was left inconsistent by an earlier internal error; free it",
+    )
+}
+
+impl dbtd_model {
+    fn get(&self) -> Result<&Model, Failure> {
+        if self.poisoned {
+            Err(poisoned())
+        } else {
+            Ok(&self.model)
+        }
+    }
+
+    /// Runs `f` on the model, poisoning the handle if `f` unwinds.
+    fn with_mut<R>(
+        &mut self,
+        f: impl FnOnce(&mut Model) -> Result<R, Failure>,
+    ) -> Result<R, Failure> {
+        if self.poisoned {
+            return Err(poisoned());
+        }
+        self.poisoned = true;
+        let r = f(&mut self.model);
+        self.poisoned = false;
+        r
+    }
+}
+
+/// Hands a new handle to the caller through `out`.
+///
+/// # Safety
+/// `out` is non-null and writable.
+unsafe fn give(out: *mut *mut dbtd_model, model: Model) {
+    let handle = Box::into_raw(Box::new(dbtd_model {
+        model,
+        poisoned: false,
+    }));
+    // SAFETY: the caller of this function checked `out`.
+    unsafe { out.write(handle) };
+}
+
+/// Clears an out-handle before the work, so that it is NULL on any failure.
+///
+/// # Safety
+/// `out` is non-null and writable.
+unsafe fn clear(out: *mut *mut dbtd_model) {
+    // SAFETY: the caller of this function checked `out`.
+    unsafe { out.write(std::ptr::null_mut()) };
+}
+
+/// Every output of the model at its current time, SI units (`dbtd_model_outputs`). Set
+/// `struct_size = sizeof(dbtd_outputs)` before the call.
+#[allow(non_camel_case_types)]
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default)]
+pub struct dbtd_outputs {
+    /// `sizeof(dbtd_outputs)` as the caller compiled it.
+    pub struct_size: usize,
+    /// Time, s.
+    pub time: f64,
+    /// Lateral position of the bit centre, m.
+    pub x: f64,
+    /// Lateral position of the bit centre, m.
+    pub y: f64,
+    /// Axial position of the bit, m (down).
+    pub z: f64,
+    /// Rotation angle of the bit, rad (unwrapped).
+    pub theta: f64,
+    /// Lateral velocity, m/s.
+    pub vx: f64,
+    /// Lateral velocity, m/s.
+    pub vy: f64,
+    /// Axial velocity, m/s (down).
+    pub vz: f64,
+    /// Angular velocity, rad/s.
+    pub omega: f64,
+    /// Bit speed, r/min.
+    pub rpm: f64,
+    /// Lateral force of the bit on the rock, N.
+    pub fx: f64,
+    /// Lateral force of the bit on the rock, N.
+    pub fy: f64,
+    /// Weight on bit taken by the rock, N.
+    pub wob: f64,
+    /// Torque on bit, N m.
+    pub tob: f64,
+    /// Torque the string applies at the top drive, N m.
+    pub top_torque: f64,
+    /// Axial force of the string's spring and damper on the bit, N (down).
+    pub string_force: f64,
+    /// Lateral contact events so far.
+    pub contact_events: u64,
+    /// Blades currently in lateral contact.
+    pub blades_in_contact: u32,
+    /// 1 if the rotation is stuck, else 0.
+    pub stuck: u32,
+    /// 1 if the axial motion is stuck, else 0.
+    pub stuck_axial: u32,
+    /// Number of blades (the length of the per-blade depth arrays).
+    pub n_blades: u32,
+}
+
+// SAFETY: repr(C), first field usize struct_size, only f64, u64 and u32 fields.
+unsafe impl SizedStruct for dbtd_outputs {
+    const MIN_SIZE: usize = std::mem::size_of::<dbtd_outputs>();
+    const NAME: &'static str = "dbtd_outputs";
+    fn set_size(&mut self, size: usize) {
+        self.struct_size = size;
+    }
+}
+
+impl dbtd_outputs {
+    fn from_core(o: &Outputs, n_blades: u32) -> dbtd_outputs {
+        let k = &o.kin;
+        dbtd_outputs {
+            struct_size: 0,
+            time: o.time,
+            x: k.x,
+            y: k.y,
+            z: k.z,
+            theta: k.theta,
+            vx: k.vx,
+            vy: k.vy,
+            vz: k.vz,
+            omega: k.omega,
+            rpm: o.rpm,
+            fx: o.fx,
+            fy: o.fy,
+            wob: o.wob,
+            tob: o.tob,
+            top_torque: o.top_torque,
+            string_force: o.string_force,
+            contact_events: o.contact_events,
+            blades_in_contact: o.blades_in_contact,
+            stuck: o.stuck as u32,
+            stuck_axial: o.stuck_axial as u32,
+            n_blades,
+        }
+    }
+}
+
+/// Copies per-blade depths into caller arrays, or reports the length needed.
+pub(crate) fn write_depths(
+    d_a: &[f64],
+    d_l: &[f64],
+    out_a: &mut [f64],
+    out_l: &mut [f64],
+    n_blades: *mut usize,
+) -> CResult {
+    let n = d_a.len();
+    // SAFETY: the callers checked `n_blades` non-null; the caller promises it is writable.
+    unsafe { n_blades.write(n) };
+    if out_a.len() < n {
+        return Err(Failure::new(
+            dbtd_status::BufferTooSmall,
+            format!(
+                "the depth arrays hold {} values, the bit has {n} blades",
+                out_a.len()
+            ),
+        ));
+    }
+    out_a[..n].copy_from_slice(d_a);
+    out_l[..n].copy_from_slice(d_l);
+    Ok(())
+}
+
+/// Copies a snapshot into a caller buffer, or reports the size needed.
+pub(crate) fn write_state(bytes: &[u8], buf: &mut [u8], size: *mut usize) -> CResult {
+    // SAFETY: the callers checked `size` non-null; the caller promises it is writable.
+    unsafe { size.write(bytes.len()) };
+    if buf.len() < bytes.len() {
+        return Err(Failure::new(
+            dbtd_status::BufferTooSmall,
+            format!(
+                "the state needs {} bytes, the buffer holds {}",
+                bytes.len(),
+                buf.len()
+            ),
+        ));
+    }
+    buf[..bytes.len()].copy_from_slice(bytes);
+    Ok(())
+}
+
+/// The snapshot part of a caller buffer that may be longer than the snapshot.
+pub(crate) fn state_bytes(buf: &[u8]) -> &[u8] {
+    match declared_len(buf) {
+        Some(n) if n < buf.len() => &buf[..n],
+        _ => buf,
+    }
+}
+
+/// Creates a model at t = 0 from validated parameters and writes its handle to `*model`
+/// (NULL on failure). The caller owns the handle and releases it with `dbtd_model_free`.
+/// Returns a `DBTD_STATUS_PARAM_*` status if the parameters are refused.
+///
+/// # Safety
+/// `params` points to a readable `dbtd_params` whose `struct_size` is set; `model` points
+/// to a writable `dbtd_model *`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dbtd_model_create(
+    params: *const dbtd_params,
+    model: *mut *mut dbtd_model,
+) -> dbtd_status {
+    guard("dbtd_model_create", || {
+        let out = try_out!(model);
+        // SAFETY: checked non-null.
+        unsafe { clear(out) };
+        // SAFETY: forwarded from the caller.
+        let p = unsafe { dbtd_params::read_valid(params, "params") }?;
+        let m = Model::new(p)?;
+        // SAFETY: checked non-null.
+        unsafe { give(out, m) };
+        Ok(())
+    })
+}
+
+/// Releases a model. NULL is accepted and does nothing. The handle must not be used
+/// afterwards.
+///
+/// # Safety
+/// `model` is NULL or a handle from this library not yet freed, not in use by another
+/// thread.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dbtd_model_free(model: *mut dbtd_model) {
+    guard_void("dbtd_model_free", || {
+        if !model.is_null() {
+            // SAFETY: the caller promises a live handle made by Box::into_raw here.
+            drop(unsafe { Box::from_raw(model) });
+        }
+    })
+}
+
+/// Writes to `*copy` a new, independent handle with the same parameters, state, inputs
+/// and history as `model` (NULL on failure); the caller owns it.
+///
+/// # Safety
+/// `model` is a live handle; `copy` points to a writable `dbtd_model *`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dbtd_model_clone(
+    model: *const dbtd_model,
+    copy: *mut *mut dbtd_model,
+) -> dbtd_status {
+    guard("dbtd_model_clone", || {
+        let out = try_out!(copy);
+        // SAFETY: checked non-null.
+        unsafe { clear(out) };
+        let m = try_ref!(model).get()?.clone();
+        // SAFETY: checked non-null.
+        unsafe { give(out, m) };
+        Ok(())
+    })
+}
+
+/// Writes the model's parameters to `*params`.
+///
+/// # Safety
+/// `model` is a live handle; `params` points to a writable `dbtd_params` whose
+/// `struct_size` is set.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dbtd_model_params(
+    model: *const dbtd_model,
+    params: *mut dbtd_params,
+) -> dbtd_status {
+    guard("dbtd_model_params", || {
+        let m = try_ref!(model).get()?;
+        // SAFETY: forwarded from the caller.
+        unsafe { write_params(params, "params", m.params()) }
+    })
+}
+
+/// Sets constant inputs from the current time on: top-drive speed `omega0` (rad/s), hook
+/// speed `v0` (m/s, down) and weight on bit `w0` (N). `DBTD_STATUS_NOT_FINITE` for a NaN
+/// or infinite input (the inputs are then unchanged).
+///
+/// # Safety
+/// `model` is a live handle not in use by another thread.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dbtd_model_set_inputs(
+    model: *mut dbtd_model,
+    omega0: f64,
+    v0: f64,
+    w0: f64,
+) -> dbtd_status {
+    guard("dbtd_model_set_inputs", || {
+        try_mut!(model).with_mut(|m| Ok(m.set_inputs(omega0, v0, w0)?))
+    })
+}
+
+/// Advances the model by `duration` seconds (finite, > 0): whole internal steps of the
+/// parameter `dt`, then one partial step for any remainder. On `DBTD_STATUS_STEP_FAILED`,
+/// `DBTD_STATUS_LATERAL_RUNAWAY` or `DBTD_STATUS_AXIAL_RUNAWAY` the model stays at the last
+/// good internal step (`dbtd_model_time` tells which).
+///
+/// # Safety
+/// `model` is a live handle not in use by another thread.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dbtd_model_advance(model: *mut dbtd_model, duration: f64) -> dbtd_status {
+    guard("dbtd_model_advance", || {
+        let m = try_mut!(model);
+        finite("duration", duration)?;
+        m.with_mut(|m| Ok(m.advance(duration)?))
+    })
+}
+
+/// Advances the model to the time `t` (s), which must not lie before the model's time
+/// (`t` equal to it does nothing). Steps as `dbtd_model_advance`; times reached by whole
+/// internal steps are bitwise the same however the calls were grouped.
+///
+/// # Safety
+/// `model` is a live handle not in use by another thread.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dbtd_model_advance_to(model: *mut dbtd_model, t: f64) -> dbtd_status {
+    guard("dbtd_model_advance_to", || {
+        let m = try_mut!(model);
+        finite("t", t)?;
+        m.with_mut(|m| {
+            let now = m.time();
+            if t < now - 1e-6 * m.params().dt {
+                return Err(Failure::new(
+                    dbtd_status::BadDuration,
+                    format!("target time {t} s lies before the model's time {now} s"),
+                ));
+            }
+            Ok(m.advance_to(t)?)
+        })
+    })
+}
+
+/// Takes one internal step of the parameter `dt`.
+///
+/// # Safety
+/// `model` is a live handle not in use by another thread.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dbtd_model_step(model: *mut dbtd_model) -> dbtd_status {
+    guard("dbtd_model_step", || {
+        try_mut!(model).with_mut(|m| Ok(m.step()?))
+    })
+}
+
+/// Writes the model's time (s) to `*time`.
+///
+/// # Safety
+/// `model` is a live handle; `time` points to a writable `double`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dbtd_model_time(model: *const dbtd_model, time: *mut f64) -> dbtd_status {
+    guard("dbtd_model_time", || {
+        let m = try_ref!(model).get()?;
+        let time = try_out!(time);
+        // SAFETY: checked non-null; the caller promises it is writable.
+        unsafe { time.write(m.time()) };
+        Ok(())
+    })
+}
+
+/// Writes every output at the model's current time to `*outputs`.
+///
+/// # Safety
+/// `model` is a live handle; `outputs` points to a writable `dbtd_outputs` whose
+/// `struct_size` is set.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dbtd_model_outputs(
+    model: *const dbtd_model,
+    outputs: *mut dbtd_outputs,
+) -> dbtd_status {
+    guard("dbtd_model_outputs", || {
+        let m = try_ref!(model).get()?;
+        let o = dbtd_outputs::from_core(&m.outputs(), m.params().n_blades);
+        // SAFETY: forwarded from the caller.
+        unsafe { write_sized(outputs, "outputs", o) }
+    })
+}
+
+/// Writes the axial (`d_a`) and lateral (`d_l`) depth of cut of each blade at the current
+/// time, m, into arrays of `capacity` doubles, and the blade count to `*n_blades`. A
+/// lateral depth of `-INFINITY` means the blade faces no wall (or lateral cutting is off).
+/// If `capacity` is below the blade count, nothing is copied and
+/// `DBTD_STATUS_BUFFER_TOO_SMALL` is returned (the arrays may be NULL when `capacity` is
+/// 0, to ask for the count).
+///
+/// # Safety
+/// `model` is a live handle; `d_a` and `d_l` each point to `capacity` writable doubles
+/// (or are NULL with `capacity` 0); `n_blades` points to a writable `size_t`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dbtd_model_blade_depths(
+    model: *const dbtd_model,
+    d_a: *mut f64,
+    d_l: *mut f64,
+    capacity: usize,
+    n_blades: *mut usize,
+) -> dbtd_status {
+    guard("dbtd_model_blade_depths", || {
+        let m = try_ref!(model).get()?;
+        let n_out = try_out!(n_blades);
+        let out_a = try_slice_mut!(d_a, capacity);
+        let out_l = try_slice_mut!(d_l, capacity);
+        let c = m.contact();
+        let n = m.params().n_blades as usize;
+        write_depths(&c.d_a[..n], &c.d_l[..n], out_a, out_l, n_out)
+    })
+}
+
+/// Writes the size in bytes of the model's state (as `dbtd_model_save_state` would write
+/// it now) to `*size`.
+///
+/// # Safety
+/// `model` is a live handle; `size` points to a writable `size_t`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dbtd_model_state_size(
+    model: *const dbtd_model,
+    size: *mut usize,
+) -> dbtd_status {
+    guard("dbtd_model_state_size", || {
+        let m = try_ref!(model).get()?;
+        let size = try_out!(size);
+        // SAFETY: checked non-null; the caller promises it is writable.
+        unsafe { size.write(m.save_state().len()) };
+        Ok(())
+    })
+}
+
+/// Writes the model's whole state (parameters, state, inputs, history) into `buf` in the
+/// core's versioned, checksummed snapshot format (the same bytes as the FMU's serialized
+/// state), and its length to `*size`. If `capacity` is too small, nothing is copied,
+/// `*size` gets the size needed and `DBTD_STATUS_BUFFER_TOO_SMALL` is returned (`buf` may
+/// be NULL when `capacity` is 0).
+///
+/// # Safety
+/// `model` is a live handle; `buf` points to `capacity` writable bytes (or is NULL with
+/// `capacity` 0); `size` points to a writable `size_t`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dbtd_model_save_state(
+    model: *const dbtd_model,
+    buf: *mut u8,
+    capacity: usize,
+    size: *mut usize,
+) -> dbtd_status {
+    guard("dbtd_model_save_state", || {
+        let m = try_ref!(model).get()?;
+        let size = try_out!(size);
+        let buf = try_slice_mut!(buf, capacity);
+        write_state(&m.save_state(), buf, size)
+    })
+}
+
+/// Replaces the whole model behind `model` (parameters included) by the state in the
+/// `size` bytes at `buf`, written by `dbtd_model_save_state` (a longer buffer is accepted:
+/// the bytes after the state's declared length are ignored). Truncated, altered or foreign
+/// bytes are refused with a `DBTD_STATUS_STATE_*` status, and the model is then unchanged.
+///
+/// # Safety
+/// `model` is a live handle not in use by another thread; `buf` points to `size` readable
+/// bytes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dbtd_model_restore_state(
+    model: *mut dbtd_model,
+    buf: *const u8,
+    size: usize,
+) -> dbtd_status {
+    guard("dbtd_model_restore_state", || {
+        let h = try_mut!(model);
+        let bytes = try_slice!(buf, size);
+        let restored = Model::load_state(state_bytes(bytes))?;
+        h.with_mut(|m| {
+            *m = restored;
+            Ok(())
+        })
+    })
+}
+
+/// Creates a new model from a state written by `dbtd_model_save_state` and writes its
+/// handle to `*model` (NULL on failure); the caller owns it.
+///
+/// # Safety
+/// `buf` points to `size` readable bytes; `model` points to a writable `dbtd_model *`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dbtd_model_from_state(
+    buf: *const u8,
+    size: usize,
+    model: *mut *mut dbtd_model,
+) -> dbtd_status {
+    guard("dbtd_model_from_state", || {
+        let out = try_out!(model);
+        // SAFETY: checked non-null.
+        unsafe { clear(out) };
+        let bytes = try_slice!(buf, size);
+        let m = Model::load_state(state_bytes(bytes))?;
+        // SAFETY: checked non-null.
+        unsafe { give(out, m) };
+        Ok(())
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Params;
+
+    fn fast() -> Params {
+        Params {
+            angular_nodes: 720,
+            regen_order: 2,
+            ..Params::default()
+        }
+    }
+
+    #[test]
+    fn a_panic_inside_a_handle_call_poisons_the_handle() {
+        let mut h = dbtd_model {
+            model: Model::new(fast()).unwrap(),
+            poisoned: false,
+        };
+        let s = guard("dbtd_test", || {
+            h.with_mut(|_| -> Result<(), Failure> { panic!("inside") })
+        });
+        assert_eq!(s, dbtd_status::Panic);
+        // SAFETY: a live handle on the stack; the call does not free it.
+        let s = unsafe { dbtd_model_step(&mut h) };
+        assert_eq!(s, dbtd_status::HandlePoisoned);
+        let mut t = 0.0;
+        // SAFETY: as above.
+        assert_eq!(
+            unsafe { dbtd_model_time(&h, &mut t) },
+            dbtd_status::HandlePoisoned
+        );
+    }
+
+    #[test]
+    fn a_handle_is_send() {
+        fn is_send<T: Send>() {}
+        is_send::<dbtd_model>();
+        is_send::<super::super::bitrock::dbtd_bitrock>();
+    }
+}

@@ -1,0 +1,89 @@
+/* Baseline run through the C API: 40 r/min, 18 m/h, 50 kN (the default parameters, DBTD
+ * with lateral cutting), sampled every 1 ms like the Rust core's run summary. Prints the
+ * summary as key=value lines for the Rust test to compare with the core.
+ * Usage: baseline [duration_s [name=value ...]] (parameter overrides, by name) */
+#include <math.h>
+
+#include "check.h"
+
+int main(int argc, char **argv) {
+    double duration = argc > 1 ? atof(argv[1]) : 30.0;
+    CHECK(duration > 0.0);
+
+    dbtd_params p = {.struct_size = sizeof p};
+    CHECK_OK(dbtd_params_default(&p));
+    CHECK(fabs(p.omega0 - 40.0 * TEST_PI / 30.0) < 1e-12);
+    CHECK(fabs(p.v0 - 18.0 / 3600.0) < 1e-15);
+    CHECK(p.w0 == 50e3);
+    CHECK(p.lateral_cutting == 1);
+    for (int a = 2; a < argc; a++) {
+        char name[64];
+        const char *eq = strchr(argv[a], '=');
+        CHECK(eq != NULL && (size_t)(eq - argv[a]) < sizeof name);
+        memcpy(name, argv[a], (size_t)(eq - argv[a]));
+        name[eq - argv[a]] = '\0';
+        CHECK_OK(dbtd_params_set(&p, name, atof(eq + 1)));
+    }
+
+    dbtd_model *m = NULL;
+    CHECK_OK(dbtd_model_create(&p, &m));
+    CHECK(m != NULL);
+
+    const double sample = 1e-3;
+    const long n_samples = lround(duration / sample);
+    const double window_start = fmin(0.25 * duration, 10.0);
+    double *omega = malloc(sizeof(double) * (size_t)(n_samples + 1));
+    CHECK(omega != NULL);
+    long in_window = 0, stuck = 0;
+    double t0 = 0.0, z0 = 0.0, theta0 = 0.0;
+    uint64_t events0 = 0;
+    dbtd_outputs o = {.struct_size = sizeof o};
+    for (long i = 0; i <= n_samples; i++) {
+        if (i > 0) CHECK_OK(dbtd_model_advance_to(m, (double)i * sample));
+        CHECK_OK(dbtd_model_outputs(m, &o));
+        if (o.time + 1e-9 >= window_start) {
+            if (in_window == 0) {
+                t0 = o.time;
+                z0 = o.z;
+                theta0 = o.theta;
+                events0 = o.contact_events;
+            }
+            omega[in_window++] = o.omega;
+            stuck += o.stuck != 0;
+        }
+    }
+    double window = o.time - t0;
+    double mean_rop = (o.z - z0) / window * 3600.0;
+    double mean_rpm = (o.theta - theta0) / window * 30.0 / TEST_PI;
+    double stick_fraction = (double)stuck / (double)in_window;
+
+    double f = 0.0;
+    CHECK_OK(dbtd_dominant_frequency(omega, (size_t)in_window, sample, &f));
+    dbtd_stick_slip ss = {.struct_size = sizeof ss};
+    double lvii = 0.0;
+    if (f > 0.0) {
+        CHECK_OK(dbtd_stick_slip_indices(omega, (size_t)in_window, sample, f, p.omega0, &ss));
+        CHECK_OK(dbtd_lvii(o.contact_events - events0, window, f, &lvii));
+    }
+
+    printf("duration=%.17g\n", o.time);
+    printf("window_start=%.17g\n", t0);
+    printf("mean_rop_m_per_h=%.17g\n", mean_rop);
+    printf("mean_rpm=%.17g\n", mean_rpm);
+    printf("stick_fraction=%.17g\n", stick_fraction);
+    printf("f_torsional_hz=%.17g\n", f);
+    printf("ssi=%.17g\n", ss.ssi);
+    printf("ssfi=%.17g\n", ss.ssfi);
+    printf("lvii=%.17g\n", lvii);
+    printf("contact_events=%llu\n", (unsigned long long)(o.contact_events - events0));
+
+    /* Physics-derived facts that hold for any correct run of 30 s or more. */
+    if (duration >= 30.0 && p.omega0 == 40.0 * TEST_PI / 30.0) {
+        CHECK(fabs(mean_rop - 18.0) / 18.0 < 0.02);
+        CHECK(fabs(mean_rpm - 40.0) / 40.0 < 0.05);
+    }
+    free(omega);
+    dbtd_model_free(m);
+    printf("baseline: %lu checks passed\n", checks_passed);
+    return 0;
+}
