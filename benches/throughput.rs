@@ -110,7 +110,7 @@ fn main() {
         let mut acc = 0.0;
         for i in 0..reps {
             let th = kin.theta + (i % 64) as f64 * 1e-4;
-            acc += lat.depth([kin.x, kin.y], black_box(th), e);
+            acc += lat.depth([kin.x, kin.y], black_box(th), e, kin.theta);
         }
         let fast = t.elapsed().as_secs_f64() * 1e9 / reps as f64;
         let reps_b = 200;

@@ -144,8 +144,9 @@ impl BitRock {
         }
         if let Some(lat) = &self.lateral {
             let c = [kin.x, kin.y];
+            let spacing = std::f64::consts::TAU / n as f64;
             for i in 0..n {
-                d_l[i] = lat.depth(c, kin.theta, dirs[i]);
+                d_l[i] = lat.depth(c, kin.theta, dirs[i], kin.theta + i as f64 * spacing);
             }
         }
         Contact::evaluate(&self.params, kin, &dirs[..n], &d_a, &d_l)

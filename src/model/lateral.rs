@@ -93,9 +93,10 @@ pub struct LateralHistory {
     pull: Vec<f64>,
     #[serde(skip)]
     tips: Vec<[f64; 2]>,
-    /// Polar angle of each tip about the hole axis, rad (derived).
+    /// Bounds [lo, hi] of each tip's polar angle about the hole axis minus its nominal
+    /// angle `theta_k + theta_j`, rad (derived, without trigonometry).
     #[serde(skip)]
-    tip_angle: Vec<f64>,
+    tip_offset: Vec<[f64; 2]>,
     #[serde(skip)]
     radius: Vec<f64>,
     #[serde(skip)]
@@ -158,7 +159,7 @@ impl LateralHistory {
             centre: vec![[0.0; 2]; slots],
             pull: vec![0.0; slots * n],
             tips: Vec::new(),
-            tip_angle: Vec::new(),
+            tip_offset: Vec::new(),
             radius: Vec::new(),
             index: Index::default(),
         };
@@ -227,7 +228,7 @@ impl LateralHistory {
         };
         let slots = self.cap as usize;
         self.tips = vec![[0.0; 2]; slots * self.n];
-        self.tip_angle = vec![0.0; slots * self.n];
+        self.tip_offset = vec![[0.0; 2]; slots * self.n];
         self.radius = vec![0.0; slots * self.n];
         for k in self.k_hi - self.cap + 1..=self.k_hi {
             self.derive_tips(k);
@@ -245,8 +246,23 @@ impl LateralHistory {
             let rr = self.r - self.pull[s * self.n + j];
             let p = [c[0] + rr * u[0], c[1] + rr * u[1]];
             self.tips[s * self.n + j] = p;
-            self.tip_angle[s * self.n + j] = p[1].atan2(p[0]);
-            self.radius[s * self.n + j] = p[0].hypot(p[1]);
+            // In the frame of the nominal direction u the tip is (rr + C.u, u x C): its angle
+            // is atan(x) with x = (u x C) / (rr + C.u), and atan(x) lies between x and
+            // x - x^3/3 for |x| <= 1.
+            let along = rr + c[0] * u[0] + c[1] * u[1];
+            let across = u[0] * c[1] - u[1] * c[0];
+            let x = if along > 0.0 {
+                across / along
+            } else {
+                f64::INFINITY
+            };
+            self.tip_offset[s * self.n + j] = if x.abs() <= 1.0 {
+                let y = x - x * x * x / 3.0;
+                [x.min(y), x.max(y)]
+            } else {
+                [-PI, PI]
+            };
+            self.radius[s * self.n + j] = (p[0] * p[0] + p[1] * p[1]).sqrt();
         }
     }
 
@@ -288,30 +304,27 @@ impl LateralHistory {
         }
         for j in 0..self.n {
             let mut hi = 0.0f64;
-            let (mut lo, mut top, mut acc) = (0.0f64, 0.0f64, 0.0f64);
-            let mut prev = self.tip_angle[self.slot(k0) * self.n + j];
-            let a0 = prev;
+            let (mut lo, mut top) = (f64::INFINITY, f64::NEG_INFINITY);
+            let mut prev_lo = f64::NAN;
             for k in nodes.clone() {
                 let i = self.slot(k) * self.n + j;
                 hi = hi.max(self.radius[i]);
-                let mut d = self.tip_angle[i] - prev;
-                if d > PI {
-                    d -= TAU;
-                } else if d < -PI {
-                    d += TAU;
+                let nominal = (k + j as i64 * self.grid.per_blade) as f64 * self.grid.delta;
+                let [olo, ohi] = self.tip_offset[i];
+                let (a_lo, a_hi) = (nominal + olo, nominal + ohi);
+                if prev_lo.is_finite() {
+                    self.index.span_max = self.index.span_max.max(a_hi - prev_lo);
                 }
-                self.index.span_max = self.index.span_max.max(d.abs());
-                acc += d;
-                lo = lo.min(acc);
-                top = top.max(acc);
-                prev = self.tip_angle[i];
+                prev_lo = a_lo;
+                lo = lo.min(a_lo);
+                top = top.max(a_hi);
             }
             let pad = 1e-9;
             let entry = Entry {
                 hi,
                 key: (c << 4) | j as i64,
             };
-            self.for_buckets(a0 + lo - pad, a0 + top + pad, |h, b| h.insert(b, entry));
+            self.for_buckets(lo - pad, top + pad, |h, b| h.insert(b, entry));
         }
     }
 
@@ -419,9 +432,9 @@ impl LateralHistory {
     }
 
     /// Lateral depth (m) of a blade whose ray leaves the bit centre `c` (m) along the unit
-    /// vector `e`, with the bit at rotation angle `theta` (rad), by the index. Minus
-    /// infinity where no history meets the ray.
-    pub fn depth(&self, c: [f64; 2], theta: f64, e: [f64; 2]) -> f64 {
+    /// vector `e` of polar angle `phi` (unwrapped, rad), with the bit at rotation angle
+    /// `theta` (rad), by the index. Minus infinity where no history meets the ray.
+    pub fn depth(&self, c: [f64; 2], theta: f64, e: [f64; 2], phi: f64) -> f64 {
         let k_now = self.grid.floor(theta);
         let ix = &self.index;
         let r_hi = self.r + ix.c_max;
@@ -431,19 +444,18 @@ impl LateralHistory {
         if r_lo * r_lo <= cc {
             return self.depth_brute(c, theta, e);
         }
-        let angle_at = |rad: f64| {
-            let rho = -ce + (ce * ce - cc + rad * rad).sqrt();
-            (c[1] + rho * e[1]).atan2(c[0] + rho * e[0])
-        };
-        let (a_lo, a_hi) = (angle_at(r_lo), angle_at(r_hi));
-        let mut d = a_hi - a_lo;
-        if d > PI {
-            d -= TAU;
-        } else if d < -PI {
-            d += TAU;
+        // At distance R from the axis the ray's polar angle is phi + asin(x), x = (e x c) / R,
+        // and asin(x) lies between x and x / sqrt(1 - x^2).
+        let across = e[0] * c[1] - e[1] * c[0];
+        let (mut lo, mut top) = (f64::INFINITY, f64::NEG_INFINITY);
+        for rad in [r_lo, r_hi] {
+            let x = across / rad;
+            let y = x / (1.0 - x * x).sqrt();
+            lo = lo.min(x.min(y));
+            top = top.max(x.max(y));
         }
         let pad = 1e-9;
-        let (lo, top) = (a_lo + d.min(0.0) - pad, a_lo + d.max(0.0) + pad);
+        let (lo, top) = (phi + lo - pad, phi + top + pad);
         let nb = ix.n_buckets as i64;
         let w = ix.bucket_width;
         let (b0, b1) = ((lo / w).floor() as i64, (top / w).floor() as i64);
@@ -511,7 +523,8 @@ impl LateralHistory {
     pub fn memory_bytes(&self) -> usize {
         let nodes = self.centre.capacity() * 16 + self.pull.capacity() * 8;
         let derived = self.tips.capacity() * 16
-            + (self.radius.capacity() + self.tip_angle.capacity()) * 8
+            + self.radius.capacity() * 8
+            + self.tip_offset.capacity() * 16
             + self.index.unit.capacity() * 16;
         let filed = self.index.entries.capacity() * std::mem::size_of::<Entry>()
             + self.index.lens.capacity() * 8;
