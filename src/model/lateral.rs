@@ -471,11 +471,16 @@ impl LateralHistory {
                 }
                 let j = entry.blade();
                 let k0 = entry.chunk() * CHUNK;
+                let whole = self.in_window(k0, k_now) && self.in_window(k0 + CHUNK - 1, k_now);
                 for k in k0..k0 + CHUNK {
-                    if !self.in_window(k, k_now) {
+                    if !whole && !self.in_window(k, k_now) {
                         continue;
                     }
-                    if let Some(rho) = ray_hit(c, e, self.tip(k, j), self.tip(k + 1, j)) {
+                    let (i0, i1) = (self.slot(k) * self.n + j, self.slot(k + 1) * self.n + j);
+                    if self.radius[i0].max(self.radius[i1]) <= best_r {
+                        continue;
+                    }
+                    if let Some(rho) = ray_hit(c, e, self.tips[i0], self.tips[i1]) {
                         if rho > best {
                             best = rho;
                             best_r = (cc + 2.0 * rho * ce + rho * rho).sqrt();
