@@ -189,6 +189,21 @@ fn read_params_file(path: &Path) -> Result<Params, String> {
     parsed.map_err(|e| format!("bad parameter file {}: {e}", path.display()))
 }
 
+/// Applies each `--set NAME=VALUE` in order.
+fn apply_sets(p: &mut Params, items: &[String]) -> Result<(), String> {
+    for item in items {
+        let (name, value) = item
+            .split_once('=')
+            .ok_or_else(|| format!("--set {item:?}: expected NAME=VALUE"))?;
+        let value: f64 = value
+            .trim()
+            .parse()
+            .map_err(|_| format!("--set {item:?}: {value:?} is not a number"))?;
+        p.set(name.trim(), value).map_err(|e| e.to_string())?;
+    }
+    Ok(())
+}
+
 /// The parameters of a `simulate` invocation: defaults, then the file, then the named
 /// options, then each --set, then validation.
 fn build_params(args: &SimulateArgs) -> Result<Params, String> {
@@ -219,16 +234,7 @@ fn build_params(args: &SimulateArgs) -> Result<Params, String> {
     if args.literal {
         p.c_contact = 0.0;
     }
-    for item in &args.set {
-        let (name, value) = item
-            .split_once('=')
-            .ok_or_else(|| format!("--set {item:?}: expected NAME=VALUE"))?;
-        let value: f64 = value
-            .trim()
-            .parse()
-            .map_err(|_| format!("--set {item:?}: {value:?} is not a number"))?;
-        p.set(name.trim(), value).map_err(|e| e.to_string())?;
-    }
+    apply_sets(&mut p, &args.set)?;
     p.validate().map_err(|e| e.to_string())?;
     Ok(p)
 }
@@ -322,16 +328,7 @@ fn run_sweep(args: SweepArgs) -> Result<(), String> {
         Some(path) => read_params_file(path)?,
         None => Params::default(),
     };
-    for item in &args.set {
-        let (name, value) = item
-            .split_once('=')
-            .ok_or_else(|| format!("--set {item:?}: expected NAME=VALUE"))?;
-        let value: f64 = value
-            .trim()
-            .parse()
-            .map_err(|_| format!("--set {item:?}: {value:?} is not a number"))?;
-        base.set(name.trim(), value).map_err(|e| e.to_string())?;
-    }
+    apply_sets(&mut base, &args.set)?;
     let mut axes = Vec::new();
     for (name, text) in [
         ("model", &args.model),
