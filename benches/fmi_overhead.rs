@@ -109,8 +109,10 @@ fn through_fmi(read_outputs: bool) -> (f64, f64) {
 }
 
 fn main() {
-    let mut p = Params::default();
-    p.lateral_cutting = false;
+    let p = Params {
+        lateral_cutting: false,
+        ..Params::default()
+    };
     let n = (DURATION / H).round();
     let best = |f: &dyn Fn() -> (f64, f64)| {
         (0..3)

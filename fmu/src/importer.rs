@@ -94,6 +94,20 @@ fn check(what: &str, s: Status) -> Result<(), String> {
     }
 }
 
+/// Looks up the function `name` in `lib` with the type `T` the standard gives it.
+///
+/// # Safety
+/// `T` must be the exact function-pointer type of the exported symbol.
+unsafe fn load<T: Copy>(lib: &libloading::Library, name: &str) -> Result<T, String> {
+    // SAFETY: the caller promises that `T` is the symbol's type; the pointer is copied out
+    // while `lib` is alive and the caller keeps `lib` alive as long as it is used.
+    unsafe {
+        lib.get::<T>(name.as_bytes())
+            .map(|s| *s)
+            .map_err(|e| format!("symbol {name}: {e}"))
+    }
+}
+
 impl Slave {
     /// Loads `so`, instantiates the FMU `guid` in Co-Simulation and initializes it at t = 0
     /// with the given Real start values.
@@ -103,15 +117,10 @@ impl Slave {
         unsafe {
             let lib = libloading::Library::new(so)
                 .map_err(|e| format!("dlopen {}: {e}", so.display()))?;
-            let sym = |name: &str| -> Result<*const c_void, String> {
-                lib.get::<*const c_void>(name.as_bytes())
-                    .map(|s| *s)
-                    .map_err(|e| format!("symbol {name}: {e}"))
-            };
-            let instantiate: Instantiate = std::mem::transmute(sym("fmi2Instantiate")?);
-            let setup: Setup = std::mem::transmute(sym("fmi2SetupExperiment")?);
-            let enter: Simple = std::mem::transmute(sym("fmi2EnterInitializationMode")?);
-            let exit: Simple = std::mem::transmute(sym("fmi2ExitInitializationMode")?);
+            let instantiate: Instantiate = load(&lib, "fmi2Instantiate")?;
+            let setup: Setup = load(&lib, "fmi2SetupExperiment")?;
+            let enter: Simple = load(&lib, "fmi2EnterInitializationMode")?;
+            let exit: Simple = load(&lib, "fmi2ExitInitializationMode")?;
             let mut slave = Slave {
                 callbacks: Box::new(Callbacks {
                     logger,
@@ -121,12 +130,12 @@ impl Slave {
                     env: std::ptr::null_mut(),
                 }),
                 c: std::ptr::null_mut(),
-                get_real: std::mem::transmute(sym("fmi2GetReal")?),
-                set_real: std::mem::transmute(sym("fmi2SetReal")?),
-                get_boolean: std::mem::transmute(sym("fmi2GetBoolean")?),
-                do_step: std::mem::transmute(sym("fmi2DoStep")?),
-                terminate: std::mem::transmute(sym("fmi2Terminate")?),
-                free: std::mem::transmute(sym("fmi2FreeInstance")?),
+                get_real: load(&lib, "fmi2GetReal")?,
+                set_real: load(&lib, "fmi2SetReal")?,
+                get_boolean: load(&lib, "fmi2GetBoolean")?,
+                do_step: load(&lib, "fmi2DoStep")?,
+                terminate: load(&lib, "fmi2Terminate")?,
+                free: load(&lib, "fmi2FreeInstance")?,
                 _lib: lib,
             };
             let name = CString::new("packager").expect("no NUL");

@@ -222,11 +222,11 @@ fn run_baseline(so: &Path, duration: f64) -> Result<(), String> {
     let mut stopped = None;
     for i in 0..=n {
         let t = i as f64 * h;
-        if i > 0 {
-            if let Err(e) = slave.step((i - 1) as f64 * h, h) {
-                stopped = Some(e);
-                break;
-            }
+        if i > 0
+            && let Err(e) = slave.step((i - 1) as f64 * h, h)
+        {
+            stopped = Some(e);
+            break;
         }
         t_end = t;
         if t + 1e-9 >= window_start {
@@ -260,10 +260,12 @@ fn run_baseline(so: &Path, duration: f64) -> Result<(), String> {
 
     // The same case on the core directly, for comparison.
     let started = Instant::now();
-    let mut p = Params::default();
-    p.omega0 = omega0;
-    p.v0 = v0;
-    p.w0 = w0;
+    let p = Params {
+        omega0,
+        v0,
+        w0,
+        ..Params::default()
+    };
     let run = match dbtd::run::simulate(p, dbtd::run::RunConfig::new(duration), None, |_| {}) {
         Ok(r) => r,
         Err(e) => {
