@@ -127,6 +127,9 @@ impl BitRock {
 
     /// Depths of cut and interaction at the state `kin`, without touching the history.
     pub fn evaluate(&self, kin: &Kinematics) -> Contact {
+        if let AxialHistory::Delay(line) = &self.axial {
+            return self.evaluate_rgd(kin, kin.z - line.delayed_z(kin.theta));
+        }
         let mut dirs = [[0.0; 2]; MAX_BLADES];
         let n = self.directions(kin.theta, &mut dirs);
         let mut d_a = [0.0; MAX_BLADES];
@@ -150,6 +153,35 @@ impl BitRock {
             }
         }
         Contact::evaluate(&self.params, kin, &dirs[..n], &d_a, &d_l)
+    }
+
+    /// RGD: every blade has the depth `d` and the bit does not move sideways, so the law is
+    /// that of one blade times N, without lateral forces.
+    fn evaluate_rgd(&self, kin: &Kinematics, d: f64) -> Contact {
+        let n = self.offsets.len();
+        let mut d_a = [0.0; MAX_BLADES];
+        d_a[..n].fill(d);
+        let one = Contact::evaluate(
+            &self.params,
+            kin,
+            &[[1.0, 0.0]],
+            &d_a,
+            &[f64::NEG_INFINITY; MAX_BLADES],
+        );
+        let k = n as f64;
+        Contact {
+            n,
+            d_a,
+            fz_cut: k * one.fz_cut,
+            fz_pen: k * one.fz_pen,
+            fz_fric: k * one.fz_fric,
+            t_cut: k * one.t_cut,
+            t_fric: k * one.t_fric,
+            ..Contact {
+                d_l: [f64::NEG_INFINITY; MAX_BLADES],
+                ..Contact::default()
+            }
+        }
     }
 
     /// Lateral depths by the brute-force scan (test oracle); minus infinity when lateral

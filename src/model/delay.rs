@@ -31,7 +31,7 @@ impl DelayLine {
     pub fn delayed_z(&self, theta: f64) -> f64 {
         let q = theta - std::f64::consts::TAU / (self.grid.per_rev / self.grid.per_blade) as f64;
         let x = q / self.grid.delta;
-        let mut k = x.floor() as i64;
+        let mut k = super::nodes::floor_i64(x);
         let mut frac = x - k as f64;
         if k < self.ring.k_lo() {
             k = self.ring.k_lo();

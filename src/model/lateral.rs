@@ -333,8 +333,8 @@ impl LateralHistory {
     fn for_buckets(&mut self, lo: f64, top: f64, mut f: impl FnMut(&mut Self, usize)) {
         let nb = self.index.n_buckets as i64;
         let w = self.index.bucket_width;
-        let b0 = (lo / w).floor() as i64;
-        let b1 = (top / w).floor() as i64;
+        let b0 = super::nodes::floor_i64(lo / w);
+        let b1 = super::nodes::floor_i64(top / w);
         for b in b0..=b1.min(b0 + nb - 1) {
             f(self, b.rem_euclid(nb) as usize);
         }
@@ -458,7 +458,10 @@ impl LateralHistory {
         let (lo, top) = (phi + lo - pad, phi + top + pad);
         let nb = ix.n_buckets as i64;
         let w = ix.bucket_width;
-        let (b0, b1) = ((lo / w).floor() as i64, (top / w).floor() as i64);
+        let (b0, b1) = (
+            super::nodes::floor_i64(lo / w),
+            super::nodes::floor_i64(top / w),
+        );
         let mut best = f64::NEG_INFINITY;
         let mut best_r = f64::NEG_INFINITY;
         // The blades sweep forward: warm the next buckets for the coming steps.

@@ -8,6 +8,13 @@
 
 use serde::{Deserialize, Serialize};
 
+/// floor(x) as an integer without a libm call (x well within the i64 range).
+#[inline]
+pub fn floor_i64(x: f64) -> i64 {
+    let t = x as i64;
+    if (t as f64) > x { t - 1 } else { t }
+}
+
 /// The rotation-angle grid.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct AngleGrid {
@@ -32,7 +39,7 @@ impl AngleGrid {
     /// Index of the last node at or below the angle `theta` (rad).
     #[inline]
     pub fn floor(&self, theta: f64) -> i64 {
-        (theta / self.delta).floor() as i64
+        floor_i64(theta / self.delta)
     }
 
     /// Angle of node `k`, rad.

@@ -416,8 +416,8 @@ impl Model {
         if let Some((variable, _)) = checks.iter().find(|(_, v)| !v.is_finite()) {
             return Err(ModelError::NonFinite { time: t0, variable });
         }
-        let offset = k1.x.hypot(k1.y);
-        if offset > 0.5 * p.r {
+        if k1.x * k1.x + k1.y * k1.y > 0.25 * p.r * p.r {
+            let offset = k1.x.hypot(k1.y);
             return Err(ModelError::LateralRunaway { time: t0, offset });
         }
         let stretch = k1.z - z_hook;
