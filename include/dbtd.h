@@ -58,7 +58,7 @@
  * Minor version of the C API: bumped when functions, status codes or struct fields are
  * appended.
  */
-#define DBTD_VERSION_MINOR 0
+#define DBTD_VERSION_MINOR 1
 
 /**
  * Patch version of the C API: bumped for fixes that change no declaration.
@@ -69,7 +69,7 @@
  * The version as one number, `major * 1000000 + minor * 1000 + patch`, as returned by
  * `dbtd_version()`.
  */
-#define DBTD_VERSION 1000000
+#define DBTD_VERSION 1001000
 
 /**
  * Status returned by every function that can fail. The numbers are fixed: new codes are
@@ -415,6 +415,10 @@ typedef struct dbtd_params {
      * Nominal weight on bit W0 (initial input), N.
      */
     double w0;
+    /**
+     * Damping ratio of the penalty collision (0 = elastic), -. Appended in 1.1.
+     */
+    double zeta_p;
 } dbtd_params;
 
 /**
@@ -680,7 +684,7 @@ uint32_t dbtd_version(void);
 
 /**
  * The C API version and the library's package version as static text, e.g.
- * `"1.0.0 (dbtd 0.1.0)"`. The pointer is valid for the life of the process.
+ * `"1.1.0 (dbtd 0.1.0)"`. The pointer is valid for the life of the process.
  *
  * # Safety
  * Always safe to call; do not free the result.

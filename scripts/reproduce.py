@@ -46,19 +46,23 @@ def main():
     a = ap.parse_args()
     t, d = a.tool, a.duration
 
-    print(f"## Speed sweep, DBTD (default c_contact = 3e6) and RGD, 18 m/h, 50 kN, {d:g} s\n")
+    print(f"## Speed sweep, DBTD (defaults: zeta_p = 1, c_contact = 0) and RGD, 18 m/h, 50 kN, {d:g} s\n")
     rows = []
-    for rpm in [40, 50, 60, 70, 80, 100, 120, 240, 270]:
+    for rpm in [30, 40, 50, 60, 70, 80, 100, 120, 240, 270]:
         for model in ["rgd", "dbtd"]:
             rows.append((f"{model} {rpm} r/min", run(t, d, "--model", model, "--rpm", str(rpm))))
     table(rows, KEYS)
 
-    print(f"## Literal equations (c_contact = 0), {d:g} s\n")
+    print(f"## Literal equations (elastic collision zeta_p = 0, c_contact = 0), {d:g} s\n")
     rows = [(f"literal {rpm} r/min", run(t, d, "--literal", "--rpm", str(rpm))) for rpm in [40, 70, 120, 240, 270]]
     table(rows, KEYS)
 
-    print(f"## Contact damping at 40 r/min, {d:g} s\n")
-    rows = [(f"c_contact = {c:g}", run(t, d, "--set", f"c_contact={c}")) for c in [1e5, 3e5, 1e6, 3e6, 1e7]]
+    print(f"## Collision damping ratio at 40 and 120 r/min, {d:g} s\n")
+    rows = [(f"{rpm} r/min, zeta_p = {z:g}", run(t, d, "--rpm", str(rpm), "--set", f"zeta_p={z}")) for rpm in [40, 120] for z in [0.1, 0.3, 1, 3]]
+    table(rows, KEYS)
+
+    print(f"## With lateral contact damping as well (zeta_p = 1), {d:g} s\n")
+    rows = [(f"{rpm} r/min, c_contact = {c:g}", run(t, d, "--rpm", str(rpm), "--set", f"c_contact={c}")) for rpm in [40, 120, 270] for c in [1e6, 3e6]]
     table(rows, KEYS)
 
 

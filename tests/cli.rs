@@ -234,7 +234,7 @@ fn sweep_runs_every_case_records_failures_and_resumes() {
         "--model",
         "dbtd,rgd",
         "--vary",
-        "c_contact=0,3e6",
+        "zeta_p=0,1",
         "--duration",
         "12",
         "--out",
@@ -247,8 +247,7 @@ fn sweep_runs_every_case_records_failures_and_resumes() {
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(lines.len(), 9);
     assert!(
-        lines[0].starts_with("model,rpm,c_contact,mean_rop_m_per_h")
-            && lines[0].ends_with(",error")
+        lines[0].starts_with("model,rpm,zeta_p,mean_rop_m_per_h") && lines[0].ends_with(",error")
     );
     // The literal DBTD cases run away; their row carries the error, the others do not.
     let failed: Vec<&&str> = lines[1..]

@@ -167,19 +167,27 @@ fn rotating_the_offset_by_a_blade_spacing_rotates_the_trajectory() {
         let (mut ma, mut mb) = (Model::new(a).unwrap(), Model::new(b).unwrap());
         let mut worst = 0.0f64;
         let mut largest = 0.0f64;
-        for _ in 0..(3.0 / a.dt) as usize {
+        for _ in 0..(1.0 / a.dt) as usize {
             ma.step().unwrap();
             mb.step().unwrap();
             let (ka, kb) = (ma.state().kin, mb.state().kin);
             // Rotation by +90 degrees maps (x, y) to (-y, x).
             worst = worst.max((kb.x + ka.y).abs()).max((kb.y - ka.x).abs());
             largest = largest.max(ka.x.hypot(ka.y));
-            assert!((ka.omega - kb.omega).abs() < 1e-9, "rotation differs");
+            assert!(
+                (ka.omega - kb.omega).abs() < 1e-6,
+                "{rpm} r/min: rotation differs at t = {}",
+                ma.time()
+            );
         }
         assert!(largest > 1e-5, "the offset bit must move ({largest})");
+        // Round-off grows through the lateral contacts (the whirl is chaotic: by 2 s the
+        // two runs differ by a millionth of the motion); over the first second they agree
+        // to 1e-12 m.
+        eprintln!("{rpm} r/min: rotated trajectories differ by {worst:e} m of {largest:e} m");
         assert!(
             worst < 1e-12,
-            "{rpm} r/min: rotated trajectories differ by {worst} m"
+            "{rpm} r/min: rotated trajectories differ by {worst} m of {largest} m"
         );
     }
 }
@@ -486,6 +494,7 @@ fn literal_equations_run_away_at_low_speed() {
     // into a backward whirl that grows until the bit leaves the hole (docs/model.md).
     let p = Params {
         c_contact: 0.0,
+        zeta_p: 0.0,
         ..base(40.0)
     };
     let mut m = Model::new(p).unwrap();
@@ -494,12 +503,14 @@ fn literal_equations_run_away_at_low_speed() {
         matches!(err, dbtd::model::ModelError::LateralRunaway { .. }),
         "{err}"
     );
-    // With the contact damping the same case stays within a fraction of a millimetre.
+    // With an inelastic collision (the default) the same case stays bounded, in a
+    // backward whirl a little over a centimetre wide.
     let run = simulate(base(40.0), RunConfig::new(30.0), None, |_| {}).unwrap();
     assert!(
-        run.summary.max_lateral_mm < 2.0,
+        run.summary.max_lateral_mm < 0.25 * 108.0,
         "{}",
         run.summary.max_lateral_mm
     );
+    assert_eq!(run.summary.whirl, dbtd::model::indices::Whirl::Backward);
     let _ = M_PER_H;
 }

@@ -118,7 +118,8 @@ struct SimulateArgs {
     /// Parameter file (TOML or JSON) of parameter names and values.
     #[arg(long, value_name = "FILE")]
     params: Option<PathBuf>,
-    /// The literal equations of the paper: no lateral contact damping (c_contact = 0).
+    /// The literal equations of the paper: an elastic penalty collision (zeta_p = 0) and no
+    /// lateral contact damping (c_contact = 0).
     #[arg(long)]
     literal: bool,
     /// Write the time series (CSV, units in the header).
@@ -233,6 +234,7 @@ fn build_params(args: &SimulateArgs) -> Result<Params, String> {
     }
     if args.literal {
         p.c_contact = 0.0;
+        p.zeta_p = 0.0;
     }
     apply_sets(&mut p, &args.set)?;
     p.validate().map_err(|e| e.to_string())?;
@@ -447,15 +449,13 @@ fn print_summary(s: &Summary, p: &Params) {
         s.wob_input_n / 1e3,
         s.duration_s
     );
-    if p.model == ModelKind::Dbtd && p.lateral_cutting {
-        if p.c_contact > 0.0 {
-            println!(
-                "  lateral contact damping c_contact = {} N.s/m (added assumption; --literal for the paper's equations)",
-                p.c_contact
-            );
-        } else {
-            println!("  literal equations (no lateral contact damping)");
-        }
+    if p.zeta_p > 0.0 || p.c_contact > 0.0 {
+        println!(
+            "  added assumptions: collision damping ratio zeta_p = {}, lateral contact damping c_contact = {} N.s/m (--literal: both 0)",
+            p.zeta_p, p.c_contact
+        );
+    } else {
+        println!("  literal equations (elastic penalty collision, no contact damping)");
     }
     println!(
         "  summary window        {:.1} .. {:.1} s",

@@ -122,6 +122,8 @@ pub struct dbtd_params {
     pub v0: f64,
     /// Nominal weight on bit W0 (initial input), N.
     pub w0: f64,
+    /// Damping ratio of the penalty collision (0 = elastic), -. Appended in 1.1.
+    pub zeta_p: f64,
 }
 
 // SAFETY: repr(C), first field usize struct_size, only f64 and u32 fields.
@@ -178,6 +180,7 @@ impl dbtd_params {
             omega0: p.omega0,
             v0: p.v0,
             w0: p.w0,
+            zeta_p: p.zeta_p,
         }
     }
 
@@ -217,6 +220,7 @@ impl dbtd_params {
             omega0: c.omega0,
             v0: c.v0,
             w0: c.w0,
+            zeta_p: c.zeta_p,
             ..Params::default()
         };
         p.set("model", c.model as f64)?;

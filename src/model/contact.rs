@@ -122,6 +122,7 @@ impl Contact {
         };
         let r = p.r;
         let r2 = r * r;
+        let c_pen = 2.0 * p.zeta_p * (p.k_p * p.m).sqrt();
         for (i, e) in dirs.iter().enumerate() {
             let et = [-e[1], e[0]];
             let (mut f_n_fixed, mut f_t_fixed, mut f_n_cut, mut f_t_cut, mut f_t_fric) =
@@ -131,7 +132,9 @@ impl Contact {
                 let cut = da.min(p.d_ac);
                 let la = (p.kappa * da).min(p.l_am);
                 c.fz_cut += p.zeta * p.eps * r * cut;
-                c.fz_pen += p.k_p * (da - p.d_ac).max(0.0);
+                if da > p.d_ac {
+                    c.fz_pen += (p.k_p * (da - p.d_ac) + c_pen * kin.vz).max(0.0);
+                }
                 c.fz_fric += r * la * p.sigma;
                 c.t_cut += 0.5 * p.eps * r2 * cut;
                 c.t_fric += 0.5 * p.gamma * p.mu * p.sigma * la * r2;
@@ -152,7 +155,12 @@ impl Contact {
                 c.t_cut += r * t_cut;
                 let fric = p.b * ll * p.sigma * heaviside(vn);
                 let excess = (dl - p.d_lc).max(0.0);
-                f_n_fixed += fric + p.k_p * excess + p.c_contact * vn;
+                let collision = if excess > 0.0 {
+                    (p.k_p * excess + c_pen * vn).max(0.0)
+                } else {
+                    0.0
+                };
+                f_n_fixed += fric + collision + p.c_contact * vn;
                 let t_fric = p.gamma * p.mu * fric * sign(tip);
                 f_t_fixed += t_fric;
                 c.t_lat += r * t_fric;

@@ -78,9 +78,8 @@ pub struct Params {
     /// the paper; see docs/model.md).
     pub k_p: f64,
     /// Extra viscous damping of a blade in lateral contact, N s/m, acting on the normal
-    /// velocity while the lateral depth is positive. Not in the paper: an added
-    /// assumption that keeps the lateral motion bounded (docs/model.md); 0 = the literal
-    /// equations, whose lateral motion grows without bound at 40-120 r/min.
+    /// velocity while the lateral depth is positive. Not in the paper (an option); the
+    /// default 0 keeps Eq. 4 as printed.
     pub c_contact: f64,
     /// Number of blades, 1..=16, equally spaced.
     pub n_blades: u32,
@@ -108,6 +107,10 @@ pub struct Params {
     pub v0: f64,
     /// Nominal (initial) weight on bit W0, N.
     pub w0: f64,
+    /// Damping ratio of the penalty collision (Eq. 9), -: the collision force gains
+    /// `2 zeta_p sqrt(k_p m)` times the velocity into the rock, so that a collision is
+    /// inelastic (the paper's rigid body) rather than a bounce on a spring. 0 = elastic.
+    pub zeta_p: f64,
 }
 
 /// Revolutions per minute to rad/s.
@@ -139,7 +142,7 @@ impl Default for Params {
             d_ac: 8.0e-3,
             d_lc: 2.0e-3,
             k_p: 1.0e9,
-            c_contact: 3.0e6,
+            c_contact: 0.0,
             n_blades: 4,
             regen_order: 12,
             angular_nodes: 7200,
@@ -152,6 +155,7 @@ impl Default for Params {
             omega0: 40.0 * RPM,
             v0: 18.0 * M_PER_H,
             w0: 50e3,
+            zeta_p: 1.0,
         }
     }
 }
@@ -305,7 +309,7 @@ pub static PARAMETERS: &[ParamInfo] = &[
     real!(
         c_contact,
         "N.s/m",
-        "lateral contact damping, an added assumption (0 = literal model)"
+        "lateral contact damping, an optional added assumption (default 0)"
     ),
     integer!(n_blades, "number of equally spaced blades, 1..16"),
     integer!(regen_order, "regeneration order s of the lateral history"),
@@ -361,6 +365,11 @@ pub static PARAMETERS: &[ParamInfo] = &[
     real!(omega0, "rad/s", "nominal top-drive speed (initial input)"),
     real!(v0, "m/s", "nominal hook speed (initial input)"),
     real!(w0, "N", "nominal weight on bit W0 (initial input)"),
+    real!(
+        zeta_p,
+        "1",
+        "damping ratio of the penalty collision, an added assumption (0 = elastic, literal)"
+    ),
 ];
 
 /// Largest blade count supported (per-blade outputs are sized for it).
@@ -464,6 +473,7 @@ impl Params {
             ("mu", self.mu),
             ("gamma", self.gamma),
             ("c_contact", self.c_contact),
+            ("zeta_p", self.zeta_p),
             ("v0", self.v0),
             ("w0", self.w0),
         ];

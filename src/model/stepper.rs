@@ -131,7 +131,7 @@ impl fmt::Display for ModelError {
             ModelError::LateralRunaway { time, offset } => write!(
                 f,
                 "at t = {time} s the bit centre is {:.1} mm off the hole axis, more than half the bit radius: \
-                 the lateral motion is unbounded (with the literal model, set c_contact > 0)",
+                 the lateral motion is unbounded (the literal model's elastic collision lets it grow: set zeta_p > 0)",
                 offset * 1e3
             ),
             ModelError::AxialRunaway { time, stretch } => write!(

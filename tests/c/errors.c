@@ -15,7 +15,7 @@ static dbtd_params defaults(void) {
 static void check_version_and_messages(void) {
     CHECK(dbtd_version() == DBTD_VERSION);
     CHECK(dbtd_version() / 1000000 == DBTD_VERSION_MAJOR);
-    CHECK(strncmp(dbtd_version_string(), "1.0.0", 5) == 0);
+    CHECK(strncmp(dbtd_version_string(), "1.1.0", 5) == 0);
     CHECK(strcmp(dbtd_status_name(DBTD_STATUS_OK), "DBTD_STATUS_OK") == 0);
     CHECK(strcmp(dbtd_status_name(DBTD_STATUS_PANIC), "DBTD_STATUS_PANIC") == 0);
     CHECK(strcmp(dbtd_status_name(999), "DBTD_STATUS_UNKNOWN") == 0);
@@ -214,7 +214,7 @@ static void check_parameters(void) {
     /* The table: every name can be read back, in struct order. */
     size_t count = 0;
     CHECK_OK(dbtd_param_count(&count));
-    CHECK(count == 34);
+    CHECK(count == 35);
     dbtd_param_info info = {.struct_size = sizeof info};
     for (size_t i = 0; i < count; i++) {
         CHECK_OK(dbtd_param_info_at(i, &info));

@@ -24,7 +24,7 @@ pytest.importorskip("dask.distributed", reason="dask[distributed] is not install
 SCRIPT = ROOT / "scripts" / "dask_sweep.py"
 # Two models, two speeds, and a parameter whose second value fails validation: 8 cases,
 # 4 of them failing.
-AXES = ["--model", "dbtd,rgd", "--rpm", "40,80", "--vary", "c_contact=3e6,-1",
+AXES = ["--model", "dbtd,rgd", "--rpm", "40,80", "--vary", "zeta_p=1,-1",
         "--set", "regen_order=8", "--duration", "4"]
 SUMMARY = ["mean_rop_m_per_h", "mean_rpm", "steady_depth_mm", "mean_depth_mm",
            "stick_fraction", "ssi", "ssfi", "ssfi_printed", "lvii", "contact_events",
@@ -119,7 +119,7 @@ def test_other_columns_are_refused(native_table, tmp_path):
 
 
 def test_runaway_case_is_recorded(tmp_path):
-    args = ["--model", "dbtd", "--rpm", "40", "--vary", "c_contact=0", "--duration", "15"]
+    args = ["--model", "dbtd", "--rpm", "40", "--vary", "zeta_p=0", "--duration", "15"]
     native(args, tmp_path / "n.csv")
     log = dask(args, tmp_path / "d.csv")
     assert "1 cases run (1 failed)" in log
