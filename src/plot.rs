@@ -3,31 +3,13 @@
 //! PNG or SVG by the file's extension. Text needs a TrueType font: DejaVu Sans from the
 //! system (Debian `fonts-dejavu-core`), or the file named by `DBTD_FONT`.
 
+use crate::run::Series;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use rustfft::{FftPlanner, num_complex::Complex};
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::OnceLock;
-
-/// A run's samples, SI units, as read from `dbtd simulate --out` or kept by a run.
-#[derive(Clone, Debug, Default)]
-pub struct RunSeries {
-    /// Time, s.
-    pub t: Vec<f64>,
-    /// Bit speed, r/min.
-    pub rpm: Vec<f64>,
-    /// Axial speed, m/s.
-    pub vz: Vec<f64>,
-    /// Axial depth of cut of blade 1, m.
-    pub d_a: Vec<f64>,
-    /// Lateral depth of cut of blade 1, m (NaN where there is no wall).
-    pub d_l: Vec<f64>,
-    /// Bit centre, m.
-    pub x: Vec<f64>,
-    /// Bit centre, m.
-    pub y: Vec<f64>,
-}
 
 const FONT_PATHS: &[&str] = &[
     "/usr/share/fonts/truetype/dejavu/DejaVuSans.ttf",
@@ -171,7 +153,7 @@ pub fn spectrum(v: &[f64], dt: f64, f_max: f64) -> (Vec<f64>, Vec<f64>) {
 
 fn dashboard<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
-    s: &RunSeries,
+    s: &Series,
     title: &str,
 ) -> Result<(), String> {
     let (top, body) = root.split_vertically(36);
@@ -201,17 +183,8 @@ fn dashboard<DB: DrawingBackend>(
         "depth [mm]",
         &[("axial", &s.t, &da), ("lateral", &s.t, &dl)],
     )?;
-    let dt = if s.t.len() > 1 {
-        (s.t[s.t.len() - 1] - s.t[0]) / (s.t.len() - 1) as f64
-    } else {
-        1.0
-    };
-    let omega: Vec<f64> = s
-        .rpm
-        .iter()
-        .map(|r| r * std::f64::consts::PI / 30.0)
-        .collect();
-    let (f1, a1) = spectrum(&omega, dt, 3.0);
+    let dt = s.dt;
+    let (f1, a1) = spectrum(&s.omega, dt, 3.0);
     let (f2, a2) = spectrum(&rop, dt, 3.0);
     let a2s: Vec<f64> = a2.iter().map(|a| a / 3600.0 * 100.0).collect();
     lines(
@@ -282,7 +255,7 @@ fn trajectory<DB: DrawingBackend>(
 
 /// Draws a run's dashboard: bit speed, axial velocity, depths of cut, spectra, lateral
 /// trajectory and its spectrum.
-pub fn plot_run(s: &RunSeries, title: &str, path: &Path) -> Result<(), String> {
+pub fn plot_run(s: &Series, title: &str, path: &Path) -> Result<(), String> {
     if s.t.is_empty() {
         return Err("the run has no samples to plot".into());
     }
@@ -295,7 +268,7 @@ pub fn plot_run(s: &RunSeries, title: &str, path: &Path) -> Result<(), String> {
 }
 
 /// Reads a run's CSV as written by `dbtd simulate --out`.
-pub fn read_run_csv(path: &Path) -> Result<RunSeries, String> {
+pub fn read_run_csv(path: &Path) -> Result<Series, String> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     let mut lines = text.lines();
@@ -306,8 +279,10 @@ pub fn read_run_csv(path: &Path) -> Result<RunSeries, String> {
             .position(|h| h.split(' ').next() == Some(name))
             .ok_or_else(|| format!("{}: no column {name}", path.display()))
     };
-    let (it, irpm, ivz, ida, idl, ix, iy) = (
+    let (it, iom, ivx, irpm, ivz, ida, idl, ix, iy) = (
         col("time")?,
+        col("omega")?,
+        col("vx")?,
         col("rpm")?,
         col("vz")?,
         col("d_a1")?,
@@ -315,7 +290,7 @@ pub fn read_run_csv(path: &Path) -> Result<RunSeries, String> {
         col("x")?,
         col("y")?,
     );
-    let mut s = RunSeries::default();
+    let mut s = Series::default();
     for (n, line) in lines.enumerate() {
         let cells: Vec<&str> = line.split(',').collect();
         let get = |i: usize| -> Result<f64, String> {
@@ -329,6 +304,8 @@ pub fn read_run_csv(path: &Path) -> Result<RunSeries, String> {
             }
         };
         s.t.push(get(it)?);
+        s.omega.push(get(iom)?);
+        s.vx.push(get(ivx)?);
         s.rpm.push(get(irpm)?);
         s.vz.push(get(ivz)?);
         s.d_a.push(get(ida)?);
@@ -336,6 +313,12 @@ pub fn read_run_csv(path: &Path) -> Result<RunSeries, String> {
         s.x.push(get(ix)?);
         s.y.push(get(iy)?);
     }
+    let n = s.t.len();
+    s.dt = if n > 1 {
+        (s.t[n - 1] - s.t[0]) / (n - 1) as f64
+    } else {
+        1.0
+    };
     Ok(s)
 }
 

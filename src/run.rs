@@ -54,21 +54,6 @@ pub struct Series {
     pub rpm: Vec<f64>,
 }
 
-impl Series {
-    /// The samples as a plottable run.
-    pub fn to_plot(&self) -> crate::plot::RunSeries {
-        crate::plot::RunSeries {
-            t: self.t.clone(),
-            rpm: self.rpm.clone(),
-            vz: self.vz.clone(),
-            d_a: self.d_a.clone(),
-            d_l: self.d_l.clone(),
-            x: self.x.clone(),
-            y: self.y.clone(),
-        }
-    }
-}
-
 /// The summary of a run (the keys of `dbtd simulate --summary`).
 #[derive(Clone, Debug, Serialize)]
 pub struct Summary {

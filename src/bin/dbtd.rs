@@ -299,7 +299,7 @@ fn run_simulate(args: SimulateArgs) -> Result<(), String> {
             run.summary.rop_input_m_per_h,
             run.summary.wob_input_n / 1e3
         );
-        dbtd::plot::plot_run(&run.series.to_plot(), &title, path)?;
+        dbtd::plot::plot_run(&run.series, &title, path)?;
     }
     if !args.quiet {
         print_summary(&run.summary, &params);

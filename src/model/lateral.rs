@@ -132,13 +132,6 @@ fn touch(slice: &[Entry]) {
     }
 }
 
-/// Wraps an angle into [0, 2 pi).
-#[inline]
-fn wrap(a: f64) -> f64 {
-    let w = a.rem_euclid(TAU);
-    if w >= TAU { 0.0 } else { w }
-}
-
 impl LateralHistory {
     /// A history whose wall is the circle of radius r about the hole axis (every centre
     /// at the origin), with nodes up to `k_hi` written.
@@ -512,16 +505,6 @@ impl LateralHistory {
         self.r - best
     }
 
-    /// Filed entries in the index: (buckets, entries, longest bucket).
-    pub fn index_stats(&self) -> (usize, usize, usize) {
-        let l = &self.index.lens;
-        (
-            l.len(),
-            l.iter().map(|&n| n as usize).sum(),
-            l.iter().map(|&n| n as usize).max().unwrap_or(0),
-        )
-    }
-
     /// Number of segments of the window (what the brute-force scan tests per blade).
     pub fn window_segments(&self) -> usize {
         (self.lag_max - self.lag_min) as usize * self.n
@@ -537,10 +520,5 @@ impl LateralHistory {
         let filed = self.index.entries.capacity() * std::mem::size_of::<Entry>()
             + self.index.lens.capacity() * 8;
         nodes + derived + filed
-    }
-
-    /// Wraps an angle into [0, 2 pi) (exposed for tests).
-    pub fn wrap_angle(a: f64) -> f64 {
-        wrap(a)
     }
 }

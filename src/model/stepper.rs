@@ -424,7 +424,8 @@ impl Model {
         if stretch.abs() > 1.0 + p.w0.abs() / p.k_a {
             return Err(ModelError::AxialRunaway { time: t0, stretch });
         }
-        let contact = self.bit.evaluate_after_commit(&k0, &k1, &self.contact);
+        self.bit.commit(&k0, &k1, &self.contact);
+        let contact = self.bit.evaluate(&k1);
         self.state = BitState {
             kin: k1,
             phi,
@@ -497,19 +498,5 @@ impl Model {
     /// Bytes held by the model's history buffers.
     pub fn memory_bytes(&self) -> usize {
         std::mem::size_of::<Model>() + self.bit.memory_bytes()
-    }
-}
-
-impl BitRock {
-    /// Commits the step from `from` to `to` (during which `acting` acted) and evaluates
-    /// the interaction at the new state.
-    pub fn evaluate_after_commit(
-        &mut self,
-        from: &Kinematics,
-        to: &Kinematics,
-        acting: &Contact,
-    ) -> Contact {
-        self.commit(from, to, acting);
-        self.evaluate(to)
     }
 }
