@@ -45,6 +45,10 @@ SUMMARY_COLUMNS = [
     "f_lateral_hz", "whirl", "whirl_turns", "max_lateral_mm", "wall_seconds", "steps",
 ]
 INTEGER_COLUMNS = {"contact_events", "steps"}
+# Columns written as JSON integers (src/sweep.rs `integer_column`): the counts and the
+# integer and switch parameters.
+JSON_INTEGER_COLUMNS = INTEGER_COLUMNS | {"n_blades", "regen_order", "angular_nodes", "model",
+                                          "lateral_cutting", "start"}
 WHIRL = {0: "none", 1: "forward", 2: "backward"}
 # Parameters of the core that the FMU takes as inputs.
 INPUT_PARAMS = ("omega0", "v0", "w0")
@@ -475,6 +479,30 @@ def format_row(names, case, summary, error):
     return f'{inputs},{empty},"{error.replace(chr(34), chr(39))}"'
 
 
+def sort_table(csv_path, inputs):
+    """Sorts the rows by their first `inputs` cells, as src/sweep.rs does when a sweep ends
+    (numbers by value, models by name, the first column slowest)."""
+    with open(csv_path) as f:
+        lines = f.read().splitlines()
+    if not lines:
+        return
+
+    def key(line):
+        out = []
+        for c in line.split(",")[:inputs]:
+            try:
+                out.append((0, float(c), c))
+            except ValueError:
+                out.append((1, 0.0, c))
+        return out
+
+    rows = sorted((l for l in lines[1:] if l.strip()), key=key)
+    tmp = csv_path + ".tmp"
+    with open(tmp, "w") as f:
+        f.write("\n".join([lines[0], *rows]) + "\n")
+    os.replace(tmp, csv_path)
+
+
 def write_json(csv_path, json_path):
     """The CSV's rows as a JSON array of objects, as src/sweep.rs writes it (keys sorted,
     numbers as numbers, empty cells null)."""
@@ -502,7 +530,9 @@ def write_json(csv_path, json_path):
                 x = float(c) if c.strip() == c and "_" not in c else float("nan")
             except ValueError:
                 x = float("nan")
-            if math.isfinite(x):
+            if math.isfinite(x) and h in JSON_INTEGER_COLUMNS and c.lstrip("-").isdigit():
+                obj[h] = c.lstrip("+")
+            elif math.isfinite(x):
                 obj[h] = json_number(x)
             elif c == "":
                 obj[h] = "null"
@@ -633,6 +663,7 @@ def main(argv=None):
                         what = " ".join(f"{k}={cell(k, v)}" for k, v in zip(names, case))
                         state = "failed: " + error if error else "ok"
                         print(f"[{n}/{len(todo)}] {what}: {state}", file=sys.stderr, flush=True)
+        sort_table(out, len(names))
         write_json(out, json_path)
         nw = len(client.scheduler_info().get("workers", {}))
     finally:

@@ -8,5 +8,6 @@ pub mod capi;
 pub mod fmi2;
 pub mod model;
 pub mod plot;
+pub mod provenance;
 pub mod run;
 pub mod sweep;

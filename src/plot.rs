@@ -1,11 +1,18 @@
 //! Figures: a run's time series, spectra and lateral trajectory; a sweep's indices against
-//! rotary speed (DBTD beside RGD) and its stick-slip map over speed and weight on bit.
-//! PNG or SVG by the file's extension. Text needs a TrueType font: DejaVu Sans from the
-//! system (Debian `fonts-dejavu-core`), or the file named by `DBTD_FONT`.
+//! the swept quantity (DBTD beside RGD) and its map over two swept quantities. PNG or SVG
+//! by the file's extension. Text needs a TrueType font: DejaVu Sans from the system
+//! (Debian `fonts-dejavu-core`), or the file named by `DBTD_FONT`.
+//!
+//! Figures are titled from the table's record ([`Provenance`]) and say their window; a
+//! model without lateral motion (RGD) gets no lateral panels.
 
+use crate::model::indices::Whirl;
+use crate::model::{PARAMETERS, RPM};
+use crate::provenance::{Provenance, short};
 use crate::run::Series;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use rustfft::{FftPlanner, num_complex::Complex};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -78,8 +85,54 @@ fn range(v: impl Iterator<Item = f64>) -> (f64, f64) {
     if !lo.is_finite() {
         return (0.0, 1.0);
     }
-    let pad = ((hi - lo) * 0.05).max(1e-9 * (1.0 + lo.abs()));
+    // A flat series still gets a readable range.
+    let pad = ((hi - lo) * 0.05).max(1e-3 * lo.abs().max(hi.abs()).max(1.0));
     (lo - pad, hi + pad)
+}
+
+const COLORS: [RGBColor; 5] = [
+    RGBColor(31, 90, 180),
+    RGBColor(200, 40, 40),
+    RGBColor(0, 140, 60),
+    RGBColor(160, 50, 170),
+    RGBColor(0, 0, 0),
+];
+
+/// One line of a chart: its legend name, points, colour, and whether to mark the points.
+struct Line<'a> {
+    name: &'a str,
+    x: &'a [f64],
+    y: &'a [f64],
+    color: RGBColor,
+    dashed: bool,
+    markers: bool,
+}
+
+impl<'a> Line<'a> {
+    fn new(name: &'a str, x: &'a [f64], y: &'a [f64], color: RGBColor) -> Line<'a> {
+        Line {
+            name,
+            x,
+            y,
+            color,
+            dashed: false,
+            markers: false,
+        }
+    }
+}
+
+/// Splits the finite points of a series into runs, so that gaps (NaN) stay gaps.
+fn runs(x: &[f64], y: &[f64]) -> Vec<Vec<(f64, f64)>> {
+    let mut out: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+    for (a, b) in x.iter().zip(y) {
+        if a.is_finite() && b.is_finite() {
+            out.last_mut().expect("one run").push((*a, *b));
+        } else if !out.last().expect("one run").is_empty() {
+            out.push(Vec::new());
+        }
+    }
+    out.retain(|r| !r.is_empty());
+    out
 }
 
 /// A line chart of several named series sharing an x axis.
@@ -88,46 +141,71 @@ fn lines<DB: DrawingBackend>(
     title: &str,
     x_label: &str,
     y_label: &str,
-    series: &[(&str, &[f64], &[f64])],
+    series: &[Line],
+    x_range: Option<(f64, f64)>,
 ) -> Result<(), String> {
-    let xr = range(series.iter().flat_map(|s| s.1.iter().copied()));
-    let yr = range(series.iter().flat_map(|s| s.2.iter().copied()));
+    let xr = x_range.unwrap_or_else(|| range(series.iter().flat_map(|s| s.x.iter().copied())));
+    let yr = range(series.iter().flat_map(|s| {
+        s.x.iter()
+            .zip(s.y)
+            .filter(|(x, _)| **x >= xr.0 && **x <= xr.1)
+            .map(|(_, y)| *y)
+    }));
     let mut chart = ChartBuilder::on(area)
-        .caption(title, ("sans-serif", 20))
+        .caption(title, ("sans-serif", 19))
         .margin(8)
-        .x_label_area_size(38)
-        .y_label_area_size(62)
+        .x_label_area_size(40)
+        .y_label_area_size(66)
         .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
         .map_err(err)?;
     chart
         .configure_mesh()
         .x_desc(x_label)
         .y_desc(y_label)
+        .x_label_formatter(&|v| short(*v))
+        .y_label_formatter(&|v| short(*v))
         .label_style(("sans-serif", 14))
         .draw()
         .map_err(err)?;
-    let colors = [BLUE, RED, RGBColor(0, 140, 60), MAGENTA, BLACK];
-    for (i, (name, xs, ys)) in series.iter().enumerate() {
-        let color = colors[i % colors.len()];
-        let points = xs
-            .iter()
-            .zip(ys.iter())
-            .filter(|(x, y)| x.is_finite() && y.is_finite())
-            .map(|(x, y)| (*x, *y));
-        chart
-            .draw_series(LineSeries::new(points, color.stroke_width(2)))
-            .map_err(err)?
-            .label(*name)
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
-            });
+    for s in series {
+        let color = s.color;
+        let width = if s.dashed { 1 } else { 2 };
+        let mut first = true;
+        for run in runs(s.x, s.y) {
+            let anno = if s.dashed {
+                chart
+                    .draw_series(DashedLineSeries::new(
+                        run.clone(),
+                        8,
+                        6,
+                        color.stroke_width(width),
+                    ))
+                    .map_err(err)?
+            } else {
+                chart
+                    .draw_series(LineSeries::new(run.clone(), color.stroke_width(width)))
+                    .map_err(err)?
+            };
+            if first {
+                anno.label(s.name).legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(width))
+                });
+                first = false;
+            }
+            if s.markers {
+                chart
+                    .draw_series(run.iter().map(|p| Circle::new(*p, 4, color.filled())))
+                    .map_err(err)?;
+            }
+        }
     }
     if series.len() > 1 {
         chart
             .configure_series_labels()
-            .background_style(WHITE.mix(0.8))
+            .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .label_font(("sans-serif", 14))
+            .position(SeriesLabelPosition::UpperRight)
             .draw()
             .map_err(err)?;
     }
@@ -151,179 +229,570 @@ pub fn spectrum(v: &[f64], dt: f64, f_max: f64) -> (Vec<f64>, Vec<f64>) {
     )
 }
 
+/// The frequency range that holds the spectrum: up to where 99.5 % of its power lies,
+/// with a quarter more, at least 1 Hz.
+pub fn spectrum_range(f: &[f64], a: &[f64]) -> f64 {
+    let total: f64 = a.iter().map(|x| x * x).sum();
+    if total.is_nan() || total <= 0.0 {
+        return 3.0f64.min(f.last().copied().unwrap_or(3.0));
+    }
+    let mut acc = 0.0;
+    for (fi, ai) in f.iter().zip(a) {
+        acc += ai * ai;
+        if acc >= 0.995 * total {
+            return (fi * 1.25).max(1.0).min(f.last().copied().unwrap_or(1.0));
+        }
+    }
+    f.last().copied().unwrap_or(1.0)
+}
+
+/// "backward", "forward" or "none": the whirl as people write it.
+pub fn whirl_words(w: Whirl) -> &'static str {
+    match w {
+        Whirl::Forward => "forward",
+        Whirl::Backward => "backward",
+        Whirl::None => "none",
+    }
+}
+
+/// What a run's figure shows beside its samples: title, window and reference inputs.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunFigure {
+    /// First title line: the case.
+    pub title: String,
+    /// Second line: the window and, for a failed run, why it stopped.
+    pub subtitle: String,
+    /// Time window shown, s.
+    pub window: (f64, f64),
+    /// Top-drive speed, r/min (the reference line of the bit speed).
+    pub rpm: Option<f64>,
+    /// Hook speed, m/h (the reference line of the axial velocity).
+    pub rop: Option<f64>,
+    /// Whether the model has lateral motion (DBTD); RGD's figure has no lateral panels.
+    pub lateral: bool,
+}
+
+impl RunFigure {
+    /// The figure of `s` as its record describes it; without one, the window rule of
+    /// `simulate` (after the first quarter, at most 10 s) and the file's `name`.
+    pub fn from_record(record: Option<&Provenance>, s: &Series, name: &str) -> RunFigure {
+        let end = s.t.last().copied().unwrap_or(0.0);
+        let moves = s.x.iter().chain(&s.y).any(|v| v.is_finite() && *v != 0.0);
+        let Some(r) = record else {
+            let start = (0.25 * end).min(10.0);
+            return RunFigure {
+                title: name.to_string(),
+                subtitle: format!(
+                    "shown {}-{} s (the summary window of a {} s run)",
+                    short(start),
+                    short(end),
+                    short(end)
+                ),
+                window: (start, end),
+                rpm: None,
+                rop: None,
+                lateral: moves,
+            };
+        };
+        let mut title = format!(
+            "{} model, {} r/min, {} m/h, {} kN",
+            r.model.to_uppercase(),
+            short(r.rpm),
+            short(r.rop_m_per_h),
+            short(r.wob_n / 1e3)
+        );
+        let extra = fixed_changes(r, &["omega0", "v0", "w0", "model"]);
+        if !extra.is_empty() {
+            title.push_str(&format!(", {extra}"));
+        }
+        let (window, subtitle) = match (&r.error, r.stopped_at_s) {
+            (Some(e), Some(t)) => (
+                (0.0, t),
+                format!(
+                    "stopped at {} s of {} s: {}; shown 0-{} s",
+                    short(t),
+                    short(r.duration_s),
+                    e.split(':').next().unwrap_or(e),
+                    short(t)
+                ),
+            ),
+            _ => (
+                (r.window_start_s, r.duration_s),
+                format!(
+                    "summary window {}-{} s of a {} s run",
+                    short(r.window_start_s),
+                    short(r.duration_s),
+                    short(r.duration_s)
+                ),
+            ),
+        };
+        RunFigure {
+            title,
+            subtitle,
+            window,
+            rpm: Some(r.rpm),
+            rop: Some(r.rop_m_per_h),
+            lateral: r.model == "dbtd",
+        }
+    }
+}
+
+/// The parameters a record changed from the defaults, but `skip`, as "name = value" (the
+/// literal equations named as such).
+fn fixed_changes(r: &Provenance, skip: &[&str]) -> String {
+    let mut parts = Vec::new();
+    let literal = r.changed.get("zeta_p") == Some(&0.0);
+    if literal {
+        parts.push("literal equations (zeta_p = 0)".to_string());
+    }
+    for (k, v) in &r.changed {
+        if skip.contains(&k.as_str()) || (literal && k == "zeta_p") {
+            continue;
+        }
+        let unit = PARAMETERS
+            .iter()
+            .find(|p| p.name == k)
+            .map_or("", |p| p.unit);
+        let unit = if unit == "1" { "" } else { unit };
+        parts.push(format!(
+            "{k} = {}{}{unit}",
+            short(*v),
+            if unit.is_empty() { "" } else { " " }
+        ));
+    }
+    parts.join(", ")
+}
+
+/// The samples of `s` within `window`.
+fn window_of(s: &Series, window: (f64, f64)) -> Series {
+    let keep: Vec<usize> = (0..s.t.len())
+        .filter(|&i| s.t[i] + 1e-9 >= window.0 && s.t[i] <= window.1 + 1e-9)
+        .collect();
+    let pick = |v: &[f64]| keep.iter().map(|&i| v[i]).collect::<Vec<f64>>();
+    Series {
+        dt: s.dt,
+        t: pick(&s.t),
+        omega: pick(&s.omega),
+        vz: pick(&s.vz),
+        x: pick(&s.x),
+        y: pick(&s.y),
+        vx: pick(&s.vx),
+        d_a: pick(&s.d_a),
+        d_l: pick(&s.d_l),
+        rpm: pick(&s.rpm),
+    }
+}
+
 fn dashboard<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     s: &Series,
-    title: &str,
+    fig: &RunFigure,
 ) -> Result<(), String> {
-    let (top, body) = root.split_vertically(36);
-    top.titled(title, ("sans-serif", 24)).map_err(err)?;
-    let panels = body.split_evenly((3, 2));
+    let (top, body) = root.split_vertically(64);
+    let w = top.dim_in_pixel().0 as i32;
+    top.draw(&Text::new(
+        fig.title.clone(),
+        (w / 2, 8),
+        ("sans-serif", 24)
+            .into_font()
+            .into_text_style(&top)
+            .pos(Pos::new(HPos::Center, VPos::Top)),
+    ))
+    .map_err(err)?;
+    top.draw(&Text::new(
+        fig.subtitle.clone(),
+        (w / 2, 38),
+        ("sans-serif", 16)
+            .into_font()
+            .into_text_style(&top)
+            .pos(Pos::new(HPos::Center, VPos::Top)),
+    ))
+    .map_err(err)?;
+    let rows = if fig.lateral { 4 } else { 3 };
+    let panels = body.split_evenly((rows, 2));
+    let dt = s.dt;
+    let xr = Some(fig.window);
     let rop: Vec<f64> = s.vz.iter().map(|v| v * 3600.0).collect();
     let da: Vec<f64> = s.d_a.iter().map(|v| v * 1e3).collect();
-    let dl: Vec<f64> = s.d_l.iter().map(|v| v * 1e3).collect();
+    let t_ends = [fig.window.0, fig.window.1];
+    // Bit speed with the top-drive speed, and its spectrum.
+    let rpm_ref = fig.rpm.map(|r| [r, r]);
+    let mut speed = vec![Line::new("bit", &s.t, &s.rpm, COLORS[0])];
+    if let Some(r) = &rpm_ref {
+        speed.push(Line {
+            dashed: true,
+            ..Line::new("top drive", &t_ends, r, BLACK)
+        });
+    }
     lines(
         &panels[0],
         "Bit speed",
         "time [s]",
         "speed [r/min]",
-        &[("bit", &s.t, &s.rpm)],
+        &speed,
+        xr,
     )?;
+    let (f1, a1) = spectrum(&s.rpm, dt, 0.5 / dt);
+    let f1max = spectrum_range(&f1, &a1);
     lines(
         &panels[1],
+        "Spectrum of the bit speed",
+        "frequency [Hz]",
+        "amplitude [r/min]",
+        &[Line::new("bit speed", &f1, &a1, COLORS[0])],
+        Some((0.0, f1max)),
+    )?;
+    // Axial velocity with the hook speed, and its spectrum.
+    let rop_ref = fig.rop.map(|r| [r, r]);
+    let mut axial = vec![Line::new("bit", &s.t, &rop, COLORS[1])];
+    if let Some(r) = &rop_ref {
+        axial.push(Line {
+            dashed: true,
+            ..Line::new("hook", &t_ends, r, BLACK)
+        });
+    }
+    lines(
+        &panels[2],
         "Axial velocity",
         "time [s]",
         "velocity [m/h]",
-        &[("bit", &s.t, &rop)],
+        &axial,
+        xr,
     )?;
+    let (f2, a2) = spectrum(&rop, dt, 0.5 / dt);
+    let f2max = spectrum_range(&f2, &a2);
     lines(
-        &panels[2],
+        &panels[3],
+        "Spectrum of the axial velocity",
+        "frequency [Hz]",
+        "amplitude [m/h]",
+        &[Line::new("axial velocity", &f2, &a2, COLORS[1])],
+        Some((0.0, f2max)),
+    )?;
+    if !fig.lateral {
+        let (depth, _) = panels[4].split_horizontally(panels[4].dim_in_pixel().0 * 2);
+        return lines(
+            &depth,
+            "Axial depth of cut, blade 1",
+            "time [s]",
+            "depth [mm]",
+            &[Line::new("axial", &s.t, &da, COLORS[2])],
+            xr,
+        );
+    }
+    // Lateral motion: position, spectrum, depths of cut (lateral only in contact), orbit.
+    let xs: Vec<f64> = s.x.iter().map(|v| v * 1e3).collect();
+    let ys: Vec<f64> = s.y.iter().map(|v| v * 1e3).collect();
+    lines(
+        &panels[4],
+        "Bit centre",
+        "time [s]",
+        "position [mm]",
+        &[
+            Line::new("x", &s.t, &xs, COLORS[0]),
+            Line::new("y", &s.t, &ys, COLORS[3]),
+        ],
+        xr,
+    )?;
+    let (f3, a3) = spectrum(&xs, dt, 0.5 / dt);
+    let f3max = spectrum_range(&f3, &a3);
+    lines(
+        &panels[5],
+        "Spectrum of the lateral position x",
+        "frequency [Hz]",
+        "amplitude [mm]",
+        &[Line::new("x", &f3, &a3, COLORS[0])],
+        Some((0.0, f3max)),
+    )?;
+    let dl: Vec<f64> = s
+        .d_l
+        .iter()
+        .map(|v| if *v > 0.0 { v * 1e3 } else { f64::NAN })
+        .collect();
+    lines(
+        &panels[6],
         "Depths of cut, blade 1",
         "time [s]",
         "depth [mm]",
-        &[("axial", &s.t, &da), ("lateral", &s.t, &dl)],
-    )?;
-    let dt = s.dt;
-    let (f1, a1) = spectrum(&s.omega, dt, 3.0);
-    let (f2, a2) = spectrum(&rop, dt, 3.0);
-    let a2s: Vec<f64> = a2.iter().map(|a| a / 3600.0 * 100.0).collect();
-    lines(
-        &panels[3],
-        "Spectra",
-        "frequency [Hz]",
-        "amplitude",
         &[
-            ("angular speed [rad/s]", &f1, &a1),
-            ("axial speed [cm/s]", &f2, &a2s),
+            Line::new("axial", &s.t, &da, COLORS[2]),
+            Line::new("lateral (drawn while in contact)", &s.t, &dl, COLORS[1]),
         ],
+        xr,
     )?;
-    let xs: Vec<f64> = s.x.iter().map(|v| v * 1e3).collect();
-    let ys: Vec<f64> = s.y.iter().map(|v| v * 1e3).collect();
-    trajectory(&panels[4], &xs, &ys)?;
-    let (f3, a3) = spectrum(&s.x, dt, 3.0);
-    let a3m: Vec<f64> = a3.iter().map(|a| a * 1e3).collect();
-    lines(
-        &panels[5],
-        "Lateral spectrum",
-        "frequency [Hz]",
-        "x amplitude [mm]",
-        &[("x", &f3, &a3m)],
-    )
+    let omega0 = fig.rpm.map_or(1.0, |r| r * RPM);
+    orbit(&panels[7], &xs, &ys, omega0)
 }
 
-fn trajectory<DB: DrawingBackend>(
+/// The bit centre's orbit at equal aspect, with the circle of its largest offset (where
+/// the gauge meets the hole wall), arrowheads in the direction of travel and the whirl.
+fn orbit<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     xs: &[f64],
     ys: &[f64],
+    omega0: f64,
 ) -> Result<(), String> {
-    let extent = xs
+    let reach = xs
         .iter()
-        .chain(ys)
-        .map(|v| v.abs())
+        .zip(ys)
+        .map(|(a, b)| a.hypot(*b))
         .filter(|v| v.is_finite())
-        .fold(1e-6, f64::max)
-        * 1.15;
+        .fold(0.0, f64::max);
+    let extent = reach.max(1e-6) * 1.15;
+    let (whirl, turns) = crate::model::indices::whirl(
+        &xs.iter().map(|v| v * 1e-3).collect::<Vec<_>>(),
+        &ys.iter().map(|v| v * 1e-3).collect::<Vec<_>>(),
+        omega0,
+    );
+    let caption = format!(
+        "Bit centre seen from above: whirl {} ({:.1} turns)",
+        whirl_words(whirl),
+        turns.abs()
+    );
+    let (pw, ph) = area.dim_in_pixel();
+    let (margin, xl, yl, cap) = (8.0, 40.0, 66.0, 30.0);
+    let w = (pw as f64 - 2.0 * margin - yl).max(10.0);
+    let h = (ph as f64 - 2.0 * margin - xl - cap).max(10.0);
+    let (ex, ey) = if w > h {
+        (extent * w / h, extent)
+    } else {
+        (extent, extent * h / w)
+    };
     let mut chart = ChartBuilder::on(area)
-        .caption("Bit centre (grey: origin of the hole)", ("sans-serif", 20))
-        .margin(8)
-        .x_label_area_size(38)
-        .y_label_area_size(62)
-        .build_cartesian_2d(-extent..extent, -extent..extent)
+        .caption(caption, ("sans-serif", 19))
+        .margin(margin as u32)
+        .x_label_area_size(xl as u32)
+        .y_label_area_size(yl as u32)
+        .build_cartesian_2d(-ex..ex, -ey..ey)
         .map_err(err)?;
     chart
         .configure_mesh()
         .x_desc("x [mm]")
         .y_desc("y [mm]")
+        .x_label_formatter(&|v| short(*v))
+        .y_label_formatter(&|v| short(*v))
         .label_style(("sans-serif", 14))
         .draw()
         .map_err(err)?;
+    let circle: Vec<(f64, f64)> = (0..=240)
+        .map(|i| {
+            let a = i as f64 / 240.0 * std::f64::consts::TAU;
+            (reach * a.cos(), reach * a.sin())
+        })
+        .collect();
+    chart
+        .draw_series(DashedLineSeries::new(circle, 6, 5, BLACK.stroke_width(1)))
+        .map_err(err)?
+        .label(format!(
+            "largest offset {reach:.1} mm: gauge at the hole wall"
+        ))
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(1)));
     chart
         .draw_series(LineSeries::new(
             xs.iter().zip(ys).map(|(a, b)| (*a, *b)),
-            BLUE.stroke_width(1),
+            COLORS[0].stroke_width(1),
         ))
-        .map_err(err)?;
+        .map_err(err)?
+        .label("centre (arrows: direction of travel)")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], COLORS[0].stroke_width(2)));
+    // Arrowheads at eight points of the last half of the window.
+    let n = xs.len();
+    let size = extent * 0.06;
+    let mut heads = Vec::new();
+    for k in 0..8 {
+        let i = n / 2 + k * n / 16;
+        let j = (i + (n / 200).max(1)).min(n.saturating_sub(1));
+        if j <= i || i >= n {
+            continue;
+        }
+        let (dx, dy) = (xs[j] - xs[i], ys[j] - ys[i]);
+        let len = dx.hypot(dy);
+        if len.is_nan() || len <= 0.0 {
+            continue;
+        }
+        let (ux, uy) = (dx / len, dy / len);
+        let tip = (xs[j], ys[j]);
+        let back = (tip.0 - ux * size, tip.1 - uy * size);
+        heads.push(Polygon::new(
+            vec![
+                tip,
+                (back.0 - uy * size * 0.5, back.1 + ux * size * 0.5),
+                (back.0 + uy * size * 0.5, back.1 - ux * size * 0.5),
+            ],
+            COLORS[1].filled(),
+        ));
+    }
+    chart.draw_series(heads).map_err(err)?;
+    let sense = if omega0 >= 0.0 {
+        "counter-clockwise"
+    } else {
+        "clockwise"
+    };
     chart
-        .draw_series(std::iter::once(Circle::new(
-            (0.0, 0.0),
-            4,
-            BLACK.mix(0.4).filled(),
-        )))
+        .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+        .map_err(err)?
+        .label(format!("bit turns {sense}"))
+        .legend(|(x, y)| Circle::new((x + 9, y), 3, BLACK.filled()));
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 13))
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()
         .map_err(err)?;
     Ok(())
 }
 
-/// Draws a run's dashboard: bit speed, axial velocity, depths of cut, spectra, lateral
-/// trajectory and its spectrum.
-pub fn plot_run(s: &Series, title: &str, path: &Path) -> Result<(), String> {
-    if s.t.is_empty() {
-        return Err("the run has no samples to plot".into());
+/// Draws a run's figure: bit speed, axial velocity and their spectra; for DBTD also the
+/// lateral position and its spectrum, the depths of cut and the orbit.
+pub fn plot_run(s: &Series, fig: &RunFigure, path: &Path) -> Result<(), String> {
+    let shown = window_of(s, fig.window);
+    if shown.t.len() < 2 {
+        return Err(format!(
+            "the run has no samples to plot in {}-{} s",
+            short(fig.window.0),
+            short(fig.window.1)
+        ));
     }
+    let height = if fig.lateral { 1560 } else { 1180 };
     with_backend(
         path,
-        (1400, 1200),
-        |r| dashboard(r, s, title),
-        |r| dashboard(r, s, title),
+        (1400, height),
+        |r| dashboard(r, &shown, fig),
+        |r| dashboard(r, &shown, fig),
     )
 }
 
-/// Reads a run's CSV as written by `dbtd simulate --out`.
-pub fn read_run_csv(path: &Path) -> Result<Series, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().ok_or("empty CSV")?.split(',').collect();
-    let col = |name: &str| {
-        header
-            .iter()
-            .position(|h| h.split(' ').next() == Some(name))
-            .ok_or_else(|| format!("{}: no column {name}", path.display()))
-    };
-    let (it, iom, ivx, irpm, ivz, ida, idl, ix, iy) = (
-        col("time")?,
-        col("omega")?,
-        col("vx")?,
-        col("rpm")?,
-        col("vz")?,
-        col("d_a1")?,
-        col("d_l1")?,
-        col("x")?,
-        col("y")?,
-    );
-    let mut s = Series::default();
-    for (n, line) in lines.enumerate() {
+/// Reads the rows of a run CSV one at a time, keeping the columns a figure needs.
+pub struct RunReader {
+    keep: bool,
+    columns: Option<[usize; 9]>,
+    series: Series,
+    last_time: f64,
+    rows: usize,
+}
+
+impl RunReader {
+    /// A reader that keeps the figure's columns if `keep` (otherwise only the last time).
+    pub fn new(keep: bool) -> RunReader {
+        RunReader {
+            keep,
+            columns: None,
+            series: Series::default(),
+            last_time: 0.0,
+            rows: 0,
+        }
+    }
+
+    /// Reads one line: the header first, then rows.
+    pub fn line(&mut self, line: &str) -> Result<(), String> {
+        let Some(cols) = self.columns else {
+            let header: Vec<&str> = line.split(',').collect();
+            let col = |name: &str| {
+                header
+                    .iter()
+                    .position(|h| h.split(' ').next() == Some(name))
+                    .ok_or_else(|| format!("no column {name}"))
+            };
+            self.columns = Some([
+                col("time")?,
+                col("omega")?,
+                col("vx")?,
+                col("rpm")?,
+                col("vz")?,
+                col("d_a1")?,
+                col("d_l1")?,
+                col("x")?,
+                col("y")?,
+            ]);
+            return Ok(());
+        };
+        if line.trim().is_empty() {
+            return Ok(());
+        }
+        self.rows += 1;
         let cells: Vec<&str> = line.split(',').collect();
         let get = |i: usize| -> Result<f64, String> {
             let c = cells.get(i).copied().unwrap_or("");
             if c.is_empty() {
                 Ok(f64::NAN)
             } else {
-                c.parse().map_err(|_| {
-                    format!("{}: line {}: {c:?} is not a number", path.display(), n + 2)
-                })
+                c.parse()
+                    .map_err(|_| format!("row {}: {c:?} is not a number", self.rows))
             }
         };
-        s.t.push(get(it)?);
-        s.omega.push(get(iom)?);
-        s.vx.push(get(ivx)?);
-        s.rpm.push(get(irpm)?);
-        s.vz.push(get(ivz)?);
-        s.d_a.push(get(ida)?);
-        s.d_l.push(get(idl)?);
-        s.x.push(get(ix)?);
-        s.y.push(get(iy)?);
+        let t = get(cols[0])?;
+        self.last_time = t;
+        if self.keep {
+            let s = &mut self.series;
+            s.t.push(t);
+            s.omega.push(get(cols[1])?);
+            s.vx.push(get(cols[2])?);
+            s.rpm.push(get(cols[3])?);
+            s.vz.push(get(cols[4])?);
+            s.d_a.push(get(cols[5])?);
+            s.d_l.push(get(cols[6])?);
+            s.x.push(get(cols[7])?);
+            s.y.push(get(cols[8])?);
+        }
+        Ok(())
     }
-    let n = s.t.len();
-    s.dt = if n > 1 {
-        (s.t[n - 1] - s.t[0]) / (n - 1) as f64
-    } else {
-        1.0
-    };
-    Ok(s)
+
+    /// Time of the last row read, s.
+    pub fn last_time(&self) -> f64 {
+        self.last_time
+    }
+
+    /// The series read, with its sample interval.
+    pub fn finish(mut self) -> Series {
+        let n = self.series.t.len();
+        self.series.dt = if n > 1 {
+            (self.series.t[n - 1] - self.series.t[0]) / (n - 1) as f64
+        } else {
+            1.0
+        };
+        self.series
+    }
 }
 
-/// A sweep table: column name to values (numbers; models as 0 DBTD, 1 RGD; NaN if empty).
-pub type Table = BTreeMap<String, Vec<f64>>;
+/// Reads a run's CSV as written by `dbtd simulate --out`.
+pub fn read_run_csv(path: &Path) -> Result<Series, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let mut r = RunReader::new(true);
+    for line in text.lines() {
+        r.line(line)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    Ok(r.finish())
+}
+
+/// A sweep table: its columns in order, and each column's values (numbers; models as
+/// 0 DBTD, 1 RGD; NaN if empty).
+#[derive(Clone, Debug, Default)]
+pub struct Table {
+    /// Column names in the CSV's order.
+    pub columns: Vec<String>,
+    /// Values by column name.
+    pub values: BTreeMap<String, Vec<f64>>,
+}
+
+impl Table {
+    /// The values of column `k`.
+    fn col(&self, k: &str) -> &[f64] {
+        self.values.get(k).map_or(&[], |v| v.as_slice())
+    }
+
+    /// The swept columns: those before the summary.
+    fn inputs(&self) -> Vec<&str> {
+        self.columns
+            .iter()
+            .take_while(|c| c.as_str() != crate::sweep::SUMMARY_COLUMNS[0])
+            .map(String::as_str)
+            .collect()
+    }
+}
 
 /// Reads a sweep CSV as written by `dbtd sweep`.
 pub fn read_sweep_csv(path: &Path) -> Result<Table, String> {
@@ -336,7 +805,10 @@ pub fn read_sweep_csv(path: &Path) -> Result<Table, String> {
         .split(',')
         .map(String::from)
         .collect();
-    let mut t: Table = header.iter().map(|h| (h.clone(), Vec::new())).collect();
+    let mut t = Table {
+        columns: header.clone(),
+        values: header.iter().map(|h| (h.clone(), Vec::new())).collect(),
+    };
     for line in lines.filter(|l| !l.is_empty()) {
         let cells = match line.find(",\"") {
             Some(i) => &line[..i],
@@ -350,10 +822,10 @@ pub fn read_sweep_csv(path: &Path) -> Result<Table, String> {
                 "rgd" => 1.0,
                 _ => c.parse().unwrap_or(f64::NAN),
             };
-            t.get_mut(h).expect("column").push(v);
+            t.values.get_mut(h).expect("column").push(v);
         }
     }
-    if !t.contains_key("ssi") {
+    if !t.values.contains_key("ssi") {
         return Err(format!(
             "{} is not a sweep table (no ssi column)",
             path.display()
@@ -369,142 +841,370 @@ fn distinct(v: &[f64]) -> Vec<f64> {
     d
 }
 
+/// Label and scale of a swept column for an axis: (label, displayed value per cell value).
+fn axis_label(name: &str) -> (String, f64) {
+    match name {
+        "rpm" => ("rotary speed [r/min]".into(), 1.0),
+        "rop" => ("hook speed [m/h]".into(), 1.0),
+        "wob" => ("weight on bit [kN]".into(), 1e-3),
+        other => {
+            let unit = PARAMETERS
+                .iter()
+                .find(|p| p.name == other)
+                .map_or("1", |p| p.unit);
+            if unit == "1" {
+                (other.to_string(), 1.0)
+            } else {
+                (format!("{other} [{unit}]"), 1.0)
+            }
+        }
+    }
+}
+
+/// Which figure a sweep gets: the swept quantities with several values (one: the indices
+/// against it; two: a map over both), given (name, number of values) per swept column.
+pub fn sweep_layout(axes: &[(String, usize)]) -> Result<Vec<String>, String> {
+    let varying: Vec<String> = axes
+        .iter()
+        .filter(|(n, k)| n != "model" && *k > 1)
+        .map(|(n, _)| n.clone())
+        .collect();
+    match varying.len() {
+        1 | 2 => Ok(varying),
+        0 => Err("a sweep figure needs a swept quantity with several values (--rpm, --rop, --wob or --vary NAME=...); --model alone gives nothing to draw against".into()),
+        _ => Err(format!(
+            "a sweep figure shows one or two swept quantities; this sweep varies {}: drop --plot, or plot a table that varies at most two",
+            varying.join(", ")
+        )),
+    }
+}
+
+/// What a sweep's figure shows: the title (what was held fixed) and the swept columns
+/// it is drawn against.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SweepFigure {
+    /// Title: what was held fixed.
+    pub title: String,
+    /// The one or two swept columns on the axes.
+    pub axes: Vec<String>,
+}
+
+impl SweepFigure {
+    /// The figure of table `t`, titled from its record if there is one.
+    pub fn from_record(record: Option<&Provenance>, t: &Table) -> Result<SweepFigure, String> {
+        let inputs = t.inputs();
+        let counts: Vec<(String, usize)> = inputs
+            .iter()
+            .map(|n| (n.to_string(), distinct(t.col(n)).len()))
+            .collect();
+        let axes = sweep_layout(&counts)?;
+        let models = distinct(t.col("model"));
+        let mut fixed = Vec::new();
+        if let Some(r) = record {
+            if !inputs.contains(&"model") || models.len() == 1 {
+                let m = if inputs.contains(&"model") {
+                    if models.first() == Some(&1.0) {
+                        "RGD"
+                    } else {
+                        "DBTD"
+                    }
+                } else {
+                    &r.model.to_uppercase()
+                };
+                fixed.push(format!("{m} model"));
+            }
+            for (col, text) in [
+                ("rpm", format!("{} r/min", short(r.rpm))),
+                ("rop", format!("{} m/h", short(r.rop_m_per_h))),
+                ("wob", format!("{} kN", short(r.wob_n / 1e3))),
+            ] {
+                if !inputs.contains(&col) {
+                    fixed.push(text);
+                }
+            }
+            let extra = fixed_changes(r, &["omega0", "v0", "w0", "model"]);
+            if !extra.is_empty() {
+                fixed.push(extra);
+            }
+            fixed.push(format!(
+                "{} s per case, indices over {}-{} s",
+                short(r.duration_s),
+                short(r.window_start_s),
+                short(r.duration_s)
+            ));
+        }
+        let what = if axes.len() == 1 {
+            format!(
+                "SSI, SSFI and LVII against {}",
+                axis_label(&axes[0]).0.split(" [").next().unwrap_or("")
+            )
+        } else {
+            "Stuck fraction and SSI".to_string()
+        };
+        let title = if fixed.is_empty() {
+            what
+        } else {
+            format!("{what}: {}", fixed.join(", "))
+        };
+        Ok(SweepFigure { title, axes })
+    }
+}
+
+fn title_bar<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+) -> Result<DrawingArea<DB, Shift>, String> {
+    let (top, body) = root.split_vertically(40);
+    let w = top.dim_in_pixel().0 as i32;
+    top.draw(&Text::new(
+        title.to_string(),
+        (w / 2, 10),
+        ("sans-serif", 20)
+            .into_font()
+            .into_text_style(&top)
+            .pos(Pos::new(HPos::Center, VPos::Top)),
+    ))
+    .map_err(err)?;
+    Ok(body)
+}
+
 fn indices_figure<DB: DrawingBackend>(
     root: DrawingArea<DB, Shift>,
     t: &Table,
+    fig: &SweepFigure,
 ) -> Result<(), String> {
-    let rpm = &t["rpm"];
-    let models = t
-        .get("model")
-        .cloned()
-        .unwrap_or_else(|| vec![0.0; rpm.len()]);
-    let panels = root.split_evenly((1, 3));
+    let body = title_bar(&root, &fig.title)?;
+    let xname = &fig.axes[0];
+    let (xlabel, xscale) = axis_label(xname);
+    let xv: Vec<f64> = t.col(xname).iter().map(|v| v * xscale).collect();
+    let n = xv.len();
+    let models = if t.values.contains_key("model") {
+        t.col("model").to_vec()
+    } else {
+        vec![f64::NAN; n]
+    };
+    let panels = body.split_evenly((1, 3));
+    let xr = range(xv.iter().copied());
     for (panel, (key, label)) in
         panels
             .iter()
             .zip([("ssi", "SSI"), ("ssfi", "SSFI"), ("lvii", "LVII")])
     {
-        let mut series: Vec<(String, Vec<f64>, Vec<f64>)> = Vec::new();
-        for m in distinct(&models) {
-            let mut pts: Vec<(f64, f64)> = (0..rpm.len())
-                .filter(|&i| models[i] == m && t[key][i].is_finite())
-                .map(|i| (rpm[i], t[key][i]))
+        let mut series: Vec<(String, Vec<f64>, Vec<f64>, RGBColor)> = Vec::new();
+        let groups: Vec<f64> = if models.iter().all(|m| m.is_nan()) {
+            vec![f64::NAN]
+        } else {
+            distinct(&models)
+        };
+        for m in groups {
+            // RGD has no lateral motion: no LVII.
+            if key == "lvii" && m == 1.0 {
+                continue;
+            }
+            let same = |i: usize| (m.is_nan() && models[i].is_nan()) || models[i] == m;
+            let mut pts: Vec<(f64, f64)> = (0..n)
+                .filter(|&i| same(i) && t.col(key)[i].is_finite())
+                .map(|i| (xv[i], t.col(key)[i]))
                 .collect();
             pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let name = if m == 1.0 { "RGD" } else { "DBTD" };
+            let (name, color) = if m == 1.0 {
+                ("RGD", COLORS[1])
+            } else if m == 0.0 {
+                ("DBTD", COLORS[0])
+            } else {
+                ("", COLORS[0])
+            };
             series.push((
                 name.into(),
                 pts.iter().map(|p| p.0).collect(),
                 pts.iter().map(|p| p.1).collect(),
+                color,
             ));
         }
-        let refs: Vec<(&str, &[f64], &[f64])> = series
-            .iter()
-            .map(|(n, x, y)| (n.as_str(), x.as_slice(), y.as_slice()))
+        let failed: Vec<f64> = (0..n)
+            .filter(|&i| !t.col("ssi")[i].is_finite())
+            .map(|i| xv[i])
             .collect();
-        lines(
-            panel,
-            &format!("{label} against rotary speed"),
-            "rotary speed [r/min]",
-            label,
-            &refs,
-        )?;
+        let ymin = series
+            .iter()
+            .flat_map(|s| s.2.iter().copied())
+            .fold(f64::INFINITY, f64::min);
+        let fy = vec![if ymin.is_finite() { ymin } else { 0.0 }; failed.len()];
+        let fail_name = format!("failed case ({})", failed.len());
+        let mut ls: Vec<Line> = series
+            .iter()
+            .map(|(nm, x, y, c)| Line {
+                markers: true,
+                ..Line::new(nm.as_str(), x, y, *c)
+            })
+            .collect();
+        if !failed.is_empty() {
+            ls.push(Line {
+                markers: true,
+                dashed: true,
+                ..Line::new(&fail_name, &failed, &fy, RGBColor(150, 150, 150))
+            });
+        }
+        lines(panel, label, &xlabel, label, &ls, Some(xr))?;
     }
     Ok(())
 }
 
-fn map_figure<DB: DrawingBackend>(root: DrawingArea<DB, Shift>, t: &Table) -> Result<(), String> {
-    let (rpm, wob) = (&t["rpm"], &t["wob"]);
-    let models = t
-        .get("model")
-        .cloned()
-        .unwrap_or_else(|| vec![0.0; rpm.len()]);
+/// The colour of a stuck fraction v in 0..vmax: blue (none) to red (vmax).
+fn heat(v: f64, vmax: f64) -> RGBColor {
+    let u = (v / vmax).clamp(0.0, 1.0);
+    RGBColor(
+        (40.0 + 215.0 * u) as u8,
+        (90.0 + 110.0 * (1.0 - (2.0 * u - 1.0).abs())) as u8,
+        (230.0 * (1.0 - u) + 25.0) as u8,
+    )
+}
+
+fn map_figure<DB: DrawingBackend>(
+    root: DrawingArea<DB, Shift>,
+    t: &Table,
+    fig: &SweepFigure,
+) -> Result<(), String> {
+    let body = title_bar(&root, &fig.title)?;
+    let (xn, yn) = (&fig.axes[0], &fig.axes[1]);
+    let (xlabel, xs) = axis_label(xn);
+    let (ylabel, ys) = axis_label(yn);
+    let (xv, yv) = (t.col(xn), t.col(yn));
+    let n = xv.len();
+    let models = if t.values.contains_key("model") {
+        t.col("model").to_vec()
+    } else {
+        vec![0.0; n]
+    };
     let ms = distinct(&models);
-    let panels = root.split_evenly((1, ms.len().max(1)));
-    let (rs, ws) = (distinct(rpm), distinct(wob));
-    let step = |v: &[f64]| if v.len() > 1 { v[1] - v[0] } else { 1.0 };
-    let (dr, dw) = (step(&rs), step(&ws) / 1e3);
+    let (rs, ws) = (distinct(xv), distinct(yv));
+    let stuck = t.col("stick_fraction");
+    let vmax = stuck
+        .iter()
+        .copied()
+        .filter(|v| v.is_finite())
+        .fold(0.0, f64::max)
+        .max(0.01);
+    let (maps, bar) = body.split_horizontally(body.dim_in_pixel().0 - 110);
+    let panels = maps.split_evenly((1, ms.len().max(1)));
+    let any_failed = (0..n).any(|i| !stuck[i].is_finite());
+    let (nx, ny) = (rs.len() as i32, ws.len() as i32);
     for (panel, m) in panels.iter().zip(&ms) {
         let name = if *m == 1.0 { "RGD" } else { "DBTD" };
         let mut chart = ChartBuilder::on(panel)
             .caption(
-                format!("{name}: stuck fraction (colour), SSI (label)"),
-                ("sans-serif", 20),
+                if any_failed {
+                    format!("{name}: stuck fraction (colour), SSI (label); grey: the case failed")
+                } else {
+                    format!("{name}: stuck fraction (colour), SSI (label)")
+                },
+                ("sans-serif", 18),
             )
             .margin(10)
-            .x_label_area_size(40)
-            .y_label_area_size(62)
-            .build_cartesian_2d(
-                rs[0] - dr / 2.0..rs[rs.len() - 1] + dr / 2.0,
-                ws[0] / 1e3 - dw / 2.0..ws[ws.len() - 1] / 1e3 + dw / 2.0,
-            )
+            .x_label_area_size(44)
+            .y_label_area_size(66)
+            .build_cartesian_2d((0..nx - 1).into_segmented(), (0..ny - 1).into_segmented())
             .map_err(err)?;
+        let tick = |vals: &[f64], scale: f64, v: &SegmentValue<i32>| match v {
+            SegmentValue::CenterOf(i) if *i >= 0 && (*i as usize) < vals.len() => {
+                short(vals[*i as usize] * scale)
+            }
+            _ => String::new(),
+        };
         chart
             .configure_mesh()
             .disable_mesh()
-            .x_desc("rotary speed [r/min]")
-            .y_desc("weight on bit [kN]")
+            .x_labels(rs.len())
+            .y_labels(ws.len())
+            .x_label_formatter(&|v| tick(&rs, xs, v))
+            .y_label_formatter(&|v| tick(&ws, ys, v))
+            .x_desc(xlabel.as_str())
+            .y_desc(ylabel.as_str())
             .label_style(("sans-serif", 14))
             .draw()
             .map_err(err)?;
-        for i in (0..rpm.len()).filter(|&i| models[i] == *m) {
-            let (x, y) = (rpm[i], wob[i] / 1e3);
-            let stuck = t["stick_fraction"][i];
-            let color = if stuck.is_finite() {
-                let v = (stuck / 0.3).clamp(0.0, 1.0);
-                RGBColor(
-                    (255.0 * v) as u8,
-                    (60.0 + 120.0 * (1.0 - v)) as u8,
-                    (255.0 * (1.0 - v)) as u8,
-                )
+        let pos = |vals: &[f64], v: f64| vals.iter().position(|x| *x == v).unwrap_or(0) as i32;
+        for i in (0..n).filter(|&i| models[i] == *m) {
+            let (x, y) = (pos(&rs, xv[i]), pos(&ws, yv[i]));
+            let color = if stuck[i].is_finite() {
+                heat(stuck[i], vmax)
             } else {
-                RGBColor(160, 160, 160)
+                RGBColor(170, 170, 170)
             };
             chart
                 .draw_series(std::iter::once(Rectangle::new(
-                    [(x - dr / 2.0, y - dw / 2.0), (x + dr / 2.0, y + dw / 2.0)],
+                    [
+                        (SegmentValue::Exact(x), SegmentValue::Exact(y)),
+                        (SegmentValue::Exact(x + 1), SegmentValue::Exact(y + 1)),
+                    ],
                     color.filled(),
                 )))
                 .map_err(err)?;
-            let label = if t["ssi"][i].is_finite() {
-                format!("{:.2}", t["ssi"][i])
+            let ssi = t.col("ssi")[i];
+            let label = if ssi.is_finite() {
+                format!("{ssi:.2}")
             } else {
-                "fail".into()
+                "failed".into()
             };
             chart
                 .draw_series(std::iter::once(Text::new(
                     label,
-                    (x - dr / 3.0, y),
-                    ("sans-serif", 12),
+                    (SegmentValue::CenterOf(x), SegmentValue::CenterOf(y)),
+                    ("sans-serif", 14)
+                        .into_font()
+                        .color(&BLACK)
+                        .pos(Pos::new(HPos::Center, VPos::Center)),
                 )))
                 .map_err(err)?;
         }
     }
+    // The colour bar.
+    let mut cb = ChartBuilder::on(&bar)
+        .caption("stuck", ("sans-serif", 15))
+        .margin_top(40)
+        .margin_bottom(54)
+        .margin_right(8)
+        .y_label_area_size(50)
+        .build_cartesian_2d(0.0..1.0, 0.0..vmax)
+        .map_err(err)?;
+    cb.configure_mesh()
+        .disable_mesh()
+        .disable_x_axis()
+        .y_label_formatter(&|v| format!("{} %", short(v * 100.0)))
+        .label_style(("sans-serif", 13))
+        .draw()
+        .map_err(err)?;
+    let steps = 60;
+    cb.draw_series((0..steps).map(|k| {
+        let (a, b) = (
+            vmax * k as f64 / steps as f64,
+            vmax * (k + 1) as f64 / steps as f64,
+        );
+        Rectangle::new([(0.0, a), (1.0, b)], heat(0.5 * (a + b), vmax).filled())
+    }))
+    .map_err(err)?;
     Ok(())
 }
 
-/// Draws a sweep: a stick-slip map when it varies both speed and weight on bit, the
-/// indices against speed when it varies the speed.
-pub fn plot_sweep(t: &Table, path: &Path) -> Result<(), String> {
-    let has = |k: &str| t.get(k).is_some_and(|v| distinct(v).len() > 1);
-    if has("rpm") && has("wob") {
+/// Draws a sweep: the indices against the swept quantity, or a map over two.
+pub fn plot_sweep(t: &Table, fig: &SweepFigure, path: &Path) -> Result<(), String> {
+    if fig.axes.len() == 2 {
+        let models = t
+            .values
+            .get("model")
+            .map_or(1, |v| distinct(v).len().max(1));
         with_backend(
             path,
-            (
-                700 * t.get("model").map_or(1, |v| distinct(v).len()) as u32,
-                600,
-            ),
-            |r| map_figure(r, t),
-            |r| map_figure(r, t),
-        )
-    } else if has("rpm") {
-        with_backend(
-            path,
-            (1500, 480),
-            |r| indices_figure(r, t),
-            |r| indices_figure(r, t),
+            (700 * models as u32 + 110, 640),
+            |r| map_figure(r, t, fig),
+            |r| map_figure(r, t, fig),
         )
     } else {
-        Err("a sweep figure needs several rotary speeds (--rpm), optionally with several weights on bit (--wob)".into())
+        with_backend(
+            path,
+            (1600, 520),
+            |r| indices_figure(r, t, fig),
+            |r| indices_figure(r, t, fig),
+        )
     }
 }

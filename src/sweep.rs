@@ -1,8 +1,11 @@
 //! Parameter sweeps: the cartesian product of value ranges, run in parallel, one CSV row
 //! per case (its inputs, then every key of the run summary, then the error if it failed),
-//! appended as each case finishes so that an interrupted sweep resumes where it stopped.
+//! appended as each case finishes so that an interrupted sweep resumes where it stopped,
+//! and sorted by the inputs when the sweep ends. The settings are recorded beside the
+//! table ([`Provenance`]); a resume with other settings is refused.
 
 use crate::model::{M_PER_H, Params, RPM};
+use crate::provenance::Provenance;
 use crate::run::{RunConfig, simulate};
 use std::collections::HashSet;
 use std::io::Write;
@@ -69,6 +72,9 @@ pub fn parse_values(name: &str, text: &str) -> Result<Vec<f64>, String> {
         1 => text.split(',').map(num).collect(),
         3 => {
             let (a, b, step) = (num(parts[0])?, num(parts[1])?, num(parts[2])?);
+            // Values as typed: rounded to the decimals of A and STEP (0:1:0.2 gives 0.6,
+            // not 0.6000000000000001).
+            let places = decimals(a).max(decimals(step));
             if step <= 0.0 || b < a {
                 return Err(format!("{name}: range {text} needs A <= B and STEP > 0"));
             }
@@ -76,12 +82,24 @@ pub fn parse_values(name: &str, text: &str) -> Result<Vec<f64>, String> {
             if n > 1_000_000 {
                 return Err(format!("{name}: range {text} has too many values"));
             }
-            Ok((0..=n).map(|i| a + i as f64 * step).collect())
+            Ok((0..=n)
+                .map(|i| {
+                    let v = a + i as f64 * step;
+                    format!("{v:.places$}").parse().unwrap_or(v)
+                })
+                .collect())
         }
         _ => Err(format!(
             "{name}: {text:?} is neither A:B:STEP nor a list a,b,c"
         )),
     }
+}
+
+/// The fewest decimals (at most 15) that print `v` back exactly.
+fn decimals(v: f64) -> usize {
+    (0..=15)
+        .find(|&d| format!("{v:.d$}").parse::<f64>() == Ok(v))
+        .unwrap_or(15)
 }
 
 /// Applies one axis value to the parameters.
@@ -96,7 +114,7 @@ fn apply(p: &mut Params, name: &str, value: f64) -> Result<(), String> {
 }
 
 /// Text of a value in the CSV (models by name, numbers in shortest round-trip form).
-fn cell(name: &str, value: f64) -> String {
+pub fn cell(name: &str, value: f64) -> String {
     if name == "model" {
         if value == 1.0 {
             "rgd".into()
@@ -137,16 +155,29 @@ pub struct Outcome {
     pub failed: usize,
 }
 
-/// Runs every case of `axes` over `base` for `duration` s on `jobs` threads, appending rows
-/// to `csv_path` and finally writing all rows as JSON to `json_path`. `progress(done,
-/// total)` is called after each case.
+/// How each case of a sweep runs.
+#[derive(Clone, Copy, Debug)]
+pub struct Settings {
+    /// Simulated time per case, s.
+    pub duration: f64,
+    /// Output sample interval for the indices, s.
+    pub sample: f64,
+}
+
+/// Runs every case of `axes` over `base` on `jobs` threads, appending rows to `csv_path`
+/// as they finish, then sorting the table by its inputs, writing all rows as JSON to
+/// `json_path` and `record` beside the CSV. An existing table is resumed if its record
+/// (when it has one) shows the same settings; otherwise the sweep is refused with the
+/// difference. `progress(done, total)` is called after each case.
+#[allow(clippy::too_many_arguments)]
 pub fn run_sweep(
     base: Params,
     axes: &[Axis],
-    duration: f64,
+    settings: Settings,
     jobs: usize,
     csv_path: &Path,
     json_path: &Path,
+    record: &Provenance,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Outcome, String> {
     let names: Vec<&str> = axes.iter().map(|a| a.name.as_str()).collect();
@@ -171,6 +202,17 @@ pub fn run_sweep(
                 ));
             }
             None => {}
+        }
+        if !text.trim().is_empty() {
+            if let Some(old) = Provenance::read_for(csv_path)? {
+                if let Some(diff) = old.sweep_difference(record) {
+                    return Err(format!(
+                        "{} was made with other settings: this sweep has {diff}; choose another --out, or resume with the table's settings (see {})",
+                        csv_path.display(),
+                        Provenance::path_for(csv_path).display()
+                    ));
+                }
+            }
         }
         for line in lines.filter(|l| !l.trim().is_empty()) {
             let key: Vec<&str> = line.split(',').take(names.len()).collect();
@@ -199,6 +241,7 @@ pub fn run_sweep(
     if existing.as_deref().is_none_or(|t| t.is_empty()) {
         writeln!(file, "{header_line}").map_err(|e| e.to_string())?;
     }
+    record.write_for(csv_path)?;
     let file = Mutex::new(file);
     let next = AtomicUsize::new(0);
     let finished = AtomicUsize::new(0);
@@ -210,7 +253,7 @@ pub fn run_sweep(
                 loop {
                     let i = next.fetch_add(1, Ordering::Relaxed);
                     let Some(case) = todo.get(i) else { break };
-                    let (row, ok) = run_case(base, &names, case, duration);
+                    let (row, ok) = run_case(base, &names, case, settings);
                     if !ok {
                         failed.fetch_add(1, Ordering::Relaxed);
                     }
@@ -228,6 +271,7 @@ pub fn run_sweep(
     if let Some(e) = write_error.into_inner().expect("error lock") {
         return Err(format!("writing {}: {e}", csv_path.display()));
     }
+    sort_table(csv_path, names.len())?;
     write_json(csv_path, json_path)?;
     Ok(Outcome {
         ran: todo.len(),
@@ -236,9 +280,46 @@ pub fn run_sweep(
     })
 }
 
+/// Sorts the rows of the CSV by their first `inputs` cells (models by name, numbers by
+/// value, the first column slowest) and rewrites it in place (through a temporary file).
+pub fn sort_table(csv_path: &Path, inputs: usize) -> Result<(), String> {
+    let text = std::fs::read_to_string(csv_path)
+        .map_err(|e| format!("cannot read {}: {e}", csv_path.display()))?;
+    let mut lines = text.lines();
+    let Some(header) = lines.next() else {
+        return Ok(());
+    };
+    let key = |line: &str| -> Vec<(f64, String)> {
+        line.split(',')
+            .take(inputs)
+            .map(|c| (c.parse::<f64>().unwrap_or(f64::NAN), c.to_string()))
+            .collect()
+    };
+    let mut rows: Vec<&str> = lines.filter(|l| !l.trim().is_empty()).collect();
+    rows.sort_by(|a, b| {
+        key(a)
+            .iter()
+            .zip(key(b).iter())
+            .map(|(x, y)| x.0.total_cmp(&y.0).then_with(|| x.1.cmp(&y.1)))
+            .find(|o| o.is_ne())
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    let mut out = String::with_capacity(text.len());
+    out.push_str(header);
+    out.push('\n');
+    for r in rows {
+        out.push_str(r);
+        out.push('\n');
+    }
+    let tmp = csv_path.with_extension("csv.tmp");
+    std::fs::write(&tmp, out).map_err(|e| format!("cannot write {}: {e}", tmp.display()))?;
+    std::fs::rename(&tmp, csv_path)
+        .map_err(|e| format!("cannot replace {}: {e}", csv_path.display()))
+}
+
 /// Runs one case and formats its CSV row (the error column quoted, empty on success);
 /// the flag says whether it succeeded.
-fn run_case(base: Params, names: &[&str], case: &[f64], duration: f64) -> (String, bool) {
+fn run_case(base: Params, names: &[&str], case: &[f64], settings: Settings) -> (String, bool) {
     let inputs: Vec<String> = names.iter().zip(case).map(|(n, v)| cell(n, *v)).collect();
     let mut p = base;
     let result = names
@@ -247,7 +328,9 @@ fn run_case(base: Params, names: &[&str], case: &[f64], duration: f64) -> (Strin
         .try_for_each(|(n, v)| apply(&mut p, n, *v))
         .and_then(|_| p.validate().map_err(|e| e.to_string()))
         .and_then(|_| {
-            simulate(p, RunConfig::new(duration), None, |_| {}).map_err(|e| e.to_string())
+            let mut cfg = RunConfig::new(settings.duration);
+            cfg.sample_interval = settings.sample;
+            simulate(p, cfg, None, |_| {}).map_err(|e| e.to_string())
         });
     match result {
         Ok(run) => {
@@ -276,7 +359,15 @@ fn run_case(base: Params, names: &[&str], case: &[f64], duration: f64) -> (Strin
     }
 }
 
-/// Writes the CSV's rows as a JSON array of objects (numbers as numbers).
+/// Whether a column holds whole numbers: the counts of the summary and the integer and
+/// switch parameters.
+pub fn integer_column(name: &str) -> bool {
+    matches!(name, "steps" | "contact_events")
+        || Params::info(name).is_ok_and(|i| i.kind != crate::model::ParamKind::Real)
+}
+
+/// Writes the CSV's rows as a JSON array of objects (numbers as numbers, the columns of
+/// [`integer_column`] as JSON integers).
 fn write_json(csv_path: &Path, json_path: &Path) -> Result<(), String> {
     let text = std::fs::read_to_string(csv_path).map_err(|e| e.to_string())?;
     let mut lines = text.lines();
@@ -294,6 +385,9 @@ fn write_json(csv_path: &Path, json_path: &Path) -> Result<(), String> {
                     continue;
                 }
                 let v = match c.parse::<f64>() {
+                    Ok(_) if integer_column(h) && c.parse::<i64>().is_ok() => {
+                        serde_json::json!(c.parse::<i64>().ok())
+                    }
                     Ok(x) if x.is_finite() => serde_json::json!(x),
                     _ if c.is_empty() => serde_json::Value::Null,
                     _ => serde_json::Value::String(c.to_string()),
@@ -340,6 +434,13 @@ mod tests {
         assert_eq!(parse_values("rpm", "0:0.3:0.1").unwrap().len(), 4);
         assert_eq!(parse_values("wob", "30e3,50e3").unwrap(), vec![30e3, 50e3]);
         assert_eq!(parse_values("model", "dbtd,rgd").unwrap(), vec![0.0, 1.0]);
+        // Values as typed: the decimals of A and STEP, not the sum's round-off.
+        let z = parse_values("zeta_p", "0:1:0.2").unwrap();
+        assert_eq!(cell("zeta_p", z[3]), "0.6");
+        assert_eq!(z, vec![0.0, 0.2, 0.4, 0.6, 0.8, 1.0]);
+        assert_eq!(cell("w0", parse_values("w0", "30e3:70e3:10e3").unwrap()[4]), "70000");
+        assert!(integer_column("regen_order") && integer_column("steps"));
+        assert!(!integer_column("zeta_p") && !integer_column("rpm"));
         assert!(parse_values("rpm", "60:30:10").is_err());
         assert!(parse_values("rpm", "1:2:0").is_err());
         assert!(parse_values("rpm", "a,b").is_err());

@@ -178,7 +178,7 @@ fn bad_input_is_refused_with_a_message() {
                 "--params".into(),
                 unknown.to_string_lossy().into(),
             ],
-            "unknown field",
+            "no parameter is named \"mass\"",
         ),
         (
             vec![
@@ -357,7 +357,9 @@ fn figures_are_drawn_from_runs_and_sweeps() {
     assert!(ok, "{stderr}");
     let svg = std::fs::read_to_string(p("ix.svg")).unwrap();
     assert!(
-        svg.contains("SSI against rotary speed") && svg.contains("DBTD") && svg.contains("RGD")
+        svg.contains("SSI, SSFI and LVII against rotary speed")
+            && svg.contains("DBTD")
+            && svg.contains("RGD")
     );
     for (args, msg) in [
         (
@@ -378,5 +380,314 @@ fn figures_are_drawn_from_runs_and_sweeps() {
         let (ok, _, stderr) = dbtd(&refs);
         assert!(!ok && stderr.contains(msg), "{stderr}");
     }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// A fresh scratch directory for one test.
+fn scratch(tag: &str) -> std::path::PathBuf {
+    let dir = std::env::temp_dir().join(format!("dbtd-cli-{tag}-{}", std::process::id()));
+    std::fs::remove_dir_all(&dir).ok();
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn errors_speak_the_units_typed_and_suggest_names() {
+    for (args, expected) in [
+        (
+            vec!["simulate", "--rpm", "5000"],
+            "--rpm 5000 r/min is outside 0..954 r/min",
+        ),
+        (
+            vec!["simulate", "--rop", "-5"],
+            "--rop -5 m/h must not be negative",
+        ),
+        (vec!["simulate", "--rpm", "-40"], "--rpm -40 r/min"),
+        (
+            vec!["simulate", "--wob", "-1"],
+            "--wob -1 N must not be negative",
+        ),
+        (
+            vec!["simulate", "--set", "omeag0=3"],
+            "did you mean omega0? (`dbtd params` lists them all)",
+        ),
+        (
+            vec!["simulate", "--set", "rpm=5000"],
+            "rpm = 5000 r/min is outside",
+        ),
+        (
+            vec!["sweep", "--rpm", "40,5000", "--out", "never.csv"],
+            "--rpm 5000 r/min is outside",
+        ),
+        (
+            vec!["sweep", "--vary", "regen=4,6", "--out", "never.csv"],
+            "did you mean regen_order",
+        ),
+    ] {
+        let (ok, _, stderr) = dbtd(&args);
+        assert!(!ok && stderr.contains(expected), "{args:?}: {stderr}");
+    }
+    assert!(!std::path::Path::new("never.csv").exists());
+}
+
+#[test]
+fn params_templates_round_trip_and_files_take_the_cli_names() {
+    let dir = scratch("tpl");
+    let (ok, toml, _) = dbtd(&["params", "--toml"]);
+    assert!(ok);
+    for info in dbtd::model::PARAMETERS {
+        assert!(
+            toml.contains(&format!("\n{} = ", info.name)),
+            "{}",
+            info.name
+        );
+    }
+    std::fs::write(dir.join("p.toml"), &toml).unwrap();
+    let (ok, json, _) = dbtd(&["params", "--json"]);
+    assert!(ok);
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(
+        v["parameters"].as_array().unwrap().len(),
+        dbtd::model::PARAMETERS.len()
+    );
+    assert_eq!(v["parameters"][0]["name"], "m");
+    // The template is the defaults: the same summary as no file at all.
+    let summary = |extra: &[&str]| {
+        let mut args = vec!["simulate", "--duration", "2", "--summary", "-", "-q"];
+        args.extend_from_slice(extra);
+        let (ok, out, err) = dbtd(&args);
+        assert!(ok, "{err}");
+        let mut v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        v.as_object_mut().unwrap().remove("wall_seconds");
+        v
+    };
+    let p = dir.join("p.toml");
+    assert_eq!(summary(&[]), summary(&["--params", p.to_str().unwrap()]));
+    let c = dir.join("c.toml");
+    std::fs::write(
+        &c,
+        "rpm = 120\nrop_m_per_h = 10\nwob_kn = 60\nmodel = \"rgd\"\n",
+    )
+    .unwrap();
+    let v = summary(&["--params", c.to_str().unwrap()]);
+    assert!((v["rpm_input"].as_f64().unwrap() - 120.0).abs() < 1e-9);
+    assert!((v["rop_input_m_per_h"].as_f64().unwrap() - 10.0).abs() < 1e-9);
+    assert!((v["wob_input_n"].as_f64().unwrap() - 60e3).abs() < 1e-9);
+    assert_eq!(v["model"], "rgd");
+    std::fs::write(&c, "rpm = 120\nomega0 = 3\n").unwrap();
+    let (ok, _, err) = dbtd(&["simulate", "--params", c.to_str().unwrap()]);
+    assert!(!ok && err.contains("sets omega0 a second time"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn outputs_go_to_stdout_or_a_file_of_their_format() {
+    let dir = scratch("out");
+    let (ok, out, err) = dbtd(&[
+        "simulate",
+        "--duration",
+        "1",
+        "--set",
+        "omega0=12.566",
+        "--out",
+        "-",
+    ]);
+    assert!(ok, "{err}");
+    assert!(out.starts_with("time [s],x [m]") && out.lines().count() == 1002);
+    // The readable summary goes to stderr when stdout carries data; headers are rounded
+    // and the whirl is in words.
+    assert!(err.contains("DBTD model, 120 r/min"), "{err}");
+    assert!(
+        err.contains("whirl                 none")
+            || err.contains("whirl                 backward")
+    );
+    for (flag, name, msg) in [
+        ("--out", "run.json", "this option writes csv"),
+        ("--out", "run.parquet", "this option writes csv"),
+        ("--summary", "s.csv", "this option writes json"),
+    ] {
+        let path = dir.join(name);
+        let (ok, _, err) = dbtd(&["simulate", "--duration", "1", flag, path.to_str().unwrap()]);
+        assert!(!ok && err.contains(msg), "{err}");
+        assert!(!path.exists(), "{name} was written");
+    }
+    let (ok, _, err) = dbtd(&[
+        "sweep",
+        "--rpm",
+        "40",
+        "--out",
+        dir.join("m.json").to_str().unwrap(),
+    ]);
+    assert!(!ok && err.contains("give a .csv file"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_failed_run_writes_its_summary_partial_csv_and_figure() {
+    let dir = scratch("fail");
+    let p = |n: &str| dir.join(n).to_string_lossy().into_owned();
+    let (ok, _, err) = dbtd(&[
+        "simulate",
+        "--literal",
+        "--duration",
+        "12",
+        "-q",
+        "--out",
+        &p("r.csv"),
+        "--summary",
+        &p("r.json"),
+        "--plot",
+        &p("r.svg"),
+    ]);
+    assert!(!ok);
+    assert!(
+        err.contains("lateral motion is unbounded") && err.contains("r.csv is partial"),
+        "{err}"
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(p("r.json")).unwrap()).unwrap();
+    let stop = v["stopped_at_s"].as_f64().unwrap();
+    assert!(v["error"].as_str().unwrap().contains("unbounded") && stop > 1.0 && stop < 12.0);
+    assert_eq!(v["completed"], false);
+    let svg = std::fs::read_to_string(p("r.svg")).unwrap();
+    assert!(
+        svg.contains("stopped at"),
+        "the figure does not say the run stopped"
+    );
+    let rows = std::fs::read_to_string(p("r.csv")).unwrap().lines().count();
+    assert!(rows > 1000 && rows < 12_000);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn simulate_plot_and_dbtd_plot_draw_the_same_figure() {
+    let dir = scratch("same");
+    let p = |n: &str| dir.join(n).to_string_lossy().into_owned();
+    let (ok, _, err) = dbtd(&[
+        "simulate",
+        "--duration",
+        "8",
+        "--rpm",
+        "120",
+        "-q",
+        "--out",
+        &p("a.csv"),
+        "--plot",
+        &p("a.svg"),
+    ]);
+    assert!(ok, "{err}");
+    let (ok, _, err) = dbtd(&["plot", &p("a.csv"), "--out", &p("b.svg")]);
+    assert!(ok, "{err}");
+    let (a, b) = (
+        std::fs::read_to_string(p("a.svg")).unwrap(),
+        std::fs::read_to_string(p("b.svg")).unwrap(),
+    );
+    assert!(a == b, "the two figures differ");
+    assert!(a.contains("DBTD model, 120 r/min") && a.contains("summary window 2-8 s"));
+    assert!(a.contains("top drive") && a.contains("whirl"));
+    // RGD has no lateral motion: no lateral panels.
+    let (ok, _, err) = dbtd(&[
+        "simulate",
+        "--model",
+        "rgd",
+        "--duration",
+        "3",
+        "-q",
+        "--plot",
+        &p("r.svg"),
+    ]);
+    assert!(ok, "{err}");
+    let r = std::fs::read_to_string(p("r.svg")).unwrap();
+    assert!(r.contains("RGD model") && !r.contains("x [mm]") && !r.contains("lateral"));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn sweeps_record_their_settings_refuse_other_ones_and_sort_rows() {
+    let dir = scratch("rec");
+    let csv = dir.join("m.csv");
+    let c = csv.to_str().unwrap();
+    let base = [
+        "sweep",
+        "--vary",
+        "zeta_p=0.4:0.8:0.2",
+        "--rpm",
+        "60,40",
+        "--duration",
+        "2",
+        "-q",
+        "--out",
+        c,
+        "--literal",
+        "--dt",
+        "0.0001",
+        "--sample",
+        "0.002",
+    ];
+    let (ok, _, err) = dbtd(&base);
+    assert!(ok, "{err}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let keys: Vec<String> = text
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').take(2).collect::<Vec<_>>().join(","))
+        .collect();
+    assert_eq!(
+        keys,
+        ["40,0.4", "40,0.6", "40,0.8", "60,0.4", "60,0.6", "60,0.8"]
+    );
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("m.meta.json")).unwrap()).unwrap();
+    assert_eq!(meta["duration_s"], 2.0);
+    assert_eq!(meta["dt_s"], 0.0001);
+    assert_eq!(meta["sample_s"], 0.002);
+    assert_eq!(meta["changed"]["c_contact"], serde_json::Value::Null);
+    assert!(meta["tool"].as_str().unwrap().starts_with("dbtd "));
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("m.json")).unwrap()).unwrap();
+    assert!(json[0]["steps"].is_u64() && json[0]["zeta_p"].is_f64() && json[0]["rpm"].is_f64());
+    assert_eq!(json[0]["steps"], 20000);
+    // A resume with other settings is refused, naming the difference.
+    let mut other = base.to_vec();
+    other[6] = "3";
+    let (ok, _, err) = dbtd(&other);
+    assert!(
+        !ok && err.contains("--duration 3 s (the table has 2 s)"),
+        "{err}"
+    );
+    let mut other = base.to_vec();
+    other.extend(["--set", "regen_order=6"]);
+    let (ok, _, err) = dbtd(&other);
+    assert!(!ok && err.contains("regen_order = 6"), "{err}");
+    let (ok, _, err) = dbtd(&base);
+    assert!(ok, "{err}");
+    // A figure needs something to draw against: refused before any case runs.
+    let (ok, _, err) = dbtd(&[
+        "sweep",
+        "--model",
+        "dbtd,rgd",
+        "--out",
+        dir.join("q.csv").to_str().unwrap(),
+        "--plot",
+        dir.join("q.png").to_str().unwrap(),
+    ]);
+    assert!(!ok && err.contains("needs a swept quantity"), "{err}");
+    assert!(!dir.join("q.csv").exists());
+    // Any swept parameter can be the figure's axis.
+    let (ok, _, err) = dbtd(&[
+        "sweep",
+        "--vary",
+        "regen_order=4,8",
+        "--duration",
+        "2",
+        "-q",
+        "--out",
+        dir.join("s.csv").to_str().unwrap(),
+        "--plot",
+        dir.join("s.svg").to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let svg = std::fs::read_to_string(dir.join("s.svg")).unwrap();
+    assert!(svg.contains("against regen_order") && svg.contains("2 s per case"));
     std::fs::remove_dir_all(&dir).ok();
 }

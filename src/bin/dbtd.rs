@@ -1,13 +1,24 @@
 //! `dbtd`: the command-line tool.
 //!
 //! `dbtd simulate` runs one case (by default the paper's baseline: DBTD, 40 r/min,
-//! 18 m/h, 50 kN, 60 s), prints a readable summary, and can write the time series (CSV)
-//! and the summary (JSON). `dbtd params` lists every parameter with its unit and default.
+//! 18 m/h, 50 kN, 60 s), prints a readable summary, and can write the time series (CSV),
+//! the summary (JSON) and a figure. `dbtd sweep` runs maps of cases, `dbtd plot` draws a
+//! figure from a table, `dbtd params` lists every parameter with its unit and default.
+
+#[path = "dbtd/names.rs"]
+mod names;
+#[path = "dbtd/params_io.rs"]
+mod params_io;
+#[path = "dbtd/recorder.rs"]
+mod recorder;
 
 use clap::{Parser, Subcommand, ValueEnum};
-use dbtd::model::{M_PER_H, ModelKind, PARAMETERS, Params, RPM};
+use dbtd::model::{M_PER_H, ModelKind, Params, RPM};
+use dbtd::plot::{RunFigure, SweepFigure};
+use dbtd::provenance::{Provenance, short};
 use dbtd::run::{RunConfig, Summary, simulate};
-use std::io::{BufWriter, Write};
+use names::Origins;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -29,10 +40,20 @@ enum Command {
     /// Run a map of cases (ranges A:B:STEP or lists a,b,c) in parallel into a CSV.
     Sweep(SweepArgs),
     /// Draw a figure from a run CSV (time series, spectra, trajectory) or a sweep CSV
-    /// (indices against speed, or a stick-slip map over speed and weight on bit).
+    /// (indices against the swept quantity, or a map over two swept quantities).
     Plot(PlotArgs),
     /// List every parameter with its unit, default and description.
-    Params,
+    Params(ParamsArgs),
+}
+
+#[derive(clap::Args)]
+struct ParamsArgs {
+    /// Print a complete parameter file (TOML) of the defaults, for --params.
+    #[arg(long, conflicts_with = "json")]
+    toml: bool,
+    /// Print the parameters as JSON (name, unit, kind, default, description).
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(clap::Args)]
@@ -42,6 +63,32 @@ struct PlotArgs {
     /// The figure, .png or .svg.
     #[arg(long, short, value_name = "FILE.png|FILE.svg")]
     out: PathBuf,
+}
+
+/// The options that `simulate` and `sweep` share: the model and its parameters.
+#[derive(clap::Args)]
+struct CaseArgs {
+    /// Internal time step, s [default: 0.0002].
+    #[arg(long)]
+    dt: Option<f64>,
+    /// Set any parameter by name (repeatable), e.g. --set regen_order=6; the command
+    /// line's names rpm, rop_m_per_h, wob_kn and wob_n take its units.
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    set: Vec<String>,
+    /// Parameter file (TOML or JSON): SI names, or rpm, rop_m_per_h, wob_kn in those
+    /// units (`dbtd params --toml` prints a complete one).
+    #[arg(long, value_name = "FILE")]
+    params: Option<PathBuf>,
+    /// The literal equations of the paper: an elastic penalty collision (zeta_p = 0) and no
+    /// lateral contact damping (c_contact = 0).
+    #[arg(long)]
+    literal: bool,
+    /// Output sample interval for the CSV and the indices, s.
+    #[arg(long, default_value_t = 1e-3)]
+    sample: f64,
+    /// Simulated time, s.
+    #[arg(long, default_value_t = 60.0)]
+    duration: f64,
 }
 
 #[derive(clap::Args)]
@@ -56,25 +103,19 @@ struct SweepArgs {
     /// Hook speeds, m/h.
     #[arg(long)]
     rop: Option<String>,
-    /// Weights on bit, N.
+    /// Weights on bit W0, N.
     #[arg(long)]
     wob: Option<String>,
     /// Sweep any parameter: NAME=A:B:STEP or NAME=a,b,c (repeatable).
     #[arg(long = "vary", value_name = "NAME=VALUES")]
     vary: Vec<String>,
-    /// Fix any parameter for every case (repeatable).
-    #[arg(long = "set", value_name = "NAME=VALUE")]
-    set: Vec<String>,
-    /// Parameter file (TOML or JSON) for every case.
-    #[arg(long, value_name = "FILE")]
-    params: Option<PathBuf>,
-    /// Simulated time per case, s.
-    #[arg(long, default_value_t = 60.0)]
-    duration: f64,
+    #[command(flatten)]
+    case: CaseArgs,
     /// Parallel cases [default: all cores].
     #[arg(long)]
     jobs: Option<usize>,
-    /// Output CSV; the JSON goes beside it. An existing CSV is resumed.
+    /// Output CSV; the JSON and the record of the settings (.meta.json) go beside it. An
+    /// existing CSV made with the same settings is resumed.
     #[arg(long, value_name = "FILE.csv")]
     out: PathBuf,
     /// Draw the sweep's figure (.png or .svg).
@@ -97,38 +138,23 @@ struct SimulateArgs {
     /// Model: the 4-DOF DBTD model or the axial-torsional RGD model.
     #[arg(long, value_enum)]
     model: Option<ModelArg>,
-    /// Top-drive speed, r/min [default: 40].
+    /// Top-drive speed, r/min, 0 or more [default: 40].
     #[arg(long)]
     rpm: Option<f64>,
-    /// Hook speed (nominal rate of penetration), m/h [default: 18].
+    /// Hook speed (imposed rate of penetration), m/h [default: 18].
     #[arg(long)]
     rop: Option<f64>,
-    /// Weight on bit W0, N [default: 50000].
+    /// Weight on bit W0, N [default: 50000]: with the hook speed imposed it sets the static
+    /// stretch of the axial spring only.
     #[arg(long)]
     wob: Option<f64>,
-    /// Simulated time, s.
-    #[arg(long, default_value_t = 60.0)]
-    duration: f64,
-    /// Internal time step, s [default: 0.0002].
-    #[arg(long)]
-    dt: Option<f64>,
-    /// Set any parameter by name (repeatable), e.g. --set regen_order=6.
-    #[arg(long = "set", value_name = "NAME=VALUE")]
-    set: Vec<String>,
-    /// Parameter file (TOML or JSON) of parameter names and values.
-    #[arg(long, value_name = "FILE")]
-    params: Option<PathBuf>,
-    /// The literal equations of the paper: an elastic penalty collision (zeta_p = 0) and no
-    /// lateral contact damping (c_contact = 0).
-    #[arg(long)]
-    literal: bool,
-    /// Write the time series (CSV, units in the header).
+    #[command(flatten)]
+    case: CaseArgs,
+    /// Write the time series (CSV, units in the header; - for stdout); the record of the
+    /// settings goes beside it (.meta.json).
     #[arg(long, value_name = "FILE.csv")]
     out: Option<PathBuf>,
-    /// Output sample interval for the CSV and the indices, s.
-    #[arg(long, default_value_t = 1e-3)]
-    sample: f64,
-    /// Write the summary as JSON.
+    /// Write the summary as JSON (- for stdout).
     #[arg(long, value_name = "FILE.json")]
     summary: Option<PathBuf>,
     /// Draw the run's figure (.png or .svg): time series, spectra, lateral trajectory.
@@ -145,8 +171,14 @@ fn main() -> ExitCode {
         Command::Simulate(args) => run_simulate(args),
         Command::Sweep(args) => run_sweep(args),
         Command::Plot(args) => run_plot(args),
-        Command::Params => {
-            print_params();
+        Command::Params(args) => {
+            if args.toml {
+                params_io::print_toml();
+            } else if args.json {
+                params_io::print_json();
+            } else {
+                params_io::print_table();
+            }
             Ok(())
         }
     };
@@ -159,39 +191,8 @@ fn main() -> ExitCode {
     }
 }
 
-fn print_params() {
-    let p = Params::default();
-    println!(
-        "{:<16} {:>14}  {:<10} description",
-        "name", "default", "unit"
-    );
-    for info in PARAMETERS {
-        println!(
-            "{:<16} {:>14}  {:<10} {}",
-            info.name,
-            (info.get)(&p),
-            info.unit,
-            info.description
-        );
-    }
-}
-
-/// Reads a TOML or JSON parameter file over the defaults.
-fn read_params_file(path: &Path) -> Result<Params, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    let is_json =
-        path.extension().is_some_and(|e| e == "json") || text.trim_start().starts_with('{');
-    let parsed: Result<Params, String> = if is_json {
-        serde_json::from_str(&text).map_err(|e| e.to_string())
-    } else {
-        toml::from_str(&text).map_err(|e| e.to_string())
-    };
-    parsed.map_err(|e| format!("bad parameter file {}: {e}", path.display()))
-}
-
 /// Applies each `--set NAME=VALUE` in order.
-fn apply_sets(p: &mut Params, items: &[String]) -> Result<(), String> {
+fn apply_sets(p: &mut Params, origins: &mut Origins, items: &[String]) -> Result<(), String> {
     for item in items {
         let (name, value) = item
             .split_once('=')
@@ -200,137 +201,271 @@ fn apply_sets(p: &mut Params, items: &[String]) -> Result<(), String> {
             .trim()
             .parse()
             .map_err(|_| format!("--set {item:?}: {value:?} is not a number"))?;
-        p.set(name.trim(), value).map_err(|e| e.to_string())?;
+        names::set(p, origins, name.trim(), value, "--set")?;
     }
     Ok(())
 }
 
-/// The parameters of a `simulate` invocation: defaults, then the file, then the named
-/// options, then each --set, then validation.
-fn build_params(args: &SimulateArgs) -> Result<Params, String> {
-    let mut p = match &args.params {
-        Some(path) => read_params_file(path)?,
-        None => Params::default(),
-    };
-    if let Some(m) = args.model {
+/// Applies the shared options in order: the file, the named options, `--literal`, each
+/// `--set`; then validates, wording errors in the units the user typed.
+fn build_params(
+    case: &CaseArgs,
+    model: Option<ModelArg>,
+    named: &[(&str, Option<f64>)],
+) -> Result<Params, String> {
+    let mut p = Params::default();
+    let mut origins = Origins::default();
+    if let Some(path) = &case.params {
+        params_io::read_file(path, &mut p, &mut origins)?;
+    }
+    if let Some(m) = model {
         p.model = match m {
             ModelArg::Dbtd => ModelKind::Dbtd,
             ModelArg::Rgd => ModelKind::Rgd,
         };
     }
-    let named = [
-        ("--rpm", args.rpm, RPM, "omega0"),
-        ("--rop", args.rop, M_PER_H, "v0"),
-        ("--wob", args.wob, 1.0, "w0"),
-        ("--dt", args.dt, 1.0, "dt"),
+    let units: [(&str, &'static str, f64, &'static str); 4] = [
+        ("--rpm", "omega0", RPM, "r/min"),
+        ("--rop", "v0", M_PER_H, "m/h"),
+        ("--wob", "w0", 1.0, "N"),
+        ("--dt", "dt", 1.0, "s"),
     ];
-    for (flag, value, scale, name) in named {
-        if let Some(v) = value {
-            if !v.is_finite() {
-                return Err(format!("{flag} {v} is not a finite number"));
-            }
-            p.set(name, v * scale).map_err(|e| e.to_string())?;
+    let given = named
+        .iter()
+        .copied()
+        .chain([("--dt", case.dt)])
+        .filter_map(|(f, v)| v.map(|v| (f, v)));
+    for (flag, v) in given {
+        let &(_, name, scale, unit) = units.iter().find(|u| u.0 == flag).expect("known flag");
+        if !v.is_finite() {
+            return Err(format!("{flag} {v} is not a finite number"));
         }
+        if flag == "--rpm" && v < 0.0 {
+            return Err(format!(
+                "--rpm {} r/min: the top drive turns forward only (0 r/min or more)",
+                short(v)
+            ));
+        }
+        origins.note(name, flag.to_string(), scale, unit);
+        p.set(name, v * scale).map_err(|e| origins.explain(&e))?;
     }
-    if args.literal {
+    if case.literal {
         p.c_contact = 0.0;
         p.zeta_p = 0.0;
     }
-    apply_sets(&mut p, &args.set)?;
-    p.validate().map_err(|e| e.to_string())?;
+    apply_sets(&mut p, &mut origins, &case.set)?;
+    p.validate().map_err(|e| origins.explain(&e))?;
+    if !(case.duration.is_finite() && case.duration > 0.0) {
+        return Err(format!(
+            "--duration {} must be a positive number of seconds",
+            case.duration
+        ));
+    }
+    if !(case.sample.is_finite() && case.sample >= p.dt) {
+        return Err(format!(
+            "--sample {} s must be at least the time step {} s",
+            case.sample, p.dt
+        ));
+    }
     Ok(p)
 }
 
-fn run_simulate(args: SimulateArgs) -> Result<(), String> {
-    let params = build_params(&args)?;
-    if !(args.duration.is_finite() && args.duration > 0.0) {
-        return Err(format!(
-            "--duration {} must be a positive number of seconds",
-            args.duration
-        ));
+/// Checks an output path's extension against what the option writes.
+fn check_extension(flag: &str, path: &Path, allowed: &[&str], hint: &str) -> Result<(), String> {
+    if path == Path::new("-") {
+        return Ok(());
     }
-    if !(args.sample.is_finite() && args.sample >= params.dt) {
-        return Err(format!(
-            "--sample {} must be at least the time step {}",
-            args.sample, params.dt
-        ));
-    }
-    let mut cfg = RunConfig::new(args.duration);
-    cfg.sample_interval = args.sample;
-    let mut csv = match &args.out {
-        Some(path) => Some(BufWriter::new(
-            std::fs::File::create(path)
-                .map_err(|e| format!("cannot create {}: {e}", path.display()))?,
+    match path.extension().and_then(|e| e.to_str()) {
+        Some(e) if !allowed.iter().any(|a| a.eq_ignore_ascii_case(e)) => Err(format!(
+            "{flag} {}: this option writes {}; {hint}",
+            path.display(),
+            allowed.join(" or ")
         )),
+        _ => Ok(()),
+    }
+}
+
+/// Checks a figure's file name before anything runs.
+fn check_figure(flag: &str, path: &Path) -> Result<(), String> {
+    match path.extension().and_then(|e| e.to_str()) {
+        Some(e) if e.eq_ignore_ascii_case("png") || e.eq_ignore_ascii_case("svg") => Ok(()),
+        _ => Err(format!(
+            "{flag} {}: figures are .png or .svg",
+            path.display()
+        )),
+    }
+}
+
+fn model_name(p: &Params) -> &'static str {
+    match p.model {
+        ModelKind::Dbtd => "DBTD",
+        ModelKind::Rgd => "RGD",
+    }
+}
+
+fn run_simulate(args: SimulateArgs) -> Result<(), String> {
+    let params = build_params(
+        &args.case,
+        args.model,
+        &[
+            ("--rpm", args.rpm),
+            ("--rop", args.rop),
+            ("--wob", args.wob),
+        ],
+    )?;
+    let csv_hint = "give a .csv file, or - for stdout (pandas reads it with read_csv and writes parquet or JSON)";
+    if let Some(path) = &args.out {
+        check_extension("--out", path, &["csv"], csv_hint)?;
+    }
+    if let Some(path) = &args.summary {
+        check_extension(
+            "--summary",
+            path,
+            &["json"],
+            "give a .json file, or - for stdout",
+        )?;
+    }
+    if let Some(path) = &args.plot {
+        check_figure("--plot", path)?;
+    }
+    let dash = Path::new("-");
+    if args.out.as_deref() == Some(dash) && args.summary.as_deref() == Some(dash) {
+        return Err("--out - and --summary - cannot both write to stdout".into());
+    }
+    let stdout_taken = args.out.as_deref() == Some(dash) || args.summary.as_deref() == Some(dash);
+    let duration = args.case.duration;
+    let mut cfg = RunConfig::new(duration);
+    cfg.sample_interval = args.case.sample;
+    let mut record = Provenance::new(&params, duration, cfg.sample_interval, cfg.window_start);
+    let csv_file: Option<Box<dyn Write>> = match &args.out {
+        Some(path) if path == dash => Some(Box::new(std::io::stdout().lock())),
+        Some(path) => {
+            Some(Box::new(std::fs::File::create(path).map_err(|e| {
+                format!("cannot create {}: {e}", path.display())
+            })?))
+        }
         None => None,
     };
-    let bar = progress_bar(args.quiet, &params, args.duration);
+    let mut tee = recorder::Recorder::new(csv_file, args.plot.is_some());
+    let bar = progress_bar(args.quiet, &params, duration);
     let started = std::time::Instant::now();
-    let run = simulate(
-        params,
-        cfg,
-        csv.as_mut().map(|w| w as &mut dyn Write),
-        |f| {
-            if let Some(b) = &bar {
-                if started.elapsed().as_secs_f64() > 1.0 {
-                    b.set_position((f * 1000.0) as u64);
-                }
+    let result = simulate(params, cfg, Some(&mut tee as &mut dyn Write), |f| {
+        if let Some(b) = &bar {
+            if started.elapsed().as_secs_f64() > 1.0 {
+                b.set_position((f * 1000.0) as u64);
             }
-        },
-    )
-    .map_err(|e| e.to_string())?;
+        }
+    });
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    if let Some(mut w) = csv {
-        w.flush()
-            .map_err(|e| format!("writing the time series: {e}"))?;
+    let (series, write_error) = tee.finish();
+    if let Some(e) = write_error {
+        return Err(format!("writing the time series: {e}"));
     }
+    let failure = result.as_ref().err().map(|e| e.to_string());
+    if let Some(e) = &failure {
+        record.error = Some(e.clone());
+        record.stopped_at_s = Some(series.last_time);
+    }
+    if let Some(path) = args.out.as_deref().filter(|p| *p != dash) {
+        record.write_for(path)?;
+    }
+    let summary_json = match &result {
+        Ok(run) => serde_json::to_value(&run.summary).expect("summary serializes"),
+        Err(e) => serde_json::json!({
+            "model": record.model,
+            "rpm_input": record.rpm,
+            "rop_input_m_per_h": record.rop_m_per_h,
+            "wob_input_n": record.wob_n,
+            "duration_s": duration,
+            "completed": false,
+            "stopped_at_s": series.last_time,
+            "error": e.to_string(),
+        }),
+    };
     if let Some(path) = &args.summary {
-        let json = serde_json::to_string_pretty(&run.summary).expect("summary serializes");
-        std::fs::write(path, json + "\n")
-            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        let text = serde_json::to_string_pretty(&summary_json).expect("summary serializes") + "\n";
+        if path == dash {
+            print!("{text}");
+        } else {
+            std::fs::write(path, text)
+                .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        }
     }
     if let Some(path) = &args.plot {
-        let title = format!(
-            "{} at {} r/min, {} m/h, {} kN",
-            run.summary.model.to_uppercase(),
-            run.summary.rpm_input,
-            run.summary.rop_input_m_per_h,
-            run.summary.wob_input_n / 1e3
-        );
-        dbtd::plot::plot_run(&run.series, &title, path)?;
+        let fig = RunFigure::from_record(Some(&record), &series.series, "");
+        dbtd::plot::plot_run(&series.series, &fig, path)?;
     }
-    if !args.quiet {
-        print_summary(&run.summary, &params);
+    match result {
+        Ok(run) => {
+            if !args.quiet {
+                let text = summary_text(&run.summary, &params);
+                if stdout_taken {
+                    eprint!("{text}");
+                } else {
+                    print!("{text}");
+                }
+            }
+            Ok(())
+        }
+        Err(e) => {
+            let mut m = format!(
+                "{e}\n  the run stopped at t = {} s",
+                short(series.last_time)
+            );
+            if let Some(path) = args.out.as_deref().filter(|p| *p != dash) {
+                m.push_str(&format!(
+                    "; {} is partial (0 to {} s of {} s)",
+                    path.display(),
+                    short(series.last_time),
+                    short(duration)
+                ));
+            }
+            if let Some(path) = args.summary.as_deref().filter(|p| *p != dash) {
+                m.push_str(&format!("; {} records the error", path.display()));
+            }
+            if let Some(path) = &args.plot {
+                m.push_str(&format!("; {} shows the run up to then", path.display()));
+            }
+            Err(m)
+        }
     }
-    Ok(())
 }
 
 fn run_plot(args: PlotArgs) -> Result<(), String> {
+    check_figure("--out", &args.out)?;
     let head = std::fs::read_to_string(&args.input)
         .map_err(|e| format!("cannot read {}: {e}", args.input.display()))?;
     let first = head.lines().next().unwrap_or("");
+    let record = Provenance::read_for(&args.input)?;
     if first.starts_with("time [s]") {
         let s = dbtd::plot::read_run_csv(&args.input)?;
         let name = args
             .input
             .file_name()
             .map_or(String::new(), |n| n.to_string_lossy().into_owned());
-        dbtd::plot::plot_run(&s, &name, &args.out)
+        let fig = RunFigure::from_record(record.as_ref(), &s, &name);
+        dbtd::plot::plot_run(&s, &fig, &args.out)
     } else {
         let t = dbtd::plot::read_sweep_csv(&args.input)?;
-        dbtd::plot::plot_sweep(&t, &args.out)
+        let fig = SweepFigure::from_record(record.as_ref(), &t)?;
+        dbtd::plot::plot_sweep(&t, &fig, &args.out)
     }
 }
 
 fn run_sweep(args: SweepArgs) -> Result<(), String> {
     use dbtd::sweep::Axis;
-    let mut base = match &args.params {
-        Some(path) => read_params_file(path)?,
-        None => Params::default(),
-    };
-    apply_sets(&mut base, &args.set)?;
+    let base = build_params(&args.case, None, &[])?;
+    check_extension(
+        "--out",
+        &args.out,
+        &["csv"],
+        "give a .csv file (the JSON is written beside it)",
+    )?;
+    if args.out == Path::new("-") {
+        return Err("--out -: a sweep writes its table to a file (it resumes from it)".into());
+    }
     let mut axes = Vec::new();
     for (name, text) in [
         ("model", &args.model),
@@ -339,23 +474,23 @@ fn run_sweep(args: SweepArgs) -> Result<(), String> {
         ("wob", &args.wob),
     ] {
         if let Some(t) = text {
-            axes.push(Axis::parse(name, t)?);
+            let axis = Axis::parse(name, t)?;
+            check_named_axis(&base, &axis)?;
+            axes.push(axis);
         }
     }
     for item in &args.vary {
         let (name, values) = item
             .split_once('=')
             .ok_or_else(|| format!("--vary {item:?}: expected NAME=VALUES"))?;
-        axes.push(Axis::parse(name.trim(), values)?);
+        let name = name.trim();
+        if dbtd::model::Params::info(name).is_err() && !matches!(name, "rpm" | "rop" | "wob") {
+            return Err(format!("--vary {item:?}: {}", names::unknown(name)));
+        }
+        axes.push(Axis::parse(name, values)?);
     }
     if axes.is_empty() {
         return Err("nothing to sweep: give --rpm, --wob, --rop, --model or --vary".into());
-    }
-    if !(args.duration.is_finite() && args.duration > 0.0) {
-        return Err(format!(
-            "--duration {} must be a positive number of seconds",
-            args.duration
-        ));
     }
     let jobs = args
         .jobs
@@ -363,6 +498,33 @@ fn run_sweep(args: SweepArgs) -> Result<(), String> {
     if jobs == 0 {
         return Err("--jobs must be at least 1".into());
     }
+    if let Some(path) = &args.plot {
+        check_figure("--plot", path)?;
+        dbtd::plot::sweep_layout(
+            &axes
+                .iter()
+                .map(|a| (a.name.clone(), a.values.len()))
+                .collect::<Vec<_>>(),
+        )?;
+    }
+    let settings = dbtd::sweep::Settings {
+        duration: args.case.duration,
+        sample: args.case.sample,
+    };
+    let window = RunConfig::new(settings.duration).window_start;
+    let mut record = Provenance::new(&base, settings.duration, settings.sample, window);
+    record.axes = axes
+        .iter()
+        .map(|a| {
+            (
+                a.name.clone(),
+                a.values
+                    .iter()
+                    .map(|v| dbtd::sweep::cell(&a.name, *v))
+                    .collect(),
+            )
+        })
+        .collect();
     let total: usize = axes.iter().map(|a| a.values.len()).product();
     let json = args.out.with_extension("json");
     let bar = (!args.quiet).then(|| {
@@ -383,10 +545,11 @@ fn run_sweep(args: SweepArgs) -> Result<(), String> {
     let outcome = dbtd::sweep::run_sweep(
         base,
         &axes,
-        args.duration,
+        settings,
         jobs,
         &args.out,
         &json,
+        &record,
         &|done, todo| {
             if let Some(b) = &bar {
                 b.set_length(todo as u64);
@@ -398,7 +561,9 @@ fn run_sweep(args: SweepArgs) -> Result<(), String> {
         b.finish_and_clear();
     }
     if let Some(path) = &args.plot {
-        dbtd::plot::plot_sweep(&dbtd::plot::read_sweep_csv(&args.out)?, path)?;
+        let t = dbtd::plot::read_sweep_csv(&args.out)?;
+        let fig = SweepFigure::from_record(Some(&record), &t)?;
+        dbtd::plot::plot_sweep(&t, &fig, path)?;
     }
     if !args.quiet {
         println!(
@@ -411,6 +576,32 @@ fn run_sweep(args: SweepArgs) -> Result<(), String> {
             jobs,
             json.display()
         );
+    }
+    Ok(())
+}
+
+/// Refuses a value of `--rpm`, `--rop` or `--wob` that no case could run, in its units.
+fn check_named_axis(base: &Params, axis: &dbtd::sweep::Axis) -> Result<(), String> {
+    let (param, scale, unit) = match axis.name.as_str() {
+        "rpm" => ("omega0", RPM, "r/min"),
+        "rop" => ("v0", M_PER_H, "m/h"),
+        "wob" => ("w0", 1.0, "N"),
+        _ => return Ok(()),
+    };
+    let flag = format!("--{}", axis.name);
+    for &v in &axis.values {
+        if axis.name == "rpm" && v < 0.0 {
+            return Err(format!(
+                "--rpm {} r/min: the top drive turns forward only (0 r/min or more)",
+                short(v)
+            ));
+        }
+        let mut p = *base;
+        let mut origins = Origins::default();
+        origins.note(param, flag.clone(), scale, unit);
+        p.set(param, v * scale)
+            .and_then(|_| p.validate())
+            .map_err(|e| origins.explain(&e))?;
     }
     Ok(())
 }
@@ -440,57 +631,71 @@ fn progress_bar(quiet: bool, p: &Params, duration: f64) -> Option<indicatif::Pro
     Some(bar)
 }
 
-fn print_summary(s: &Summary, p: &Params) {
-    println!(
+/// The printed summary of a run, rounded for reading.
+fn summary_text(s: &Summary, p: &Params) -> String {
+    let mut out = String::new();
+    let mut line = |l: String| {
+        out.push_str(&l);
+        out.push('\n');
+    };
+    line(format!(
         "dbtd simulate: {} model, {} r/min, {} m/h, {} kN, {} s",
-        s.model.to_uppercase(),
-        s.rpm_input,
-        s.rop_input_m_per_h,
-        s.wob_input_n / 1e3,
-        s.duration_s
-    );
+        model_name(p),
+        short(s.rpm_input),
+        short(s.rop_input_m_per_h),
+        short(s.wob_input_n / 1e3),
+        short(s.duration_s)
+    ));
     if p.zeta_p > 0.0 || p.c_contact > 0.0 {
-        println!(
+        line(format!(
             "  added assumptions: collision damping ratio zeta_p = {}, lateral contact damping c_contact = {} N.s/m (--literal: both 0)",
-            p.zeta_p, p.c_contact
-        );
+            short(p.zeta_p),
+            short(p.c_contact)
+        ));
     } else {
-        println!("  literal equations (elastic penalty collision, no contact damping)");
+        line("  literal equations (elastic penalty collision, no contact damping)".into());
     }
-    println!(
+    line(format!(
         "  summary window        {:.1} .. {:.1} s",
         s.window_start_s, s.duration_s
-    );
-    println!(
+    ));
+    line(format!(
         "  mean ROP              {:.3} m/h   (hook speed {} m/h)",
-        s.mean_rop_m_per_h, s.rop_input_m_per_h
-    );
-    println!("  mean bit speed        {:.3} r/min", s.mean_rpm);
-    println!(
+        s.mean_rop_m_per_h,
+        short(s.rop_input_m_per_h)
+    ));
+    line(format!("  mean bit speed        {:.3} r/min", s.mean_rpm));
+    line(format!(
         "  depth of cut          {:.3} mm mean, {:.3} mm steady",
         s.mean_depth_mm, s.steady_depth_mm
-    );
-    println!(
+    ));
+    line(format!(
         "  stuck                 {:.1} % of the time",
         100.0 * s.stick_fraction
-    );
-    println!("  SSI / SSFI            {:.3} / {:.3}", s.ssi, s.ssfi);
-    println!(
+    ));
+    line(format!(
+        "  SSI / SSFI            {:.3} / {:.3}",
+        s.ssi, s.ssfi
+    ));
+    line(format!(
         "  LVII                  {:.3}  ({} lateral contact events)",
         s.lvii, s.contact_events
-    );
-    println!(
+    ));
+    line(format!(
         "  dominant frequencies  torsional {:.3} Hz, axial {:.3} Hz, lateral {:.3} Hz",
         s.f_torsional_hz, s.f_axial_hz, s.f_lateral_hz
-    );
-    println!(
-        "  whirl                 {:?} ({:.1} turns), max offset {:.3} mm",
-        s.whirl, s.whirl_turns, s.max_lateral_mm
-    );
-    println!(
+    ));
+    line(format!(
+        "  whirl                 {} ({:.1} turns), max offset {:.3} mm",
+        dbtd::plot::whirl_words(s.whirl),
+        s.whirl_turns,
+        s.max_lateral_mm
+    ));
+    line(format!(
         "  {} steps in {:.2} s ({:.0} x real time)",
         s.steps,
         s.wall_seconds,
         s.duration_s / s.wall_seconds.max(1e-9)
-    );
+    ));
+    out
 }

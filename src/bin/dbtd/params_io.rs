@@ -1,0 +1,153 @@
+//! Parameter files (TOML or JSON, SI names or the command line's names and units) and the
+//! listings of `dbtd params` (a table, a complete TOML template, JSON for tools).
+
+use crate::names::{self, ALIASES, Origins};
+use dbtd::model::{PARAMETERS, ParamKind, Params};
+use std::path::Path;
+
+/// Reads a TOML or JSON parameter file over `p`, noting the origins of the values set by
+/// the command line's names.
+pub fn read_file(path: &Path, p: &mut Params, origins: &mut Origins) -> Result<(), String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let bad = |e: String| format!("bad parameter file {}: {e}", path.display());
+    let is_json =
+        path.extension().is_some_and(|e| e == "json") || text.trim_start().starts_with('{');
+    let value: serde_json::Value = if is_json {
+        serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?
+    } else {
+        let t: toml::Table = toml::from_str(&text).map_err(|e| bad(e.to_string()))?;
+        serde_json::to_value(t).map_err(|e| bad(e.to_string()))?
+    };
+    let serde_json::Value::Object(map) = value else {
+        return Err(bad("expected a table of NAME = VALUE".into()));
+    };
+    let label = format!("in {}:", path.display());
+    let mut seen: Vec<&str> = Vec::new();
+    for (key, v) in &map {
+        let param = ALIASES
+            .iter()
+            .find(|a| a.0 == key)
+            .map_or(key.as_str(), |a| a.1);
+        if let Some(first) = seen.iter().find(|s| **s == param) {
+            return Err(bad(format!("{key} sets {first} a second time")));
+        }
+        let value = match (key.as_str(), v) {
+            (_, serde_json::Value::Number(n)) => n.as_f64().unwrap_or(f64::NAN),
+            (_, serde_json::Value::Bool(b)) => f64::from(u8::from(*b)),
+            ("model", serde_json::Value::String(s)) => match s.as_str() {
+                "dbtd" => 0.0,
+                "rgd" => 1.0,
+                _ => return Err(bad(format!("model = {s:?}: expected \"dbtd\" or \"rgd\""))),
+            },
+            ("start", serde_json::Value::String(s)) => match s.as_str() {
+                "steady" => 0.0,
+                "rest" => 1.0,
+                _ => {
+                    return Err(bad(format!(
+                        "start = {s:?}: expected \"steady\" or \"rest\""
+                    )));
+                }
+            },
+            (_, other) => return Err(bad(format!("{key} = {other}: expected a number"))),
+        };
+        names::set(p, origins, key, value, &label).map_err(bad)?;
+        if let Ok(info) = Params::info(param) {
+            seen.push(info.name);
+        }
+    }
+    Ok(())
+}
+
+/// A parameter's value as TOML would have it (switches and enumerations by name).
+fn toml_value(name: &str, v: f64, kind: ParamKind) -> String {
+    match (name, kind) {
+        ("model", _) => if v == 1.0 { "\"rgd\"" } else { "\"dbtd\"" }.into(),
+        ("start", _) => if v == 1.0 { "\"rest\"" } else { "\"steady\"" }.into(),
+        (_, ParamKind::Boolean) => (v != 0.0).to_string(),
+        (_, ParamKind::Integer) => format!("{}", v as u64),
+        _ => format!("{v:?}"),
+    }
+}
+
+/// `dbtd params`: a table of every parameter.
+pub fn print_table() {
+    let p = Params::default();
+    println!(
+        "{:<16} {:>14}  {:<10} description",
+        "name", "default", "unit"
+    );
+    for info in PARAMETERS {
+        println!(
+            "{:<16} {:>14}  {:<10} {}",
+            info.name,
+            (info.get)(&p),
+            info.unit,
+            info.description
+        );
+    }
+    println!();
+    println!("Also taken by --set and parameter files, in the command line's units:");
+    for (alias, param, _, unit) in ALIASES {
+        println!("{alias:<16} {:>14}  {unit:<10} sets {param}", "");
+    }
+}
+
+/// `dbtd params --toml`: a complete parameter file of the defaults, one commented line
+/// per parameter.
+pub fn print_toml() {
+    let p = Params::default();
+    println!("# dbtd parameters: the defaults (the paper's Appendix B), SI units.");
+    println!("# Use with `dbtd simulate --params FILE.toml`; delete what you do not change.");
+    println!(
+        "# The command line's names may replace the SI ones: rpm (r/min) for omega0,\n\
+         # rop_m_per_h (m/h) for v0, wob_kn (kN) or wob_n (N) for w0."
+    );
+    for info in PARAMETERS {
+        println!();
+        println!("# {} [{}]", info.description, info.unit);
+        println!(
+            "{} = {}",
+            info.name,
+            toml_value(info.name, (info.get)(&p), info.kind)
+        );
+    }
+}
+
+/// `dbtd params --json`: every parameter with its unit, kind, default and description,
+/// and the command line's names.
+pub fn print_json() {
+    let p = Params::default();
+    let params: Vec<serde_json::Value> = PARAMETERS
+        .iter()
+        .map(|info| {
+            let v = (info.get)(&p);
+            serde_json::json!({
+                "name": info.name,
+                "unit": info.unit,
+                "kind": match info.kind {
+                    ParamKind::Real => "real",
+                    ParamKind::Integer => "integer",
+                    ParamKind::Boolean => "boolean",
+                },
+                "default": if info.kind == ParamKind::Real {
+                    serde_json::json!(v)
+                } else {
+                    serde_json::json!(v as u64)
+                },
+                "description": info.description,
+            })
+        })
+        .collect();
+    let aliases: Vec<serde_json::Value> = ALIASES
+        .iter()
+        .map(|(a, param, scale, unit)| {
+            serde_json::json!({"name": a, "unit": unit, "sets": param, "si_per_unit": scale})
+        })
+        .collect();
+    let doc = serde_json::json!({"parameters": params, "aliases": aliases});
+    println!(
+        "{}",
+        serde_json::to_string_pretty(&doc).expect("listing serializes")
+    );
+}

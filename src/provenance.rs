@@ -1,0 +1,213 @@
+//! How a table was made: the tool version, the command line, the model, the durations and
+//! time steps, and every parameter that differs from the defaults. `dbtd simulate --out
+//! run.csv` and `dbtd sweep --out map.csv` write it beside the table as `run.meta.json` /
+//! `map.meta.json`; figures take their title and window from it, and a resumed sweep is
+//! refused when it differs.
+
+use crate::model::{M_PER_H, ModelKind, PARAMETERS, Params, RPM};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// The record written beside a run or sweep table.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Provenance {
+    /// Tool and version, e.g. "dbtd 0.1.0".
+    pub tool: String,
+    /// The command line, one argument per element.
+    pub command: Vec<String>,
+    /// "dbtd" or "rgd" (for a sweep: the model of the cases that do not sweep it).
+    pub model: String,
+    /// Top-drive speed, r/min (for a sweep: where not swept).
+    pub rpm: f64,
+    /// Hook speed, m/h.
+    pub rop_m_per_h: f64,
+    /// Weight on bit W0, N.
+    pub wob_n: f64,
+    /// Simulated time per run, s.
+    pub duration_s: f64,
+    /// Internal time step, s.
+    pub dt_s: f64,
+    /// Output sample interval, s.
+    pub sample_s: f64,
+    /// Start of the summary window, s.
+    pub window_start_s: f64,
+    /// Every parameter (SI name and value) that differs from the defaults, swept ones
+    /// excepted.
+    pub changed: BTreeMap<String, f64>,
+    /// A sweep's columns and their values as printed in the table.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub axes: Vec<(String, Vec<String>)>,
+    /// A run that stopped early: why.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+    /// A run that stopped early: the time of its last sample, s.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stopped_at_s: Option<f64>,
+}
+
+/// Every parameter of `p` that differs from the defaults, by SI name.
+pub fn changed_parameters(p: &Params) -> BTreeMap<String, f64> {
+    let d = Params::default();
+    PARAMETERS
+        .iter()
+        .filter(|i| (i.get)(p).to_bits() != (i.get)(&d).to_bits())
+        .map(|i| (i.name.to_string(), (i.get)(p)))
+        .collect()
+}
+
+impl Provenance {
+    /// The record of a run of `p` for `duration` s, sampled every `sample` s.
+    pub fn new(p: &Params, duration: f64, sample: f64, window_start: f64) -> Provenance {
+        Provenance {
+            tool: format!("dbtd {}", env!("CARGO_PKG_VERSION")),
+            command: std::env::args().collect(),
+            model: match p.model {
+                ModelKind::Dbtd => "dbtd".into(),
+                ModelKind::Rgd => "rgd".into(),
+            },
+            rpm: p.omega0 / RPM,
+            rop_m_per_h: p.v0 / M_PER_H,
+            wob_n: p.w0,
+            duration_s: duration,
+            dt_s: p.dt,
+            sample_s: sample,
+            window_start_s: window_start,
+            changed: changed_parameters(p),
+            axes: Vec::new(),
+            error: None,
+            stopped_at_s: None,
+        }
+    }
+
+    /// Where the record of `table` lives: `run.csv` -> `run.meta.json`.
+    pub fn path_for(table: &Path) -> PathBuf {
+        table.with_extension("meta.json")
+    }
+
+    /// Reads the record beside `table`, if there is one.
+    pub fn read_for(table: &Path) -> Result<Option<Provenance>, String> {
+        let path = Self::path_for(table);
+        match std::fs::read_to_string(&path) {
+            Ok(text) => serde_json::from_str(&text)
+                .map(Some)
+                .map_err(|e| format!("{} is not a dbtd record: {e}", path.display())),
+            Err(_) => Ok(None),
+        }
+    }
+
+    /// Writes the record beside `table`.
+    pub fn write_for(&self, table: &Path) -> Result<(), String> {
+        let path = Self::path_for(table);
+        let json = serde_json::to_string_pretty(self).expect("record serializes");
+        std::fs::write(&path, json + "\n")
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))
+    }
+
+    /// The first setting in which a sweep `other` differs from this recorded one (the
+    /// swept values may differ: a resume may extend them), in the command line's terms.
+    pub fn sweep_difference(&self, other: &Provenance) -> Option<String> {
+        let num = short;
+        if self.duration_s != other.duration_s {
+            return Some(format!(
+                "--duration {} s (the table has {} s)",
+                num(other.duration_s),
+                num(self.duration_s)
+            ));
+        }
+        if self.sample_s != other.sample_s {
+            return Some(format!(
+                "--sample {} s (the table has {} s)",
+                num(other.sample_s),
+                num(self.sample_s)
+            ));
+        }
+        let names = |p: &Provenance| p.axes.iter().map(|a| a.0.clone()).collect::<Vec<_>>();
+        if names(self) != names(other) {
+            return Some(format!(
+                "the swept columns {} (the table has {})",
+                names(other).join(","),
+                names(self).join(",")
+            ));
+        }
+        let d = Params::default();
+        let keys: std::collections::BTreeSet<&String> =
+            self.changed.keys().chain(other.changed.keys()).collect();
+        for k in keys {
+            let default = Params::get(&d, k).unwrap_or(f64::NAN);
+            let (a, b) = (self.changed.get(k).copied(), other.changed.get(k).copied());
+            if a.map(f64::to_bits) != b.map(f64::to_bits) {
+                let show = |v: Option<f64>| match v {
+                    Some(v) => num(v),
+                    None => format!("{} (default)", num(default)),
+                };
+                return Some(format!(
+                    "{k} = {} (the table has {k} = {})",
+                    show(b),
+                    show(a)
+                ));
+            }
+        }
+        None
+    }
+}
+
+/// A number as people read it: at most 5 significant digits, no trailing zeros, no
+/// exponent between 1e-4 and 1e9.
+pub fn short(v: f64) -> String {
+    if !v.is_finite() {
+        return format!("{v}");
+    }
+    if v == 0.0 {
+        return "0".into();
+    }
+    let a = v.abs();
+    if !(1e-4..1e9).contains(&a) {
+        let s = format!("{v:.4e}");
+        let (m, e) = s.split_once('e').expect("exponent form");
+        let m = m.trim_end_matches('0').trim_end_matches('.');
+        return format!("{m}e{e}");
+    }
+    let digits = (4 - a.log10().floor() as i32).max(0) as usize;
+    let s = format!("{v:.digits$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn short_numbers() {
+        assert_eq!(short(119.99646089356543), "120");
+        assert_eq!(short(12.566370614359172), "12.566");
+        assert_eq!(short(120.0), "120");
+        assert_eq!(short(0.6000000000000001), "0.6");
+        assert_eq!(short(50000.0), "50000");
+        assert_eq!(short(2e-4), "0.0002");
+        assert_eq!(short(1e9), "1e9");
+        assert_eq!(short(-5.0), "-5");
+    }
+
+    #[test]
+    fn differences_are_named() {
+        let p = Params::default();
+        let a = Provenance::new(&p, 30.0, 1e-3, 7.5);
+        let mut b = a.clone();
+        assert_eq!(a.sweep_difference(&b), None);
+        b.duration_s = 2.0;
+        assert!(a.sweep_difference(&b).unwrap().contains("--duration 2 s"));
+        let mut q = p;
+        q.regen_order = 6;
+        let c = Provenance::new(&q, 30.0, 1e-3, 7.5);
+        let d = a.sweep_difference(&c).unwrap();
+        assert!(
+            d.contains("regen_order = 6") && d.contains("12 (default)"),
+            "{d}"
+        );
+    }
+}
