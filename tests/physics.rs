@@ -89,6 +89,41 @@ fn steady_drilling_at_120_rpm_holds_the_steady_depth() {
             (d - exact).abs() < 2e-3 * exact,
             "{model:?}: {d} vs {exact}"
         );
+        // Steady forces at that depth, from Eqs. 2 and 8 with the Appendix B values: the
+        // depth of cut d = 2 pi (0.005 m/s) / (4 * 4 pi rad/s) = 0.625 mm, the wear flat
+        // saturated (kappa d = 8.75 mm > l_am = 1.2 mm), so per blade
+        //   F_z = zeta eps r d + r l_am sigma = 0.6 * 30e6 * 0.108 * 6.25e-4 + 0.108 * 1.2e-3 * 30e6
+        //       = 1215 + 3888 N,
+        //   T_b = 0.5 eps r^2 d + 0.5 gamma mu sigma l_am r^2
+        //       = 0.5 * 30e6 * 0.011664 * 6.25e-4 + 0.5 * 0.6 * 30e6 * 1.2e-3 * 0.011664
+        //       = 109.35 + 125.9712 N m.
+        assert!((exact - 6.25e-4).abs() < 1e-12);
+        let (wob, tob) = (4.0 * (1215.0 + 3888.0), 4.0 * (109.35 + 125.9712));
+        let o = m.outputs();
+        // The remaining transient moves the cutting part (a quarter of F_z, half of T_b) by
+        // the 2e-3 of the depth above.
+        assert!(
+            (o.wob - wob).abs() < 1e-3 * wob,
+            "{model:?}: WOB {} vs {wob} N",
+            o.wob
+        );
+        assert!(
+            (o.tob - tob).abs() < 1e-3 * tob,
+            "{model:?}: TOB {} vs {tob} N m",
+            o.tob
+        );
+        // The string carries the rest of W0, and the top drive the torque on bit, up to
+        // the string's remaining oscillation (its inertia term is larger than the rock's).
+        assert!(
+            (o.string_force - (wob - p.w0)).abs() < 1e-2 * wob,
+            "{model:?}: string force {}",
+            o.string_force
+        );
+        assert!(
+            (o.top_torque - tob).abs() < 1e-2 * tob,
+            "{model:?}: top torque {}",
+            o.top_torque
+        );
     }
 }
 
@@ -242,40 +277,45 @@ fn rgd_limit_without_lateral_cutting() {
 }
 
 #[test]
-fn rgd_and_dbtd_differ_where_multiple_regeneration_matters() {
-    // At 40 r/min the bit lifts during slip; the profile then remembers the deeper cut and
-    // the single delay does not. The stick-slip intensity differs.
-    let common = Params {
-        lateral_cutting: false,
-        x0: 0.0,
-        ..base(40.0)
+fn rgd_and_dbtd_differ_as_documented() {
+    // The paper's 40 r/min case, 100 s with indices over 10-100 s, as in the speed sweep
+    // of docs/reproduction.md: DBTD 0.0232 stuck, SSI 0.90, LVII 14.5, backward whirl of
+    // 15.5 mm; RGD 0.0503 stuck, SSI 0.85. Margins: a few per cent of each figure.
+    let run = |model| {
+        simulate(
+            Params {
+                model,
+                ..base(40.0)
+            },
+            RunConfig::new(100.0),
+            None,
+            |_| {},
+        )
+        .unwrap()
+        .summary
     };
-    let d = simulate(
-        Params {
-            model: ModelKind::Dbtd,
-            ..common
-        },
-        RunConfig::new(40.0),
-        None,
-        |_| {},
-    )
-    .unwrap();
-    let r = simulate(
-        Params {
-            model: ModelKind::Rgd,
-            ..common
-        },
-        RunConfig::new(40.0),
-        None,
-        |_| {},
-    )
-    .unwrap();
-    assert!(
-        (d.summary.ssi - r.summary.ssi).abs() > 0.02,
-        "{} vs {}",
-        d.summary.ssi,
-        r.summary.ssi
-    );
+    let (d, r) = (run(ModelKind::Dbtd), run(ModelKind::Rgd));
+    let within = |have: f64, want: f64, margin: f64, what: &str| {
+        assert!(
+            (have - want).abs() <= margin,
+            "{what} = {have}, documented {want} (margin {margin})"
+        );
+    };
+    // RGD has no lateral motion, so nothing lateral at all.
+    assert_eq!(r.contact_events, 0);
+    assert_eq!(r.lvii, 0.0);
+    assert_eq!(r.max_lateral_mm, 0.0);
+    assert_eq!(r.whirl, dbtd::model::indices::Whirl::None);
+    // DBTD whirls backwards, in contact with the wall about 14.5 times per torsional cycle.
+    assert_eq!(d.whirl, dbtd::model::indices::Whirl::Backward);
+    within(d.lvii, 14.5, 1.0, "DBTD LVII");
+    within(d.max_lateral_mm, 15.5, 1.5, "DBTD whirl radius, mm");
+    // Torsionally: DBTD slips harder (higher SSI) and sticks for half as long.
+    within(d.ssi, 0.90, 0.02, "DBTD SSI");
+    within(r.ssi, 0.85, 0.02, "RGD SSI");
+    within(d.stick_fraction, 0.0232, 0.003, "DBTD stick fraction");
+    within(r.stick_fraction, 0.0503, 0.005, "RGD stick fraction");
+    assert!(d.ssi > r.ssi && d.stick_fraction < 0.6 * r.stick_fraction);
 }
 
 #[test]
@@ -346,6 +386,97 @@ fn indexed_lateral_depths_match_the_brute_force_scan() {
     }
 }
 
+/// The axial profile rebuilt from the recorded motion alone, by the rule of Eqs. 10-11 as
+/// docs/model.md states it: every global angle node that a blade crosses (forwards or
+/// backwards) is cut down to the blade's height at the crossing, by at most d_ac per
+/// crossing, and a cut is never filled back in. A blade reads its depth at the next node
+/// ahead of it.
+struct ProfileOracle {
+    delta: f64,
+    per_rev: i64,
+    per_blade: i64,
+    blades: i64,
+    d_ac: f64,
+    u: Vec<f64>,
+    /// Crossings that deepened a node while the bit turned backwards.
+    cut_backwards: usize,
+}
+
+impl ProfileOracle {
+    /// Starts from the model's initial profile (the start condition, not the rule).
+    fn new(m: &Model) -> ProfileOracle {
+        let p = m.params();
+        let per_rev = p.angular_nodes as i64;
+        ProfileOracle {
+            delta: std::f64::consts::TAU / per_rev as f64,
+            per_rev,
+            per_blade: per_rev / p.n_blades as i64,
+            blades: p.n_blades as i64,
+            d_ac: p.d_ac,
+            u: m.bit_rock().profile().unwrap().heights().to_vec(),
+            cut_backwards: 0,
+        }
+    }
+
+    fn node(&self, k: i64, blade: i64) -> usize {
+        (k + blade * self.per_blade).rem_euclid(self.per_rev) as usize
+    }
+
+    /// The bit moved from `a` to `b` within one step, linearly in angle.
+    fn record(&mut self, a: &Kinematics, b: &Kinematics) {
+        let (lo, hi) = (a.theta.min(b.theta), a.theta.max(b.theta));
+        // Nodes k with angle k delta in (lo, hi].
+        let (first, last) = (
+            (lo / self.delta).floor() as i64 + 1,
+            (hi / self.delta).floor() as i64,
+        );
+        let backwards = b.theta < a.theta;
+        for i in 0..(last - first + 1).max(0) {
+            let k = if backwards { last - i } else { first + i };
+            let along = ((k as f64 * self.delta - a.theta) / (b.theta - a.theta)).clamp(0.0, 1.0);
+            let z = a.z + along * (b.z - a.z);
+            for blade in 0..self.blades {
+                let n = self.node(k, blade);
+                if z > self.u[n] {
+                    self.u[n] = z.min(self.u[n] + self.d_ac);
+                    self.cut_backwards += backwards as usize;
+                }
+            }
+        }
+    }
+
+    /// Depth of `blade` at the state `kin`: z minus the height at the next node ahead.
+    fn depth(&self, kin: &Kinematics, blade: usize) -> f64 {
+        let k = (kin.theta / self.delta).floor() as i64 + 1;
+        kin.z - self.u[self.node(k, blade as i64)]
+    }
+
+    /// Asserts that the model reads, at every blade, the depth cut there last, and (if
+    /// `all`) that every node of its profile holds the height cut there last.
+    fn check(&self, m: &Model, all: bool) {
+        let kin = m.state().kin;
+        let d_a = m.outputs().d_a;
+        for (blade, &d) in d_a.iter().enumerate().take(self.blades as usize) {
+            let want = self.depth(&kin, blade);
+            assert!(
+                (d - want).abs() <= 1e-12,
+                "t = {}: blade {blade} reads {d} m, the last cut there leaves {want} m",
+                m.time()
+            );
+        }
+        if all {
+            let u = m.bit_rock().profile().unwrap().heights();
+            for (a, (have, want)) in u.iter().zip(&self.u).enumerate() {
+                assert!(
+                    (have - want).abs() <= 1e-12,
+                    "t = {}: node {a} holds {have} m, the last cut there {want} m",
+                    m.time()
+                );
+            }
+        }
+    }
+}
+
 #[test]
 fn fast_rotation_sweeps_every_profile_angle() {
     // From rest on a flat bottom at 300 r/min (about 0.03 rad per step at full speed):
@@ -358,7 +489,8 @@ fn fast_rotation_sweeps_every_profile_angle() {
         ..base(300.0)
     };
     let mut m = Model::new(p).unwrap();
-    m.advance_to(3.0).unwrap();
+    let mut oracle = ProfileOracle::new(&m);
+    stepped_with_oracle(&mut m, &mut oracle, 3.0);
     let u = m.bit_rock().profile().unwrap().heights();
     let min = u.iter().copied().fold(f64::INFINITY, f64::min);
     assert!(min > 0.0, "an angle was never cut (min height {min})");
@@ -370,15 +502,25 @@ fn fast_rotation_sweeps_every_profile_angle() {
         .filter(|w| (w[1] - w[0]).abs() > 0.2 * d)
         .count();
     assert!(steps <= 4, "{steps} steps in the profile");
-    // N-periodic with equal blades.
-    let k = u.len() / 4;
-    for a in 0..k {
-        assert_eq!(u[a].to_bits(), u[a + k].to_bits());
+    oracle.check(&m, true);
+}
+
+/// Steps `m` for `seconds`, recording each step in the oracle and checking the depths
+/// read after every step (and the whole profile every 50 steps).
+fn stepped_with_oracle(m: &mut Model, oracle: &mut ProfileOracle, seconds: f64) {
+    let n = (seconds / m.params().dt).round() as u64;
+    for i in 0..n {
+        let before = m.state().kin;
+        m.step().expect("step");
+        oracle.record(&before, &m.state().kin);
+        oracle.check(m, i % 50 == 0);
     }
 }
 
 #[test]
 fn backward_rotation_does_not_corrupt_the_profile() {
+    // Turning back and then forward again, the depth each blade reads is the one left by
+    // the last cut at that angle, whichever way the cut was made.
     let p = Params {
         lateral_cutting: false,
         x0: 0.0,
@@ -386,25 +528,31 @@ fn backward_rotation_does_not_corrupt_the_profile() {
     };
     let mut m = Model::new(p).unwrap();
     m.advance(2.0).unwrap();
-    // Reverse the top drive: the string unwinds and the bit turns backwards.
+    let mut oracle = ProfileOracle::new(&m);
+    // Reverse the top drive: the string unwinds and the bit turns backwards, sinking
+    // (no cutting force holds it), so it cuts deeper on the way back.
     m.set_inputs(-1.0, p.v0, p.w0).unwrap();
-    let mut before: Vec<f64> = m.bit_rock().profile().unwrap().heights().to_vec();
-    let mut went_backwards = false;
-    run_for(&mut m, 4.0, |m| {
-        let k = m.state().kin;
-        went_backwards |= k.omega < 0.0;
-        let now = m.bit_rock().profile().unwrap().heights();
-        for (a, b) in before.iter().zip(now) {
-            assert!(b >= a, "profile height decreased");
-        }
-        before.clear();
-        before.extend_from_slice(now);
-        assert!(m.outputs().d_a.iter().all(|d| d.is_finite()));
-    });
-    assert!(went_backwards);
-    let u = m.bit_rock().profile().unwrap().heights();
-    let k = u.len() / 4;
-    assert!((0..k).all(|a| u[a] == u[a + k] && u[a] == u[a + 2 * k]));
+    let theta_before = m.state().kin.theta;
+    stepped_with_oracle(&mut m, &mut oracle, 4.0);
+    let turned_back = theta_before - m.state().kin.theta;
+    assert!(
+        turned_back > std::f64::consts::FRAC_PI_2,
+        "the bit turned back by {turned_back} rad only"
+    );
+    assert!(
+        oracle.cut_backwards > 100,
+        "{} nodes were cut turning backwards",
+        oracle.cut_backwards
+    );
+    // Forward again over the angles cut backwards.
+    m.set_inputs(p.omega0, p.v0, p.w0).unwrap();
+    let theta_back = m.state().kin.theta;
+    stepped_with_oracle(&mut m, &mut oracle, 4.0);
+    assert!(
+        m.state().kin.theta - theta_back > turned_back,
+        "the bit came forward over the angles it turned back"
+    );
+    oracle.check(&m, true);
 }
 
 #[test]

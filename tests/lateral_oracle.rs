@@ -1,0 +1,178 @@
+//! The lateral depths of cut (Eqs. 12-16) of recorded runs against an oracle with its own,
+//! plainly written geometry: the blade-tip trajectories rebuilt from the recorded motion,
+//! every segment of the window scanned, each ray-segment intersection solved by Cramer's
+//! rule. Nothing of `src/model/lateral.rs` is shared but the public query.
+//!
+//! The rule, as docs/model.md states it: at every rotation-angle node k the bit crosses,
+//! blade j's tip is recorded at `C_k + (r - e_kj) (cos, sin)(k delta + 2 pi j / N)`, C_k the
+//! bit centre at the crossing (linear in angle within the step), e_kj the blade's
+//! penetration beyond d_lc during that step. The depth of a blade whose ray leaves the
+//! centre c along e is `r - rho`, rho the farthest point where the ray meets a segment
+//! (k, k+1) of any blade with `k_now - lag_max <= k` and `k + 1 <= k_now - lag_min`,
+//! `k_now = floor(theta / delta)`, `lag_min` = half a blade spacing, `lag_max` = s blade
+//! spacings plus a half; minus infinity where it meets none. Before the start every centre
+//! sat on the hole axis.
+
+use dbtd::model::{Kinematics, MAX_BLADES, Model, Params, RPM};
+use std::f64::consts::TAU;
+
+/// Blade tips at every node from `first` on, rebuilt from the motion.
+struct Trajectories {
+    r: f64,
+    n: usize,
+    delta: f64,
+    lag_min: i64,
+    lag_max: i64,
+    first: i64,
+    /// Tips of the blades at node `first + i`.
+    tips: Vec<[[f64; 2]; MAX_BLADES]>,
+}
+
+impl Trajectories {
+    fn new(m: &Model) -> Trajectories {
+        let p = m.params();
+        let per_rev = p.angular_nodes as i64;
+        let per_blade = per_rev / p.n_blades as i64;
+        let delta = TAU / per_rev as f64;
+        let lag_min = (per_blade / 2).max(1);
+        let lag_max = p.regen_order as i64 * per_blade + per_blade / 2;
+        let k0 = (m.state().kin.theta / delta).floor() as i64;
+        let mut t = Trajectories {
+            r: p.r,
+            n: p.n_blades as usize,
+            delta,
+            lag_min,
+            lag_max,
+            first: k0 - lag_max - 2,
+            tips: Vec::new(),
+        };
+        for k in t.first..=k0 {
+            t.put(k, [0.0, 0.0], &[0.0; MAX_BLADES]);
+        }
+        t
+    }
+
+    fn put(&mut self, k: i64, centre: [f64; 2], pull: &[f64; MAX_BLADES]) {
+        let mut tips = [[0.0; 2]; MAX_BLADES];
+        for (j, tip) in tips.iter_mut().enumerate().take(self.n) {
+            let angle = k as f64 * self.delta + TAU * j as f64 / self.n as f64;
+            let reach = self.r - pull[j];
+            *tip = [
+                centre[0] + reach * angle.cos(),
+                centre[1] + reach * angle.sin(),
+            ];
+        }
+        let i = (k - self.first) as usize;
+        if i == self.tips.len() {
+            self.tips.push(tips);
+        } else {
+            // A node crossed again (only after a backward rotation): the last crossing wins.
+            self.tips[i] = tips;
+        }
+    }
+
+    /// The bit went from `a` to `b` in one step with the penetrations `pull`.
+    fn record(&mut self, a: &Kinematics, b: &Kinematics, pull: &[f64; MAX_BLADES]) {
+        let ka = (a.theta / self.delta).floor() as i64;
+        let kb = (b.theta / self.delta).floor() as i64;
+        assert!(kb >= ka, "these runs turn forwards only");
+        for k in ka + 1..=kb {
+            let s = ((k as f64 * self.delta - a.theta) / (b.theta - a.theta)).clamp(0.0, 1.0);
+            let c = [a.x + s * (b.x - a.x), a.y + s * (b.y - a.y)];
+            self.put(k, c, pull);
+        }
+    }
+
+    fn tip(&self, k: i64, j: usize) -> [f64; 2] {
+        self.tips[(k - self.first) as usize][j]
+    }
+
+    /// Lateral depth of the ray from `c` along `e` with the bit at angle `theta`.
+    fn depth(&self, c: [f64; 2], theta: f64, e: [f64; 2]) -> f64 {
+        let k_now = (theta / self.delta).floor() as i64;
+        let mut farthest = f64::NEG_INFINITY;
+        for k in k_now - self.lag_max..k_now - self.lag_min {
+            for j in 0..self.n {
+                if let Some(rho) = crossing(c, e, self.tip(k, j), self.tip(k + 1, j)) {
+                    farthest = farthest.max(rho);
+                }
+            }
+        }
+        self.r - farthest
+    }
+}
+
+/// Where `c + rho e` (rho > 0) meets the segment from `p` to `q`: solve
+/// `rho e - u (q - p) = p - c` for (rho, u) by Cramer's rule, u in [0, 1].
+fn crossing(c: [f64; 2], e: [f64; 2], p: [f64; 2], q: [f64; 2]) -> Option<f64> {
+    let w = [q[0] - p[0], q[1] - p[1]];
+    let rhs = [p[0] - c[0], p[1] - c[1]];
+    // Columns (e, -w).
+    let det = e[0] * (-w[1]) - (-w[0]) * e[1];
+    if det == 0.0 {
+        return None;
+    }
+    let rho = (rhs[0] * (-w[1]) - (-w[0]) * rhs[1]) / det;
+    let u = (e[0] * rhs[1] - e[1] * rhs[0]) / det;
+    ((0.0..=1.0).contains(&u) && rho > 0.0).then_some(rho)
+}
+
+fn agree(have: f64, want: f64) -> bool {
+    have == want || (have - want).abs() <= 1e-9
+}
+
+#[test]
+fn lateral_depths_match_an_independent_oracle() {
+    for (rpm, s) in [(40.0, 12), (120.0, 3), (270.0, 48)] {
+        let p = Params {
+            regen_order: s,
+            omega0: rpm * RPM,
+            ..Params::default()
+        };
+        let mut m = Model::new(p).unwrap();
+        let n = p.n_blades as usize;
+        let mut oracle = Trajectories::new(&m);
+        let (mut compared, mut touching, mut walls) = (0, 0, 0);
+        let steps = (3.0 / p.dt).round() as u64;
+        for i in 1..=steps {
+            let before = m.state().kin;
+            let pull = m.contact().pull;
+            m.step().unwrap();
+            let kin = m.state().kin;
+            oracle.record(&before, &kin, &pull);
+            if i % 50 != 0 {
+                continue;
+            }
+            let d_l = m.outputs().d_l;
+            let history = m.bit_rock().lateral().expect("lateral cutting is on");
+            for b in 0..n {
+                let phi = kin.theta + TAU * b as f64 / n as f64;
+                let e = [phi.cos(), phi.sin()];
+                // The blade at the bit's own centre, as the model evaluates it.
+                let want = oracle.depth([kin.x, kin.y], kin.theta, e);
+                assert!(
+                    agree(d_l[b], want),
+                    "{rpm} r/min s={s} t={}: blade {b} depth {} m, oracle {want} m",
+                    m.time(),
+                    d_l[b]
+                );
+                // The same ray from the hole axis (a centred bit) through the public query.
+                let centred = history.depth([0.0, 0.0], kin.theta, e, phi);
+                let want_centred = oracle.depth([0.0, 0.0], kin.theta, e);
+                assert!(
+                    agree(centred, want_centred),
+                    "{rpm} r/min s={s} t={}: centred ray {b}: {centred} m, oracle {want_centred} m",
+                    m.time()
+                );
+                compared += 2;
+                touching += (want > 0.0) as u32;
+                walls += want_centred.is_finite() as u32;
+            }
+        }
+        eprintln!("{rpm} r/min s={s}: {compared} depths compared, {touching} in contact");
+        assert!(
+            compared > 1000 && touching > 10 && walls > 100,
+            "{rpm} r/min: {compared} comparisons, {touching} in contact, {walls} walls"
+        );
+    }
+}
