@@ -177,8 +177,8 @@ typedef enum dbtd_status {
     DBTD_STATUS_PANIC = 22,
     /**
      * A step would have moved the bit centre further than half the bit radius from the
-     * hole axis (unbounded lateral motion; the literal model with `c_contact` = 0 does
-     * this at low speed); the model was kept at the last good step.
+     * hole axis (unbounded lateral motion; the literal model with `zeta_p` = 0 does this
+     * at low speed); the model was kept at the last good step.
      */
     DBTD_STATUS_LATERAL_RUNAWAY = 23,
     /**
@@ -364,7 +364,8 @@ typedef struct dbtd_params {
      */
     double k_p;
     /**
-     * Extra lateral contact damping, N s/m (0 = the literal model).
+     * Extra lateral contact damping, N s/m (an added option; the default 0 keeps the
+     * paper's Eq. 4).
      */
     double c_contact;
     /**

@@ -22,6 +22,11 @@ fn committed_header_matches_the_generated_one() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("include/dbtd.h");
     let generated = generate();
     if std::env::var_os("DBTD_BLESS_HEADER").is_some() {
+        // CI must verify the header, never rewrite it.
+        assert!(
+            std::env::var("CI").as_deref() != Ok("true"),
+            "DBTD_BLESS_HEADER is set under CI=true"
+        );
         std::fs::write(&path, &generated).expect("write include/dbtd.h");
         return;
     }

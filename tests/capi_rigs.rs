@@ -196,8 +196,9 @@ fn compare_with_core(exe: &Path) {
         (30.0, &[]),
         // The same with lateral cutting off.
         (30.0, &[("lateral_cutting", 0.0)]),
-        // The literal equations (no lateral contact damping), short of their runaway.
-        (5.0, &[("c_contact", 0.0)]),
+        // The literal equations (the elastic collision zeta_p = 0), short of their runaway
+        // at about 8.7 s.
+        (5.0, &[("zeta_p", 0.0)]),
     ];
     for (duration, overrides) in cases {
         let mut args = vec![format!("{duration}")];
@@ -235,6 +236,17 @@ fn compare_with_core(exe: &Path) {
         }
         if overrides.is_empty() {
             assert!(core.stick_fraction > 0.0, "the baseline sticks at 40 r/min");
+        } else {
+            // Each case is a different model from the baseline over the same time.
+            let baseline = simulate(Params::default(), RunConfig::new(duration), None, |_| {})
+                .expect("core run")
+                .summary;
+            assert!(
+                (baseline.max_lateral_mm - core.max_lateral_mm).abs()
+                    > 1e-3 * baseline.max_lateral_mm,
+                "{args:?} repeats the baseline: max lateral {} mm in both",
+                core.max_lateral_mm
+            );
         }
     }
 }
@@ -406,20 +418,20 @@ fn attr<'a>(tag: &'a str, name: &str) -> Option<&'a str> {
 
 #[test]
 fn c_program_drives_the_fmi2_functions_of_the_library() {
-    if !exported_symbols().iter().any(|s| s == "fmi2Instantiate") {
-        eprintln!(
-            "SKIPPED: libdbtd.so does not export fmi2Instantiate yet (src/fmi2/ not in this build)"
-        );
-        return;
-    }
+    assert!(
+        exported_symbols().iter().any(|s| s == "fmi2Instantiate"),
+        "libdbtd.so does not export fmi2Instantiate"
+    );
     // DBTD_FMI_DESCRIPTION may name another description (e.g. a freshly generated one).
     let description = std::env::var_os("DBTD_FMI_DESCRIPTION")
         .map(PathBuf::from)
         .unwrap_or_else(|| root().join("modelDescription.xml"));
-    let Ok(xml) = std::fs::read_to_string(&description) else {
-        eprintln!("SKIPPED: no modelDescription.xml at the repository root");
-        return;
-    };
+    let xml = std::fs::read_to_string(&description).unwrap_or_else(|e| {
+        panic!(
+            "cannot read {} ({e}): regenerate it with cargo run --release -p fmu -- --write-description",
+            description.display()
+        )
+    });
     let head = &xml[xml
         .find("<fmiModelDescription")
         .expect("fmiModelDescription")..];

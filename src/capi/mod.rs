@@ -90,8 +90,8 @@ pub enum dbtd_status {
     /// An internal error (a Rust panic) was caught at the boundary. Please report it.
     Panic = 22,
     /// A step would have moved the bit centre further than half the bit radius from the
-    /// hole axis (unbounded lateral motion; the literal model with `c_contact` = 0 does
-    /// this at low speed); the model was kept at the last good step.
+    /// hole axis (unbounded lateral motion; the literal model with `zeta_p` = 0 does this
+    /// at low speed); the model was kept at the last good step.
     LateralRunaway = 23,
     /// A step would have stretched the axial spring by more than a metre beyond its static
     /// stretch (a bit bounce growing without bound); the model was kept at the last good

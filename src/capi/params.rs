@@ -96,7 +96,8 @@ pub struct dbtd_params {
     pub d_lc: f64,
     /// Penalty stiffness beyond the depth-of-cut limits, N/m.
     pub k_p: f64,
-    /// Extra lateral contact damping, N s/m (0 = the literal model).
+    /// Extra lateral contact damping, N s/m (an added option; the default 0 keeps the
+    /// paper's Eq. 4).
     pub c_contact: f64,
     /// Number of equally spaced blades, 1..16.
     pub n_blades: u32,
