@@ -7,7 +7,7 @@ use super::variables::{
     Binding, Causality, FmuKind, NO_WALL_DEPTH, ScalarType, Variable, bitrock_in, dbtd_in,
 };
 use crate::model::{
-    BitRock, CONTACT_THRESHOLD, Contact, Kinematics, MAX_BLADES, Model, PARAMETERS, Params,
+    BitRock, Contact, Kinematics, MAX_BLADES, Model, PARAMETERS, Params, lateral_contacts,
 };
 use serde::{Deserialize, Serialize};
 
@@ -221,12 +221,6 @@ fn kin_from(v: &[f64]) -> Kinematics {
     }
 }
 
-fn contact_mask(c: &Contact) -> u32 {
-    (0..c.n)
-        .filter(|&i| c.d_l[i] > CONTACT_THRESHOLD)
-        .fold(0, |m, i| m | 1 << i)
-}
-
 fn lateral_depth(d: f64) -> f64 {
     if d.is_finite() { d } else { NO_WALL_DEPTH }
 }
@@ -402,7 +396,7 @@ impl Sim {
                 };
                 s.anchor = kin_from(&s.inputs);
                 s.anchor_contact = bit.evaluate(&s.anchor);
-                s.in_contact = contact_mask(&s.anchor_contact);
+                s.in_contact = lateral_contacts(&s.anchor_contact, 0);
                 s.bit = Some(bit);
                 Ok(())
             }
@@ -482,7 +476,7 @@ impl Sim {
                     l.force_range[1],
                 ]);
                 v.push(s.contact_events.min(i32::MAX as u64) as f64);
-                v.push(contact_mask(&contact).count_ones() as f64);
+                v.push(lateral_contacts(&contact, s.in_contact).count_ones() as f64);
                 Ok(v)
             }
         }
@@ -820,7 +814,7 @@ impl Instance {
                 bit.commit(&s.anchor, &to, &s.anchor_contact);
                 s.anchor = to;
                 s.anchor_contact = bit.evaluate(&to);
-                let mask = contact_mask(&s.anchor_contact);
+                let mask = lateral_contacts(&s.anchor_contact, s.in_contact);
                 let new_events = (mask & !s.in_contact).count_ones() as u64;
                 s.in_contact = mask;
                 s.contact_events += new_events;

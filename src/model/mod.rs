@@ -22,4 +22,6 @@ pub use params::{
     StartMode,
 };
 pub use persist::SnapshotError;
-pub use stepper::{BitState, CONTACT_THRESHOLD, Inputs, Model, ModelError, Outputs};
+pub use stepper::{
+    BitState, CONTACT_THRESHOLD, Inputs, Model, ModelError, Outputs, lateral_contacts,
+};

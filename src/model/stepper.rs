@@ -191,6 +191,21 @@ pub struct Outputs {
 /// contact until its depth falls to zero or below (hysteresis: grazing does not count).
 pub const CONTACT_THRESHOLD: f64 = 1e-6;
 
+/// Blades in lateral contact (bit i for blade i) at the interaction `c`, given those in
+/// contact before: a blade enters above [`CONTACT_THRESHOLD`] and stays in while its depth
+/// is positive. The one rule for every stepper (the model, BitRock.fmu), so that they
+/// count the same contact events.
+pub fn lateral_contacts(c: &Contact, before: u32) -> u32 {
+    let mut mask = 0;
+    for (i, &d) in c.d_l.iter().enumerate().take(c.n) {
+        let was = before & (1 << i) != 0;
+        if d > CONTACT_THRESHOLD || (was && d > 0.0) {
+            mask |= 1 << i;
+        }
+    }
+    mask
+}
+
 /// The DBTD (or RGD) model: parameters, state, inputs and history.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Model {
@@ -243,7 +258,7 @@ impl Model {
             contact: Contact::default(),
         };
         m.contact = m.bit.evaluate(&m.state.kin);
-        m.in_contact = m.contact_mask(0);
+        m.in_contact = lateral_contacts(&m.contact, 0);
         Ok(m)
     }
 
@@ -328,19 +343,6 @@ impl Model {
             t_ref: self.time(),
         };
         Ok(())
-    }
-
-    /// Blades in lateral contact after the current evaluation, given those before.
-    fn contact_mask(&self, before: u32) -> u32 {
-        let mut mask = 0;
-        for i in 0..self.contact.n {
-            let d = self.contact.d_l[i];
-            let was = before & (1 << i) != 0;
-            if d > CONTACT_THRESHOLD || (was && d > 0.0) {
-                mask |= 1 << i;
-            }
-        }
-        mask
     }
 
     /// Axial force (down) and torque the string applies to the bit at time t, N and N m.
@@ -432,7 +434,7 @@ impl Model {
             z_hook,
         };
         self.contact = contact;
-        let mask = self.contact_mask(self.in_contact);
+        let mask = lateral_contacts(&self.contact, self.in_contact);
         self.contact_events += (mask & !self.in_contact).count_ones() as u64;
         self.in_contact = mask;
         Ok(())

@@ -39,10 +39,12 @@ def _advance(v, a, held, h):
     return 0.0 if (v != 0.0 and v1 * v <= 0.0) else v1
 
 
-def run_coupled(p, h, duration, bitrock_params, sample_every=1):
+def run_coupled(p, h, duration, bitrock_params, sample_every=1, events=None):
     """Runs the string with BitRock.fmu at communication step h; returns samples (t, z,
     theta, omega, stuck) every `sample_every` steps. Scheme: loads at t_n from the
-    kinematics k_n and drive at t_n; string step to k_{n+1}; set k_{n+1}; fmi2DoStep."""
+    kinematics k_n and drive at t_n; string step to k_{n+1}; set k_{n+1}; fmi2DoStep.
+    If `events` is a list, BitRock.fmu's contact_events output is appended to it with
+    each sample."""
     br = Slave(BITROCK, "bitrock")
     m, j = p["m"], p["j"]
     k_a, c_a, k_t, c_t, k_b, c_b = p["k_a"], p["c_a"], p["k_t"], p["c_t"], p["k_b"], p["c_b"]
@@ -57,6 +59,7 @@ def run_coupled(p, h, duration, bitrock_params, sample_every=1):
     drive_vr = br.vr(["F_drive", "T_drive"])
     load_vr = br.vr(["Fx", "Fy", "Fz", "TOB"])
     held_vr = br.vr(["held_rotation", "held_axial"])
+    events_vr = br.vr(["contact_events"])
     f = br.fmu
     f.setupExperiment(startTime=0.0)
     f.enterInitializationMode()
@@ -72,6 +75,8 @@ def run_coupled(p, h, duration, bitrock_params, sample_every=1):
         f.setReal(drive_vr, [fd, td])
         if i % sample_every == 0:
             out.append((i * h, z, th, om, om == 0.0))
+            if events is not None:
+                events.append(f.getInteger(events_vr)[0])
         if i == n:
             break
         fx, fy, fz, tob = f.getReal(load_vr)
@@ -93,10 +98,12 @@ def run_coupled(p, h, duration, bitrock_params, sample_every=1):
     return np.array(out)
 
 
-def run_dbtd(slave, h, duration, sample_every=1):
-    """DBTD.fmu at communication step h: samples (t, z, theta, omega, stuck)."""
+def run_dbtd(slave, h, duration, sample_every=1, events=None):
+    """DBTD.fmu at communication step h: samples (t, z, theta, omega, stuck), and its
+    contact_events output appended to `events` with each sample if that is a list."""
     vrs = slave.vr(["z", "theta", "omega"])
     stuck_vr = slave.vr(["stuck"])
+    events_vr = slave.vr(["contact_events"])
     n = int(round(duration / h))
     out = []
     for i in range(n + 1):
@@ -105,6 +112,8 @@ def run_dbtd(slave, h, duration, sample_every=1):
         if i % sample_every == 0:
             z, th, om = slave.fmu.getReal(vrs)
             out.append((i * h, z, th, om, bool(slave.fmu.getBoolean(stuck_vr)[0])))
+            if events is not None:
+                events.append(slave.fmu.getInteger(events_vr)[0])
     return np.array(out)
 
 

@@ -25,6 +25,27 @@ def test_coupling_at_the_internal_step_is_bitwise_the_core(slave_factory):
     assert np.array_equal(a[:, 1:4], b[:, 1:4])
 
 
+def test_coupled_bitrock_counts_the_contact_events_of_dbtd(slave_factory):
+    """At h = dt the coupled run follows DBTD.fmu bitwise (above), so BitRock.fmu must count
+    the same lateral contact events, sample by sample: a blade enters contact above
+    1 micrometre of depth and stays in until its depth falls to zero (the hysteresis of
+    the core's stepper, docs/model.md). Full lateral model, 20 s at 40 r/min."""
+    d = slave_factory(DBTD)
+    d.init()
+    p = string_params(d)
+    h = float(d.vars["dt"].start)
+    every = 250  # 50 ms
+    ev_dbtd, ev_bitrock = [], []
+    a = run_dbtd(d, h, 20.0, sample_every=every, events=ev_dbtd)
+    b = run_coupled(p, h, 20.0, {}, sample_every=every, events=ev_bitrock)
+    assert np.array_equal(a[:, 1:4], b[:, 1:4]), "the coupled run left DBTD.fmu's trajectory"
+    assert ev_dbtd[-1] > 100, ev_dbtd[-1]
+    first = next((i for i, (x, y) in enumerate(zip(ev_dbtd, ev_bitrock)) if x != y), None)
+    assert first is None, (
+        f"at t = {first * every * h:.2f} s DBTD.fmu counts {ev_dbtd[first]} contact events, "
+        f"BitRock.fmu {ev_bitrock[first]}; at 20 s {ev_dbtd[-1]} and {ev_bitrock[-1]}")
+
+
 def test_coupling_at_1ms_matches_dbtd_statistics(slave_factory):
     d = slave_factory(DBTD)
     d.init(**SETTINGS)
