@@ -3,8 +3,10 @@
 within 1e-9 relative, whirl equal, failures in the same cases), and a sweep resumes.
 
 Runs a LocalCluster of two worker processes on the loopback interface. Needs
-target/release/dbtd (`cargo build --release --bin dbtd`) and target/fmu/DBTD.fmu. Set
-A runaway case (literal equations, 40 r/min, 15 s, ~25 s) checks that failures are recorded alike."""
+target/release/dbtd (`cargo build --release --bin dbtd`), target/fmu/DBTD.fmu and
+dask[distributed] (tests/python/requirements.txt, installed by scripts/test-all.sh): without
+it the module fails to import, a red test rather than a skip. A runaway case (literal
+equations, 40 r/min, 15 s, ~25 s) checks that failures are recorded alike."""
 
 import csv
 import json
@@ -14,12 +16,10 @@ import shutil
 import subprocess
 import sys
 
+import dask.distributed  # noqa: F401  (the script below runs on it: missing is a failure)
 import pytest
 
 from conftest import DBTD, ROOT, target_dir
-
-pytest.importorskip("dask.distributed", reason="dask[distributed] is not installed "
-                    "(pip install -r tests/python/requirements.txt)")
 
 SCRIPT = ROOT / "scripts" / "dask_sweep.py"
 # Two models, two speeds, and a parameter whose second value fails validation: 8 cases,

@@ -76,13 +76,29 @@ def test_bad_values_and_references(slave_factory):
 
 
 def test_drift_tolerance(slave_factory):
-    s = slave_factory(DBTD)
-    s.init()
+    """Communication points accumulated by repeated addition (as importers do) drift from
+    i * h; the FMU accepts them and runs the same whole internal steps as at the exact
+    points, so the results are bitwise those of an undrifted run."""
+    drifted, exact = slave_factory(DBTD, "drifted"), slave_factory(DBTD, "exact")
+    drifted.init()
+    exact.init()
     t = 0.0
-    for _ in range(100):
-        s.fmu.doStep(t, 0.001)
-        t += 0.001  # accumulates floating-point drift, as importers do
-    assert abs(t - 0.1) > 0.0
+    drift = 0.0
+    for i in range(100):
+        drifted.fmu.doStep(t, 0.001)
+        t += 0.001
+        exact.fmu.doStep(i * 0.001, (i + 1) * 0.001 - i * 0.001)
+        drift = max(drift, abs(t - (i + 1) * 0.001))
+    names = ["x", "y", "z", "theta", "vz", "omega", "WOB", "TOB"]
+    assert drifted.reals(names) == exact.reals(names)
+    # Next steps from the drifted point and from the exact one are both accepted.
+    drifted.fmu.doStep(0.1, 0.001)
+    exact.fmu.doStep(t, 0.001)
+    assert drifted.reals(names) == exact.reals(names)
+    # The accepted drift is a round-off tolerance, not a licence: a point a tenth of an
+    # internal step off is refused.
+    with pytest.raises(ERR):
+        drifted.fmu.doStep(0.101 + 2e-5, 0.001)
 
 
 def test_instantiate_refusals():
