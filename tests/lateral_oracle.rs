@@ -145,16 +145,15 @@ fn lateral_depths_match_an_independent_oracle() {
             }
             let d_l = m.outputs().d_l;
             let history = m.bit_rock().lateral().expect("lateral cutting is on");
-            for b in 0..n {
+            for (b, &depth) in d_l.iter().enumerate().take(n) {
                 let phi = kin.theta + TAU * b as f64 / n as f64;
                 let e = [phi.cos(), phi.sin()];
                 // The blade at the bit's own centre, as the model evaluates it.
                 let want = oracle.depth([kin.x, kin.y], kin.theta, e);
                 assert!(
-                    agree(d_l[b], want),
-                    "{rpm} r/min s={s} t={}: blade {b} depth {} m, oracle {want} m",
-                    m.time(),
-                    d_l[b]
+                    agree(depth, want),
+                    "{rpm} r/min s={s} t={}: blade {b} depth {depth} m, oracle {want} m",
+                    m.time()
                 );
                 // The same ray from the hole axis (a centred bit) through the public query.
                 let centred = history.depth([0.0, 0.0], kin.theta, e, phi);
