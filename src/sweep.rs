@@ -438,7 +438,10 @@ mod tests {
         let z = parse_values("zeta_p", "0:1:0.2").unwrap();
         assert_eq!(cell("zeta_p", z[3]), "0.6");
         assert_eq!(z, vec![0.0, 0.2, 0.4, 0.6, 0.8, 1.0]);
-        assert_eq!(cell("w0", parse_values("w0", "30e3:70e3:10e3").unwrap()[4]), "70000");
+        assert_eq!(
+            cell("w0", parse_values("w0", "30e3:70e3:10e3").unwrap()[4]),
+            "70000"
+        );
         assert!(integer_column("regen_order") && integer_column("steps"));
         assert!(!integer_column("zeta_p") && !integer_column("rpm"));
         assert!(parse_values("rpm", "60:30:10").is_err());

@@ -691,3 +691,71 @@ fn sweeps_record_their_settings_refuse_other_ones_and_sort_rows() {
     assert!(svg.contains("against regen_order") && svg.contains("2 s per case"));
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// The `dbtd` lines of the README's `sh` blocks, in order.
+fn readme_examples() -> Vec<String> {
+    let readme = include_str!("../README.md");
+    let mut out = Vec::new();
+    let mut in_sh = false;
+    for line in readme.lines() {
+        if line.starts_with("```") {
+            in_sh = !in_sh && line.trim() == "```sh";
+            continue;
+        }
+        if in_sh && line.starts_with("dbtd ") {
+            out.push(line.to_string());
+        }
+    }
+    out
+}
+
+#[test]
+fn the_readme_examples_run() {
+    let examples = readme_examples();
+    assert!(examples.len() >= 6, "the README lost its examples");
+    assert!(examples.iter().any(|e| e.starts_with("dbtd plot ")));
+    assert!(examples.iter().any(|e| e.contains("--plot")));
+    let dir = scratch("readme");
+    for example in &examples {
+        let (command, redirect) = match example.split_once(" > ") {
+            Some((c, file)) => (c, Some(file.trim())),
+            None => (example.as_str(), None),
+        };
+        let mut args: Vec<String> = command
+            .split_whitespace()
+            .skip(1)
+            .map(String::from)
+            .collect();
+        // A short duration: the README's examples, not its run times, are under test.
+        if let Some(i) = args.iter().position(|a| a == "--duration") {
+            args[i + 1] = "2".into();
+        } else if matches!(args[0].as_str(), "simulate" | "sweep") {
+            args.extend(["--duration".into(), "2".into()]);
+        }
+        let out = Command::new(env!("CARGO_BIN_EXE_dbtd"))
+            .args(&args)
+            .current_dir(&dir)
+            .output()
+            .expect("run dbtd");
+        assert!(
+            out.status.success(),
+            "README example `{example}` failed: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        if let Some(file) = redirect {
+            std::fs::write(dir.join(file), &out.stdout).unwrap();
+        }
+    }
+    for made in [
+        "rgd70.json",
+        "run.csv",
+        "run.png",
+        "run.svg",
+        "whirl.csv",
+        "speed.png",
+        "map.png",
+    ] {
+        assert!(dir.join(made).exists(), "{made} was not written");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
