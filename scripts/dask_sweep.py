@@ -21,10 +21,12 @@ worker process, so workers need fmpy but no shared file system.
 """
 
 import argparse
+import atexit
 import ctypes
 import hashlib
 import math
 import os
+import shutil
 import sys
 import tempfile
 import threading
@@ -254,6 +256,7 @@ class CApi:
 # One FMU per process, extracted once.
 
 _FMU_CACHE = {}
+FMU_TMP_ENV = "DBTD_FMU_TMPDIR"
 _LOCK = threading.Lock()
 
 
@@ -261,7 +264,11 @@ class Fmu:
     def __init__(self, data):
         from fmpy import extract, read_model_description
         digest = hashlib.sha256(data).hexdigest()[:16]
-        d = tempfile.mkdtemp(prefix=f"dbtd-fmu-{digest}-")
+        # Under the driver's folder when it made one (removed at its end), and removed at
+        # this process's exit either way.
+        d = tempfile.mkdtemp(prefix=f"dbtd-fmu-{digest}-",
+                             dir=os.environ.get(FMU_TMP_ENV) or None)
+        atexit.register(shutil.rmtree, d, True)
         archive = os.path.join(d, "DBTD.fmu")
         with open(archive, "wb") as f:
             f.write(data)
@@ -550,6 +557,17 @@ def parse_args(argv):
 
 
 def main(argv=None):
+    """Runs the sweep with the FMUs extracted under one temporary folder (the driver's and
+    the local workers'), removed at the end."""
+    parent = tempfile.mkdtemp(prefix="dbtd-fmu-sweep-")
+    os.environ[FMU_TMP_ENV] = parent
+    try:
+        _main(argv)
+    finally:
+        shutil.rmtree(parent, ignore_errors=True)
+
+
+def _main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
     args, axes_text = parse_args(argv)
     if not axes_text:

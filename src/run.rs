@@ -184,6 +184,12 @@ pub fn simulate(
             value: cfg.duration,
         }));
     }
+    if cfg.duration / dt > crate::model::stepper::MAX_STEPS_PER_CALL {
+        return Err(RunError::Model(ModelError::TooManySteps {
+            duration: cfg.duration,
+            dt,
+        }));
+    }
     let every = ((cfg.sample_interval / dt).round() as u64).max(1);
     let total = (cfg.duration / dt).round() as u64;
     let n = params.n_blades as usize;

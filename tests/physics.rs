@@ -486,6 +486,25 @@ fn communication_grouping_does_not_change_results() {
         b.advance_to(i as f64 * 5e-3).unwrap();
     }
     assert_eq!(format!("{:?}", a.outputs()), format!("{:?}", b.outputs()));
+
+    // Communication steps that are not multiples of dt: at the common points (273 ms is
+    // 1365 steps) the same whole steps, bitwise, whether the clock is summed or computed.
+    let mut a = Model::new(p).unwrap();
+    for i in 1..=273 {
+        a.advance_to(i as f64 * 1e-3).unwrap();
+    }
+    let want = format!("{:?}", a.outputs());
+    for (h, n) in [(0.3e-3, 910), (0.7e-3, 390), (1.3e-3, 210)] {
+        let (mut b, mut c) = (Model::new(p).unwrap(), Model::new(p).unwrap());
+        let mut t = 0.0;
+        for i in 1..=n {
+            b.advance_to(i as f64 * h).unwrap();
+            t += h;
+            c.advance_to(t).unwrap();
+        }
+        assert_eq!(format!("{:?}", b.outputs()), want, "h = {h}, t = k h");
+        assert_eq!(format!("{:?}", c.outputs()), want, "h = {h}, t += h");
+    }
 }
 
 #[test]

@@ -331,8 +331,8 @@ pub unsafe extern "C" fn dbtd_bitrock_commit(
         let k1 = unsafe { kinematics(to, "to") }?;
         h.with_mut(|b| {
             let acting = b.evaluate(&k0);
-            b.commit(&k0, &k1, &acting);
-            Ok(())
+            b.commit(&k0, &k1, &acting)
+                .map_err(|e| Failure::new(dbtd_status::InvalidArgument, e.to_string()))
         })
     })
 }

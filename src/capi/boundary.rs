@@ -61,6 +61,10 @@ impl From<ModelError> for Failure {
             ModelError::AxialRunaway { .. } => {
                 Failure::new(dbtd_status::AxialRunaway, e.to_string())
             }
+            ModelError::Commit { .. } => Failure::new(dbtd_status::StepFailed, e.to_string()),
+            ModelError::TooManySteps { .. } | ModelError::StartTime { .. } => {
+                Failure::new(dbtd_status::BadDuration, e.to_string())
+            }
         }
     }
 }

@@ -6,6 +6,7 @@ use super::types::Fmi2Status;
 use super::variables::{
     Binding, Causality, FmuKind, NO_WALL_DEPTH, ScalarType, Variable, bitrock_in, dbtd_in,
 };
+use crate::model::stepper::{START_TIME_RESOLUTION, time_spacing};
 use crate::model::{
     BitRock, CONTACT_THRESHOLD, Contact, Kinematics, MAX_BLADES, Model, PARAMETERS, Params,
 };
@@ -487,14 +488,6 @@ impl Sim {
             }
         }
     }
-
-    /// The internal step, for the communication-point tolerance.
-    pub fn internal_step(&self) -> f64 {
-        match self {
-            Sim::Dbtd(s) => s.params.dt,
-            Sim::BitRock(_) => 0.0,
-        }
-    }
 }
 
 impl BitRockSim {
@@ -750,7 +743,8 @@ impl Instance {
         Ok(Fmi2Status::Ok)
     }
 
-    /// fmi2DoStep: checks the communication point and the step, then advances.
+    /// fmi2DoStep: checks the communication point and the step, then advances. A step
+    /// that fails, or after which an output would not be finite, returns fmi2Discard.
     pub fn do_step(&mut self, t: f64, h: f64) -> Outcome {
         if !t.is_finite() {
             return Err(Refusal::error(format!(
@@ -763,15 +757,22 @@ impl Instance {
             )));
         }
         let expected = self.timing.next_time;
-        let tol = 1e-9 * expected.abs().max(1.0) + 1e-3 * self.sim.internal_step();
+        let tol = point_tolerance(expected, h);
         if (t - expected).abs() > tol {
             return Err(Refusal::error(format!(
-                "currentCommunicationPoint = {t} is not where the last step ended ({expected})"
+                "currentCommunicationPoint = {t} is not where the last step ended ({expected}; \
+                 tolerance {tol:e} s)"
+            )));
+        }
+        if time_spacing(t) > START_TIME_RESOLUTION * h {
+            return Err(Refusal::error(format!(
+                "communicationStepSize = {h} s cannot be resolved at t = {t} s, where doubles are {} s apart",
+                time_spacing(t)
             )));
         }
         let end = t + h;
         if let Some(stop) = self.timing.stop_time {
-            if end > stop + 1e-9 * stop.abs().max(1.0) {
+            if end > stop + point_tolerance(stop, h) {
                 return Err(Refusal::error(format!(
                     "step to {end} goes past stopTime = {stop}"
                 )));
@@ -782,7 +783,11 @@ impl Instance {
             Sim::Dbtd(s) => {
                 let m = s.model.as_mut().expect("initialized in step complete");
                 let before = m.outputs();
-                if let Err(e) = m.advance_to(end) {
+                // The model counts its own time from the start time (whole steps and a
+                // lead): the target is one step on from there, whatever the rounding of
+                // the importer's clock (checked against the tolerance above).
+                let target = m.elapsed() + h;
+                if let Err(e) = m.advance_to_elapsed(target) {
                     self.timing.last_ok = m.time();
                     self.phase = Phase::StepFailed;
                     return Err(Refusal {
@@ -794,55 +799,78 @@ impl Instance {
                     });
                 }
                 let after = m.outputs();
-                let stick = (before.stuck != after.stuck).then(|| {
-                    format!(
-                        "t = {end} s: rotation {}",
-                        if after.stuck { "stuck" } else { "released" }
-                    )
-                });
-                let new_events = after.contact_events - before.contact_events;
-                let contact = (new_events > 0).then(|| {
-                    format!(
-                        "t = {end} s: {new_events} lateral contact event(s), {} blade(s) in contact, {} in all",
-                        after.blades_in_contact, after.contact_events
-                    )
-                });
-                StepNotes { stick, contact }
+                let events = after.contact_events - before.contact_events;
+                StepNotes {
+                    stick: stick_note(
+                        end,
+                        [before.stuck, before.stuck_axial],
+                        [after.stuck, after.stuck_axial],
+                        "stuck",
+                    ),
+                    contact: (events > 0).then(|| {
+                        format!(
+                            "t = {end} s: {events} lateral contact event(s), {} blade(s) in contact, {} in all",
+                            after.blades_in_contact, after.contact_events
+                        )
+                    }),
+                }
             }
             Sim::BitRock(s) => {
                 let bit = s.bit.as_mut().expect("initialized in step complete");
                 let (f, tq) = (s.inputs[bitrock_in::F_DRIVE], s.inputs[bitrock_in::T_DRIVE]);
-                let held_before = s
-                    .anchor_contact
-                    .resolve(s.anchor.omega, s.anchor.vz, f, tq)
-                    .held_rotation;
+                let held = |c: &Contact, k: &Kinematics| {
+                    let l = c.resolve(k.omega, k.vz, f, tq);
+                    [l.held_rotation, l.held_axial]
+                };
+                let held_before = held(&s.anchor_contact, &s.anchor);
                 let to = kin_from(&s.inputs);
-                bit.commit(&s.anchor, &to, &s.anchor_contact);
+                if let Err(e) = bit.commit(&s.anchor, &to, &s.anchor_contact) {
+                    // Nothing was recorded: the instance stays usable at t.
+                    return Err(Refusal::error(format!(
+                        "the motion from t = {t} s to {end} s cannot be committed: {e}"
+                    )));
+                }
                 s.anchor = to;
                 s.anchor_contact = bit.evaluate(&to);
                 let mask = contact_mask(&s.anchor_contact);
                 let new_events = (mask & !s.in_contact).count_ones() as u64;
                 s.in_contact = mask;
                 s.contact_events += new_events;
-                let held = s
-                    .anchor_contact
-                    .resolve(to.omega, to.vz, f, tq)
-                    .held_rotation;
-                let stick = (held != held_before).then(|| {
-                    format!(
-                        "t = {end} s: rotation {}",
-                        if held { "held" } else { "released" }
-                    )
-                });
-                let contact = (new_events > 0).then(|| {
-                    format!(
-                        "t = {end} s: {new_events} lateral contact event(s), {} in all",
-                        s.contact_events
-                    )
-                });
-                StepNotes { stick, contact }
+                let held_after = held(&s.anchor_contact, &to);
+                StepNotes {
+                    stick: stick_note(end, held_before, held_after, "held"),
+                    contact: (new_events > 0).then(|| {
+                        format!(
+                            "t = {end} s: {new_events} lateral contact event(s), {} in all",
+                            s.contact_events
+                        )
+                    }),
+                }
             }
         };
+        // An output that is not finite after the step: the step is discarded here, not
+        // reported by a later getter.
+        let outputs = self.sim.outputs()?;
+        let vars = self.kind().variables();
+        if let Some(bad) = vars.iter().find(|v| match v.binding {
+            Binding::Output(i) => !outputs[i].is_finite(),
+            _ => false,
+        }) {
+            let value = match bad.binding {
+                Binding::Output(i) => outputs[i],
+                _ => f64::NAN,
+            };
+            self.phase = Phase::StepFailed;
+            self.timing.last_ok = t;
+            return Err(Refusal {
+                status: Fmi2Status::Discard,
+                message: format!(
+                    "the step from {t} to {end} made output {} = {value}, not finite",
+                    bad.name
+                ),
+            });
+        }
+        self.cache = Some(outputs);
         self.timing.next_time = end;
         self.timing.last_ok = end;
         if let Some(m) = notes.stick {
@@ -853,6 +881,27 @@ impl Instance {
         }
         Ok(Fmi2Status::Ok)
     }
+}
+
+/// Tolerance on a communication point, s: a millionth of the step plus four spacings of
+/// doubles at `t` (the importer's own rounding of its clock, however it counts it).
+pub fn point_tolerance(t: f64, h: f64) -> f64 {
+    1e-6 * h + 4.0 * time_spacing(t)
+}
+
+/// The stick message of a step, if the rotation or the axial motion changed: `was` and
+/// `now` are (rotation, axial) flags, `word` what a set flag is called.
+fn stick_note(end: f64, was: [bool; 2], now: [bool; 2], word: &str) -> Option<String> {
+    let mut parts = Vec::new();
+    for (what, (a, b)) in ["rotation", "axial motion"]
+        .iter()
+        .zip(was.into_iter().zip(now))
+    {
+        if a != b {
+            parts.push(format!("{what} {}", if b { word } else { "released" }));
+        }
+    }
+    (!parts.is_empty()).then(|| format!("t = {end} s: {}", parts.join(", ")))
 }
 
 /// Wrapper state for serialization (the core's snapshot rides inside).

@@ -22,6 +22,73 @@ pub enum AxialHistory {
     Delay(DelayLine),
 }
 
+/// Largest rotation one commit may record, rad: one revolution. A commit walks every
+/// angle node the bit crosses, so its cost grows with the rotation; a drill-string
+/// model turns the bit by a small fraction of a blade spacing per step (at 300 r/min and
+/// 10 ms, 0.3 rad), and a jump of more than a revolution is a broken or unstable input,
+/// refused before anything is recorded.
+pub const MAX_COMMIT_ROTATION: f64 = TAU;
+
+/// Largest rotation angle, in angle nodes, that the grid can index (2^50, about 1.6e11
+/// revolutions at 7200 nodes per revolution): far from overflowing node arithmetic.
+const MAX_ANGLE_NODES: f64 = (1u64 << 50) as f64;
+
+/// Why a motion cannot be committed into the history. Nothing was recorded.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum CommitError {
+    /// A kinematic value is not finite.
+    NotFinite {
+        /// Which value.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// The rotation angle lies beyond the range of the angle grid, rad.
+    AngleOutOfRange {
+        /// The angle, rad.
+        theta: f64,
+        /// The largest magnitude accepted, rad.
+        max: f64,
+    },
+    /// The rotation of one commit exceeds [`MAX_COMMIT_ROTATION`].
+    JumpTooLarge {
+        /// Rotation from the committed angle to the new one, rad.
+        rotation: f64,
+    },
+    /// The bit centre lies more than half the bit radius off the hole axis.
+    OffCentre {
+        /// Offset of the new centre, m.
+        offset: f64,
+        /// Half the bit radius, m.
+        max: f64,
+    },
+}
+
+impl std::fmt::Display for CommitError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            CommitError::NotFinite { name, value } => {
+                write!(f, "{name} = {value} is not a finite number")
+            }
+            CommitError::AngleOutOfRange { theta, max } => write!(
+                f,
+                "rotation angle theta = {theta} rad is beyond the {max:e} rad the history can index"
+            ),
+            CommitError::JumpTooLarge { rotation } => write!(
+                f,
+                "a rotation of {rotation} rad in one step is too large to commit: the largest \
+                 is one revolution ({MAX_COMMIT_ROTATION} rad); take smaller steps"
+            ),
+            CommitError::OffCentre { offset, max } => write!(
+                f,
+                "the bit centre is {offset} m off the hole axis, more than half the bit radius ({max} m)"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for CommitError {}
+
 /// Bit-rock interaction state: parameters and every history buffer.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct BitRock {
@@ -198,9 +265,57 @@ impl BitRock {
         d_l
     }
 
+    /// Checks that the motion from `from` (the committed kinematics) to `to` can be
+    /// committed: finite, within the angle grid's range, turning by at most
+    /// [`MAX_COMMIT_ROTATION`], the centre within half the bit radius. Its cost is fixed.
+    pub fn check_motion(&self, from: &Kinematics, to: &Kinematics) -> Result<(), CommitError> {
+        let k = to;
+        for (name, value) in [
+            ("x", k.x),
+            ("y", k.y),
+            ("z", k.z),
+            ("theta", k.theta),
+            ("vx", k.vx),
+            ("vy", k.vy),
+            ("vz", k.vz),
+            ("omega", k.omega),
+        ] {
+            if !value.is_finite() {
+                return Err(CommitError::NotFinite { name, value });
+            }
+        }
+        let max = MAX_ANGLE_NODES * TAU / self.params.angular_nodes as f64;
+        if k.theta.abs() > max {
+            return Err(CommitError::AngleOutOfRange {
+                theta: k.theta,
+                max,
+            });
+        }
+        let rotation = k.theta - from.theta;
+        // (finite here: both angles are)
+        if rotation.abs() > MAX_COMMIT_ROTATION {
+            return Err(CommitError::JumpTooLarge { rotation });
+        }
+        let half = 0.5 * self.params.r;
+        if self.lateral.is_some() && k.x * k.x + k.y * k.y > half * half {
+            return Err(CommitError::OffCentre {
+                offset: k.x.hypot(k.y),
+                max: half,
+            });
+        }
+        Ok(())
+    }
+
     /// Commits an accepted step from `from` to `to`; `contact` is the interaction that
-    /// acted during the step (its lateral pull-backs are recorded).
-    pub fn commit(&mut self, from: &Kinematics, to: &Kinematics, contact: &Contact) {
+    /// acted during the step (its lateral pull-backs are recorded). A motion that
+    /// [`BitRock::check_motion`] refuses records nothing and returns its error.
+    pub fn commit(
+        &mut self,
+        from: &Kinematics,
+        to: &Kinematics,
+        contact: &Contact,
+    ) -> Result<(), CommitError> {
+        self.check_motion(from, to)?;
         match &mut self.axial {
             AxialHistory::Profile(u) => {
                 u.commit(from.theta, to.theta, from.z, to.z, self.params.d_ac)
@@ -216,6 +331,7 @@ impl BitRock {
                 &contact.pull[..contact.n],
             );
         }
+        Ok(())
     }
 
     /// The axial profile, for DBTD.

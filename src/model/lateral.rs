@@ -103,6 +103,10 @@ pub struct LateralHistory {
     index: Index,
 }
 
+/// Fraction of a segment by which [`ray_hit`] extends it at each end, so that rounding
+/// cannot let a ray slip between two segments through their common vertex.
+const VERTEX_SLACK: f64 = 1e-9;
+
 /// Distance along the ray `c + rho e` (rho > 0) to the segment p0-p1, if they meet.
 /// Misses are decided without a division.
 #[inline]
@@ -110,17 +114,32 @@ fn ray_hit(c: [f64; 2], e: [f64; 2], p0: [f64; 2], p1: [f64; 2]) -> Option<f64> 
     let w = [p1[0] - p0[0], p1[1] - p0[1]];
     let den = e[0] * w[1] - e[1] * w[0];
     let a = [p0[0] - c[0], p0[1] - c[1]];
-    // u = un / den in [0, 1] and rho = rn / den > 0.
+    // u = un / den in [0, 1] and rho = rn / den > 0. The range of u is widened by
+    // VERTEX_SLACK of the segment at both ends: a ray through a shared vertex (a centred
+    // bit whose blade points exactly at a node) must meet at least one of the two
+    // segments, whatever the rounding of un in each.
     let un = a[0] * e[1] - a[1] * e[0];
     let rn = a[0] * w[1] - a[1] * w[0];
+    let slack = VERTEX_SLACK * den.abs();
     let inside = if den > 0.0 {
-        un >= 0.0 && un <= den && rn > 0.0
+        un >= -slack && un <= den + slack && rn > 0.0
     } else if den < 0.0 {
-        un <= 0.0 && un >= den && rn < 0.0
+        un <= slack && un >= den - slack && rn < 0.0
     } else {
         false
     };
     inside.then(|| rn / den)
+}
+
+/// Lateral depth r - rho for the farthest hit rho, m; minus infinity (no wall) when no
+/// segment met the ray (`best` is minus infinity), never r - (-inf) = +inf.
+#[inline]
+fn depth_from_hit(r: f64, best: f64) -> f64 {
+    if best == f64::NEG_INFINITY {
+        f64::NEG_INFINITY
+    } else {
+        r - best
+    }
 }
 
 /// Reads the first cache line of `slice` so that a later access finds it in cache (a safe
@@ -485,7 +504,7 @@ impl LateralHistory {
                 }
             }
         }
-        self.r - best
+        depth_from_hit(self.r, best)
     }
 
     /// The same depth by scanning every segment of the window (test oracle).
@@ -502,7 +521,7 @@ impl LateralHistory {
                 }
             }
         }
-        self.r - best
+        depth_from_hit(self.r, best)
     }
 
     /// Number of segments of the window (what the brute-force scan tests per blade).

@@ -15,7 +15,7 @@ pub mod persist;
 pub mod profile;
 pub mod stepper;
 
-pub use bitrock::{BitRock, steady_drilling};
+pub use bitrock::{BitRock, CommitError, MAX_COMMIT_ROTATION, steady_drilling};
 pub use contact::{Contact, Kinematics, Loads};
 pub use params::{
     M_PER_H, MAX_BLADES, ModelKind, PARAMETERS, ParamError, ParamInfo, ParamKind, Params, RPM,

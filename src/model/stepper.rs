@@ -72,23 +72,46 @@ pub struct BitState {
     pub z_hook: f64,
 }
 
-/// Simulation time kept as whole internal steps plus any partial steps, so that times
-/// reached by whole steps are bitwise the same however the steps were grouped.
+/// Simulation time kept as whole internal steps from the start time plus a lead into the
+/// next step, so that times reached by whole steps are bitwise the same however the steps
+/// were grouped, and the time since the start keeps its resolution however large the
+/// start time is.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Clock {
     /// Start time, s.
     pub start: f64,
     /// Whole internal steps taken.
     pub steps: u64,
-    /// Sum of partial steps, s.
+    /// Time beyond the last whole step, s, in [0, dt): the state there is the partial
+    /// step from the last whole step, derived and never committed (see [`Model::advance_to`]).
     pub extra: f64,
 }
 
 impl Clock {
+    /// Time since the start for the internal step `dt`, s.
+    pub fn elapsed(&self, dt: f64) -> f64 {
+        self.steps as f64 * dt + self.extra
+    }
+
     /// Current time for the internal step `dt`, s.
     pub fn time(&self, dt: f64) -> f64 {
-        self.start + self.steps as f64 * dt + self.extra
+        self.start + self.elapsed(dt)
     }
+}
+
+/// The most internal steps one call may take (2^40, about 1.1e12: days of computing);
+/// a longer request is refused at once rather than run.
+pub const MAX_STEPS_PER_CALL: f64 = (1u64 << 40) as f64;
+
+/// Largest spacing of doubles at the start time, as a fraction of dt: below it the
+/// communication points near the start time can still express a step. Beyond it (e.g.
+/// start time 1e15 s, where doubles are 0.125 s apart) the start time is refused.
+pub const START_TIME_RESOLUTION: f64 = 1e-2;
+
+/// Spacing of doubles at |t| (the unit in the last place), s.
+pub fn time_spacing(t: f64) -> f64 {
+    let a = t.abs();
+    f64::from_bits(a.to_bits() + 1) - a
 }
 
 /// What can go wrong while stepping.
@@ -102,6 +125,16 @@ pub enum ModelError {
     BadDuration { value: f64 },
     /// The step produced a non-finite state; the model is left at `time`.
     NonFinite { time: f64, variable: &'static str },
+    /// A step would turn the bit too far to record in the history, or leave its range;
+    /// the model is left at `time`.
+    Commit {
+        time: f64,
+        error: super::bitrock::CommitError,
+    },
+    /// A duration needs more internal steps than one call may take.
+    TooManySteps { duration: f64, dt: f64 },
+    /// At this start time the doubles are too far apart to resolve the step dt.
+    StartTime { start: f64, dt: f64 },
     /// The bit centre left the hole: its offset exceeds half the bit radius (the lateral
     /// motion is unbounded, as with the literal equations at low speed); the model is left
     /// at `time`.
@@ -128,6 +161,19 @@ impl fmt::Display for ModelError {
                     "the step from t = {time} s made {variable} non-finite; the state was kept"
                 )
             }
+            ModelError::Commit { time, error } => {
+                write!(f, "the step from t = {time} s was refused: {error}")
+            }
+            ModelError::TooManySteps { duration, dt } => write!(
+                f,
+                "advancing {duration} s at dt = {dt} s needs {:e} internal steps, more than the {MAX_STEPS_PER_CALL:e} one call may take",
+                duration / dt
+            ),
+            ModelError::StartTime { start, dt } => write!(
+                f,
+                "start time {start} s is too large for dt = {dt} s: doubles there are {} s apart, more than {START_TIME_RESOLUTION} dt (use a start time nearer zero)",
+                time_spacing(*start)
+            ),
             ModelError::LateralRunaway { time, offset } => write!(
                 f,
                 "at t = {time} s the bit centre is {:.1} mm off the hole axis, more than half the bit radius: \
@@ -205,6 +251,22 @@ pub struct Model {
     /// Interaction at the current state (derived from state and history).
     #[serde(skip)]
     contact: Contact,
+    /// The state at the current time when it lies between whole steps (derived).
+    #[serde(skip)]
+    view: Option<View>,
+}
+
+/// The model between two whole internal steps: the partial step from the last whole step
+/// to the current time, with the interaction there. It is what the outputs show; it is
+/// never committed to the history, and the next advance starts again from the whole step,
+/// so communication points that fall between whole steps change no result of the whole
+/// steps (no sticking created or released by a short step).
+#[derive(Clone, Copy, Debug)]
+struct View {
+    state: BitState,
+    contact: Contact,
+    in_contact: u32,
+    contact_events: u64,
 }
 
 impl Model {
@@ -241,9 +303,10 @@ impl Model {
             contact_events: 0,
             in_contact: 0,
             contact: Contact::default(),
+            view: None,
         };
         m.contact = m.bit.evaluate(&m.state.kin);
-        m.in_contact = m.contact_mask(0);
+        m.in_contact = m.contact_mask(&m.contact, 0);
         Ok(m)
     }
 
@@ -251,6 +314,15 @@ impl Model {
     pub fn rebuild(&mut self) {
         self.bit.rebuild();
         self.contact = self.bit.evaluate(&self.state.kin);
+        self.view = None;
+        if self.clock.extra > 0.0 {
+            // A state saved between whole steps: derive the partial step again (it was
+            // computed the same way before the save, so it gives the same values).
+            match self.partial(self.clock.extra) {
+                Ok(v) => self.view = Some(v),
+                Err(_) => self.clock.extra = 0.0,
+            }
+        }
     }
 
     /// Parameters in use.
@@ -258,9 +330,9 @@ impl Model {
         &self.params
     }
 
-    /// Current state.
+    /// Current state (between whole steps, the partial step's).
     pub fn state(&self) -> &BitState {
-        &self.state
+        self.view.as_ref().map_or(&self.state, |v| &v.state)
     }
 
     /// The bit-rock interaction and its history.
@@ -273,17 +345,38 @@ impl Model {
         self.clock.time(self.params.dt)
     }
 
-    /// Sets the start time (before any step), s.
+    /// Time since the start time, s (full resolution whatever the start time).
+    pub fn elapsed(&self) -> f64 {
+        self.clock.elapsed(self.params.dt)
+    }
+
+    /// The start time, s.
+    pub fn start_time(&self) -> f64 {
+        self.clock.start
+    }
+
+    /// Time since the start of the last whole step, s.
+    fn grid_elapsed(&self) -> f64 {
+        self.clock.steps as f64 * self.params.dt
+    }
+
+    /// Sets the start time (before any step), s. Refused where the doubles are too far
+    /// apart to resolve the step (their spacing above [`START_TIME_RESOLUTION`] dt).
     pub fn set_start_time(&mut self, t: f64) -> Result<(), ModelError> {
         if !t.is_finite() {
             return Err(ModelError::BadDuration { value: t });
+        }
+        let dt = self.params.dt;
+        if time_spacing(t) > START_TIME_RESOLUTION * dt {
+            return Err(ModelError::StartTime { start: t, dt });
         }
         self.clock = Clock {
             start: t,
             steps: 0,
             extra: 0.0,
         };
-        self.inputs.t_ref = t;
+        self.view = None;
+        self.inputs.t_ref = 0.0;
         Ok(())
     }
 
@@ -299,6 +392,7 @@ impl Model {
     }
 
     /// Sets inputs that vary linearly from now on with the given rates (per second).
+    /// Between whole steps they act from the last whole step on (at most dt early).
     pub fn set_inputs_with_rates(
         &mut self,
         omega0: f64,
@@ -325,16 +419,16 @@ impl Model {
             v0,
             w0,
             rates,
-            t_ref: self.time(),
+            t_ref: self.elapsed(),
         };
         Ok(())
     }
 
-    /// Blades in lateral contact after the current evaluation, given those before.
-    fn contact_mask(&self, before: u32) -> u32 {
+    /// Blades in lateral contact in `contact`, given those before.
+    fn contact_mask(&self, contact: &Contact, before: u32) -> u32 {
         let mut mask = 0;
-        for i in 0..self.contact.n {
-            let d = self.contact.d_l[i];
+        for i in 0..contact.n {
+            let d = contact.d_l[i];
             let was = before & (1 << i) != 0;
             if d > CONTACT_THRESHOLD || (was && d > 0.0) {
                 mask |= 1 << i;
@@ -343,36 +437,86 @@ impl Model {
         mask
     }
 
-    /// Axial force (down) and torque the string applies to the bit at time t, N and N m.
+    /// Axial force (down) and torque the string in state `s` applies to the bit at `e`
+    /// seconds since the start, N and N m.
     #[inline]
-    fn drive(&self, t: f64) -> (f64, f64) {
+    fn drive(&self, e: f64, s: &BitState) -> (f64, f64) {
         let p = &self.params;
-        let (omega0, v0, w0) = self.inputs.at(t);
-        let k = &self.state.kin;
-        let f = w0 - p.c_a * (k.vz - v0) - p.k_a * (k.z - self.state.z_hook);
-        let t = -p.c_t * (k.omega - omega0) - p.k_t * (k.theta - self.state.phi);
+        let (omega0, v0, w0) = self.inputs.at(e);
+        let k = &s.kin;
+        let f = w0 - p.c_a * (k.vz - v0) - p.k_a * (k.z - s.z_hook);
+        let t = -p.c_t * (k.omega - omega0) - p.k_t * (k.theta - s.phi);
         (f, t)
     }
 
     /// Loads on the rock at the current state and inputs.
     pub fn loads(&self) -> Loads {
-        let (f, t) = self.drive(self.time());
-        self.contact
-            .resolve(self.state.kin.omega, self.state.kin.vz, f, t)
+        let s = self.state();
+        let (f, t) = self.drive(self.elapsed(), s);
+        self.contact().resolve(s.kin.omega, s.kin.vz, f, t)
     }
 
-    /// One internal step of length `dt` (the parameter).
+    /// One internal step of length `dt` (the parameter), from the last whole step; a lead
+    /// into the next step is kept.
     pub fn step(&mut self) -> Result<(), ModelError> {
-        self.step_by(self.params.dt)?;
+        let (lead, view) = (self.clock.extra, self.view.take());
+        self.clock.extra = 0.0;
+        if let Err(e) = self.step_whole() {
+            // Nothing was committed: the model stays where it was.
+            (self.clock.extra, self.view) = (lead, view);
+            return Err(e);
+        }
+        if lead > 0.0 {
+            self.view = Some(self.partial(lead)?);
+            self.clock.extra = lead;
+        }
+        Ok(())
+    }
+
+    /// One whole step from the last whole step (no lead).
+    fn step_whole(&mut self) -> Result<(), ModelError> {
+        let t0 = self.grid_elapsed();
+        let next = self.trial(self.params.dt)?;
+        let k0 = self.state.kin;
+        self.bit
+            .commit(&k0, &next.kin, &self.contact)
+            .map_err(|error| ModelError::Commit {
+                time: self.clock.start + t0,
+                error,
+            })?;
+        // The interaction at the new state sees the history just committed.
+        let contact = self.bit.evaluate(&next.kin);
+        self.state = next;
+        self.contact = contact;
+        let mask = self.contact_mask(&self.contact, self.in_contact);
+        self.contact_events += (mask & !self.in_contact).count_ones() as u64;
+        self.in_contact = mask;
         self.clock.steps += 1;
         Ok(())
     }
 
-    /// Advances by `h` seconds (one step of that length; h should not exceed dt).
-    fn step_by(&mut self, h: f64) -> Result<(), ModelError> {
+    /// The partial step of length `h` (< dt) from the last whole step, with the
+    /// interaction at its end against the committed history; nothing is changed.
+    fn partial(&self, h: f64) -> Result<View, ModelError> {
+        let state = self.trial(h)?;
+        let contact = self.bit.evaluate(&state.kin);
+        let in_contact = self.contact_mask(&contact, self.in_contact);
+        Ok(View {
+            state,
+            contact,
+            in_contact,
+            contact_events: self.contact_events
+                + (in_contact & !self.in_contact).count_ones() as u64,
+        })
+    }
+
+    /// The state after a step of length `h` (at most dt) from the last whole step,
+    /// checked; nothing is changed.
+    fn trial(&self, h: f64) -> Result<BitState, ModelError> {
         let p = self.params;
-        let t0 = self.time();
-        let (f_drive, t_drive) = self.drive(t0);
+        let e0 = self.grid_elapsed();
+        let time = self.clock.start + e0;
+        let (f_drive, t_drive) = self.drive(e0, &self.state);
         let k0 = self.state.kin;
         let loads = self.contact.resolve(k0.omega, k0.vz, f_drive, t_drive);
 
@@ -396,8 +540,8 @@ impl Model {
         }
         k1.z = k0.z + h * k1.vz;
         k1.theta = k0.theta + h * k1.omega;
-        let (om_a, v_a, _) = self.inputs.at(t0);
-        let (om_b, v_b, _) = self.inputs.at(t0 + h);
+        let (om_a, v_a, _) = self.inputs.at(e0);
+        let (om_b, v_b, _) = self.inputs.at(e0 + h);
         let phi = self.state.phi + 0.5 * h * (om_a + om_b);
         let z_hook = self.state.z_hook + 0.5 * h * (v_a + v_b);
 
@@ -414,45 +558,72 @@ impl Model {
             ("hook position", z_hook),
         ];
         if let Some((variable, _)) = checks.iter().find(|(_, v)| !v.is_finite()) {
-            return Err(ModelError::NonFinite { time: t0, variable });
+            return Err(ModelError::NonFinite { time, variable });
         }
         if k1.x * k1.x + k1.y * k1.y > 0.25 * p.r * p.r {
             let offset = k1.x.hypot(k1.y);
-            return Err(ModelError::LateralRunaway { time: t0, offset });
+            return Err(ModelError::LateralRunaway { time, offset });
         }
         let stretch = k1.z - z_hook;
         if stretch.abs() > 1.0 + p.w0.abs() / p.k_a {
-            return Err(ModelError::AxialRunaway { time: t0, stretch });
+            return Err(ModelError::AxialRunaway { time, stretch });
         }
-        self.bit.commit(&k0, &k1, &self.contact);
-        let contact = self.bit.evaluate(&k1);
-        self.state = BitState {
+        // Refuse a rotation too large to record (an unstable step) before any loop over
+        // the nodes it crosses.
+        self.bit
+            .check_motion(&k0, &k1)
+            .map_err(|error| ModelError::Commit { time, error })?;
+        Ok(BitState {
             kin: k1,
             phi,
             z_hook,
-        };
-        self.contact = contact;
-        let mask = self.contact_mask(self.in_contact);
-        self.contact_events += (mask & !self.in_contact).count_ones() as u64;
-        self.in_contact = mask;
-        Ok(())
+        })
     }
 
-    /// Steps until `t_end` (s): whole internal steps, then one partial step for any
-    /// remainder longer than a millionth of a step.
+    /// Steps until `t_end` (s): see [`Model::advance_to_elapsed`].
     pub fn advance_to(&mut self, t_end: f64) -> Result<(), ModelError> {
         if !t_end.is_finite() {
             return Err(ModelError::BadDuration { value: t_end });
         }
+        self.advance_to_elapsed(t_end - self.clock.start)
+    }
+
+    /// Steps until `e_end` seconds after the start time: whole internal steps from the
+    /// last whole step, then, for a remainder longer than a millionth of a step, the
+    /// partial step to `e_end` as a view of the state there (the next call starts again
+    /// from the whole step). A target before the current time, or one needing more than
+    /// [`MAX_STEPS_PER_CALL`] steps, is refused.
+    pub fn advance_to_elapsed(&mut self, e_end: f64) -> Result<(), ModelError> {
+        if !e_end.is_finite() {
+            return Err(ModelError::BadDuration { value: e_end });
+        }
         let dt = self.params.dt;
         let tol = 1e-6 * dt;
-        while self.time() + dt <= t_end + tol {
-            self.step()?;
+        let now = self.elapsed();
+        if e_end < now - tol {
+            return Err(ModelError::BadDuration { value: e_end - now });
         }
-        let rest = t_end - self.time();
+        if (e_end - self.grid_elapsed()) / dt > MAX_STEPS_PER_CALL {
+            return Err(ModelError::TooManySteps {
+                duration: e_end - now,
+                dt,
+            });
+        }
+        let (lead, view, steps) = (self.clock.extra, self.view.take(), self.clock.steps);
+        self.clock.extra = 0.0;
+        while self.grid_elapsed() + dt <= e_end + tol {
+            if let Err(e) = self.step_whole() {
+                if self.clock.steps == steps {
+                    // The first whole step failed: the model stays where it was.
+                    (self.clock.extra, self.view) = (lead, view);
+                }
+                return Err(e);
+            }
+        }
+        let rest = e_end - self.grid_elapsed();
         if rest > tol {
-            self.step_by(rest)?;
-            self.clock.extra += rest;
+            self.view = Some(self.partial(rest)?);
+            self.clock.extra = rest;
         }
         Ok(())
     }
@@ -462,15 +633,23 @@ impl Model {
         if !(duration.is_finite() && duration > 0.0) {
             return Err(ModelError::BadDuration { value: duration });
         }
-        self.advance_to(self.time() + duration)
+        self.advance_to_elapsed(self.elapsed() + duration)
     }
 
     /// All outputs at the current time.
     pub fn outputs(&self) -> Outputs {
         let p = &self.params;
         let loads = self.loads();
-        let k = self.state.kin;
-        let (omega0, v0, _) = self.inputs.at(self.time());
+        let s = self.state();
+        let k = s.kin;
+        let contact = self.contact();
+        let (in_contact, contact_events) = self
+            .view
+            .as_ref()
+            .map_or((self.in_contact, self.contact_events), |v| {
+                (v.in_contact, v.contact_events)
+            });
+        let (omega0, v0, _) = self.inputs.at(self.elapsed());
         Outputs {
             time: self.time(),
             kin: k,
@@ -479,20 +658,20 @@ impl Model {
             fy: loads.fy,
             wob: loads.fz,
             tob: loads.tb,
-            top_torque: p.k_t * (self.state.phi - k.theta) + p.c_t * (omega0 - k.omega),
-            string_force: p.k_a * (self.state.z_hook - k.z) + p.c_a * (v0 - k.vz),
-            d_a: self.contact.d_a,
-            d_l: self.contact.d_l,
+            top_torque: p.k_t * (s.phi - k.theta) + p.c_t * (omega0 - k.omega),
+            string_force: p.k_a * (s.z_hook - k.z) + p.c_a * (v0 - k.vz),
+            d_a: contact.d_a,
+            d_l: contact.d_l,
             stuck: k.omega == 0.0,
             stuck_axial: k.vz == 0.0,
-            contact_events: self.contact_events,
-            blades_in_contact: self.in_contact.count_ones(),
+            contact_events,
+            blades_in_contact: in_contact.count_ones(),
         }
     }
 
     /// The interaction at the current state.
     pub fn contact(&self) -> &Contact {
-        &self.contact
+        self.view.as_ref().map_or(&self.contact, |v| &v.contact)
     }
 
     /// Bytes held by the model's history buffers.

@@ -14,6 +14,13 @@ from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+# Every temporary folder of this session (ours, fmpy's, the sweep script's and its
+# workers') goes under one private folder, so that the check at the end sees only this
+# session's leftovers whatever else runs on the machine.
+SESSION_TMP = pathlib.Path(tempfile.mkdtemp(prefix="dbtd-pytest-"))
+os.environ["TMPDIR"] = str(SESSION_TMP)
+tempfile.tempdir = str(SESSION_TMP)
 FMU_DIR = pathlib.Path(os.environ.get("DBTD_FMU_DIR", ROOT / "target" / "fmu"))
 DBTD = FMU_DIR / "DBTD.fmu"
 BITROCK = FMU_DIR / "BitRock.fmu"
@@ -47,6 +54,24 @@ def unzipped(path):
     if key not in _extracted:
         _extracted[key] = extract(str(path), tempfile.mkdtemp(prefix="dbtd-fmu-"))
     return _extracted[key]
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _remove_extracted():
+    yield
+    for d in _extracted.values():
+        shutil.rmtree(d, ignore_errors=True)
+    _extracted.clear()
+
+
+def pytest_sessionfinish(session, exitstatus):
+    """Fails the run if an extracted FMU folder is left behind, then removes the
+    session's temporary folder."""
+    left = sorted(p.name for p in SESSION_TMP.glob("dbtd-fmu-*"))
+    if left:
+        print(f"\nleft in the temporary directory: {left}")
+        session.exitstatus = 1
+    shutil.rmtree(SESSION_TMP, ignore_errors=True)
 
 
 class Slave:
