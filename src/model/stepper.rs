@@ -237,6 +237,21 @@ pub struct Outputs {
 /// contact until its depth falls to zero or below (hysteresis: grazing does not count).
 pub const CONTACT_THRESHOLD: f64 = 1e-6;
 
+/// Blades in lateral contact (bit i for blade i) at the interaction `c`, given those in
+/// contact before: a blade enters above [`CONTACT_THRESHOLD`] and stays in while its depth
+/// is positive. The one rule for every stepper (the model, BitRock.fmu), so that they
+/// count the same contact events.
+pub fn lateral_contacts(c: &Contact, before: u32) -> u32 {
+    let mut mask = 0;
+    for (i, &d) in c.d_l.iter().enumerate().take(c.n) {
+        let was = before & (1 << i) != 0;
+        if d > CONTACT_THRESHOLD || (was && d > 0.0) {
+            mask |= 1 << i;
+        }
+    }
+    mask
+}
+
 /// The DBTD (or RGD) model: parameters, state, inputs and history.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Model {
@@ -306,7 +321,7 @@ impl Model {
             view: None,
         };
         m.contact = m.bit.evaluate(&m.state.kin);
-        m.in_contact = m.contact_mask(&m.contact, 0);
+        m.in_contact = lateral_contacts(&m.contact, 0);
         Ok(m)
     }
 
@@ -424,19 +439,6 @@ impl Model {
         Ok(())
     }
 
-    /// Blades in lateral contact in `contact`, given those before.
-    fn contact_mask(&self, contact: &Contact, before: u32) -> u32 {
-        let mut mask = 0;
-        for i in 0..contact.n {
-            let d = contact.d_l[i];
-            let was = before & (1 << i) != 0;
-            if d > CONTACT_THRESHOLD || (was && d > 0.0) {
-                mask |= 1 << i;
-            }
-        }
-        mask
-    }
-
     /// Axial force (down) and torque the string in state `s` applies to the bit at `e`
     /// seconds since the start, N and N m.
     #[inline]
@@ -488,7 +490,7 @@ impl Model {
         let contact = self.bit.evaluate(&next.kin);
         self.state = next;
         self.contact = contact;
-        let mask = self.contact_mask(&self.contact, self.in_contact);
+        let mask = lateral_contacts(&self.contact, self.in_contact);
         self.contact_events += (mask & !self.in_contact).count_ones() as u64;
         self.in_contact = mask;
         self.clock.steps += 1;
@@ -500,7 +502,7 @@ impl Model {
     fn partial(&self, h: f64) -> Result<View, ModelError> {
         let state = self.trial(h)?;
         let contact = self.bit.evaluate(&state.kin);
-        let in_contact = self.contact_mask(&contact, self.in_contact);
+        let in_contact = lateral_contacts(&contact, self.in_contact);
         Ok(View {
             state,
             contact,
