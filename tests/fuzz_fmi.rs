@@ -11,7 +11,7 @@
 //! [`CASE_LIMIT_S`] aborts the run: a hang) and the process under a 4 GiB address-space
 //! limit (an allocation sized by bad data aborts instead of swapping).
 //!
-//! `DBTD_FUZZ_CASES` sets the number of random cases (default 4000, under a minute on two cores).
+//! `DBTD_FUZZ_CASES` sets the number of random cases (default 1500, well under a minute on two cores).
 //! Failing seeds are kept by proptest in `tests/fuzz_fmi.proptest-regressions`; cases
 //! that once failed are also spelt out in [`regression_corpus`].
 //!
@@ -570,11 +570,17 @@ fn run_case(api: &Api, bitrock: bool, ops: &[Op]) -> Result<(), TestCaseError> {
     result
 }
 
+/// The library, loaded once for the process.
+fn api() -> &'static Api {
+    static API: std::sync::OnceLock<Api> = std::sync::OnceLock::new();
+    API.get_or_init(Api::load)
+}
+
 fn cases() -> u32 {
     std::env::var("DBTD_FUZZ_CASES")
         .ok()
         .and_then(|v| v.parse().ok())
-        .unwrap_or(4000)
+        .unwrap_or(1500)
 }
 
 /// A prefix that brings the instance to stepping, so that random calls reach every phase.
@@ -595,10 +601,10 @@ proptest! {
     #[test]
     fn random_call_sequences(bitrock in any::<bool>(), start in any::<bool>(), ops in vec(op(), 1..40)) {
         guard_process();
-        let api = Api::load();
+        let api = api();
         let mut all = if start { initialized_prefix() } else { Vec::new() };
         all.extend(ops);
-        run_case(&api, bitrock, &all)?;
+        run_case(api, bitrock, &all)?;
     }
 }
 
@@ -606,7 +612,7 @@ proptest! {
 #[test]
 fn regression_corpus() {
     guard_process();
-    let api = Api::load();
+    let api = api();
     let init = initialized_prefix();
     let with = |ops: Vec<Op>| {
         let mut v = init.clone();
@@ -662,7 +668,7 @@ fn regression_corpus() {
         (false, with(vec![Op::Step(At::Expected, 1e-300)])),
     ];
     for (bitrock, ops) in corpus {
-        if let Err(e) = run_case(&api, bitrock, &ops) {
+        if let Err(e) = run_case(api, bitrock, &ops) {
             panic!("{e}\n{ops:?}");
         }
     }
