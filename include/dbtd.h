@@ -58,7 +58,7 @@
  * Minor version of the C API: bumped when functions, status codes or struct fields are
  * appended.
  */
-#define DBTD_VERSION_MINOR 1
+#define DBTD_VERSION_MINOR 2
 
 /**
  * Patch version of the C API: bumped for fixes that change no declaration.
@@ -69,7 +69,24 @@
  * The version as one number, `major * 1000000 + minor * 1000 + patch`, as returned by
  * `dbtd_version()`.
  */
-#define DBTD_VERSION 1001000
+#define DBTD_VERSION 1002000
+
+/**
+ * Largest top-drive speed `dbtd_model_set_inputs` accepts, rad/s (the bound of the
+ * `omega0` parameter, 955 r/min).
+ */
+#define MAX_INPUT_OMEGA0 100.0
+
+/**
+ * Largest hook speed `dbtd_model_set_inputs` accepts, m/s (3600 m/h, 50 times a fast
+ * rate of penetration).
+ */
+#define MAX_INPUT_V0 1.0
+
+/**
+ * Largest weight on bit `dbtd_model_set_inputs` accepts, N (1000 t).
+ */
+#define MAX_INPUT_W0 1e7
 
 /**
  * Status returned by every function that can fail. The numbers are fixed: new codes are
@@ -187,6 +204,23 @@ typedef enum dbtd_status {
      * step.
      */
     DBTD_STATUS_AXIAL_RUNAWAY = 24,
+    /**
+     * The parameters imply histories larger than the memory budget of one model (1 GiB;
+     * core: `ParamError::MemoryBudget`): lower `angular_nodes`, `regen_order` or
+     * `n_blades`. Appended in 1.2.
+     */
+    DBTD_STATUS_PARAM_MEMORY_BUDGET = 25,
+    /**
+     * `dt` is at or above the stability limit of the integration scheme for the
+     * parameters' stiffest or most damped mode; the message gives the largest stable dt
+     * (core: `ParamError::UnstableStep`). Appended in 1.2.
+     */
+    DBTD_STATUS_PARAM_UNSTABLE_STEP = 26,
+    /**
+     * An output would be NaN or infinite (the parameters, inputs or restored state carry
+     * values too large for the model); nothing was written. Appended in 1.2.
+     */
+    DBTD_STATUS_OUTPUT_NOT_FINITE = 27,
 } dbtd_status;
 
 /**
@@ -416,7 +450,9 @@ typedef struct dbtd_params {
      */
     double w0;
     /**
-     * Damping ratio of the penalty collision (0 = elastic), -. Appended in 1.1.
+     * Damping ratio of the penalty collision (0 = elastic), -. Appended in 1.1: a caller
+     * built against 1.0 passes `struct_size = offsetof(dbtd_params, zeta_p)` and gets the
+     * default 1.
      */
     double zeta_p;
 } dbtd_params;
@@ -684,7 +720,7 @@ uint32_t dbtd_version(void);
 
 /**
  * The C API version and the library's package version as static text, e.g.
- * `"1.1.0 (dbtd 0.1.0)"`. The pointer is valid for the life of the process.
+ * `"1.2.0 (dbtd 0.1.0)"`. The pointer is valid for the life of the process.
  *
  * # Safety
  * Always safe to call; do not free the result.
@@ -861,7 +897,9 @@ enum dbtd_status dbtd_dominant_frequency(const double *signal,
  * Computes SSI and SSFI of the `n` samples of the angular speed `omega` (rad/s, every
  * `dt` s), cut from its start into cycles of length 1/`frequency` (Hz; typically the
  * dominant frequency of `omega`), for the top-drive speed `omega0` (rad/s). Writes them
- * to `*result`.
+ * to `*result`. `dt`, `frequency` and `omega0` must be finite and positive, and
+ * `frequency` at most the Nyquist frequency `1/(2 dt)`; `DBTD_STATUS_INVALID_ARGUMENT`
+ * otherwise, and also when an index would not be a finite number.
  *
  * # Safety
  * `omega` points to `n` readable doubles (or is NULL with `n` 0); `result` points to a
@@ -943,7 +981,8 @@ enum dbtd_status dbtd_model_params(const struct dbtd_model *model, struct dbtd_p
 /**
  * Sets constant inputs from the current time on: top-drive speed `omega0` (rad/s), hook
  * speed `v0` (m/s, down) and weight on bit `w0` (N). `DBTD_STATUS_NOT_FINITE` for a NaN
- * or infinite input (the inputs are then unchanged).
+ * or infinite input, `DBTD_STATUS_INVALID_ARGUMENT` for one beyond its range (|omega0| <=
+ * 100 rad/s, |v0| <= 1 m/s, |w0| <= 1e7 N); the inputs are then unchanged.
  *
  * # Safety
  * `model` is a live handle not in use by another thread.
@@ -991,7 +1030,8 @@ enum dbtd_status dbtd_model_step(struct dbtd_model *model);
 enum dbtd_status dbtd_model_time(const struct dbtd_model *model, double *time);
 
 /**
- * Writes every output at the model's current time to `*outputs`.
+ * Writes every output at the model's current time to `*outputs`;
+ * `DBTD_STATUS_OUTPUT_NOT_FINITE` (nothing written) if one would be NaN or infinite.
  *
  * # Safety
  * `model` is a live handle; `outputs` points to a writable `dbtd_outputs` whose

@@ -266,6 +266,11 @@ fn c_error_paths() {
 }
 
 #[test]
+fn c_program_built_against_the_1_0_params_layout_works() {
+    run_checks("tests/c/abi_1_0.c", &[]);
+}
+
+#[test]
 fn c_save_restore_is_bitwise() {
     run_checks("tests/c/state.c", &[]);
 }

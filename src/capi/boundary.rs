@@ -43,6 +43,8 @@ impl From<ParamError> for Failure {
             ParamError::NotMultipleOfBlades { .. } => dbtd_status::ParamNotMultipleOfBlades,
             ParamError::NotInteger { .. } => dbtd_status::ParamNotInteger,
             ParamError::UnknownName(_) => dbtd_status::UnknownParameter,
+            ParamError::MemoryBudget { .. } => dbtd_status::ParamMemoryBudget,
+            ParamError::UnstableStep { .. } => dbtd_status::ParamUnstableStep,
         };
         Failure::new(status, e.to_string())
     }
@@ -441,6 +443,27 @@ mod tests {
             (
                 ParamError::UnknownName("q".into()).into(),
                 dbtd_status::UnknownParameter,
+            ),
+            (
+                ParamError::MemoryBudget {
+                    bytes: 2 << 30,
+                    limit: 1 << 30,
+                    n_blades: 1,
+                    regen_order: 1000,
+                    angular_nodes: 1_000_000,
+                }
+                .into(),
+                dbtd_status::ParamMemoryBudget,
+            ),
+            (
+                ParamError::UnstableStep {
+                    dt: 2e-4,
+                    max_dt: 1e-7,
+                    mode: "torsional",
+                    from: "k_t, c_t, j",
+                }
+                .into(),
+                dbtd_status::ParamUnstableStep,
             ),
             (
                 ModelError::BadInput { name, value }.into(),

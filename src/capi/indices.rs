@@ -16,6 +16,18 @@ fn samples<'a>(name: &str, s: &'a [f64]) -> Result<&'a [f64], Failure> {
     Ok(s)
 }
 
+/// Refuses a result that is not a finite number, naming what made it so.
+fn finite_result(what: &str, v: f64, cause: &str) -> Result<f64, Failure> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(Failure::new(
+            dbtd_status::InvalidArgument,
+            format!("{what} would be {v} (not a finite number): {cause}"),
+        ))
+    }
+}
+
 fn positive(name: &str, v: f64) -> Result<f64, Failure> {
     finite(name, v)?;
     if v > 0.0 {
@@ -46,7 +58,11 @@ pub unsafe extern "C" fn dbtd_dominant_frequency(
         let s = samples("signal", try_slice!(signal, n))?;
         let out = try_out!(frequency);
         positive("dt", dt)?;
-        let f = indices::dominant_frequency(s, dt);
+        let f = finite_result(
+            "the frequency",
+            indices::dominant_frequency(s, dt),
+            "`dt` is too small for the number of samples",
+        )?;
         // SAFETY: checked non-null; the caller promises it is writable.
         unsafe { out.write(f) };
         Ok(())
@@ -83,7 +99,9 @@ unsafe impl SizedStruct for dbtd_stick_slip {
 /// Computes SSI and SSFI of the `n` samples of the angular speed `omega` (rad/s, every
 /// `dt` s), cut from its start into cycles of length 1/`frequency` (Hz; typically the
 /// dominant frequency of `omega`), for the top-drive speed `omega0` (rad/s). Writes them
-/// to `*result`.
+/// to `*result`. `dt`, `frequency` and `omega0` must be finite and positive, and
+/// `frequency` at most the Nyquist frequency `1/(2 dt)`; `DBTD_STATUS_INVALID_ARGUMENT`
+/// otherwise, and also when an index would not be a finite number.
 ///
 /// # Safety
 /// `omega` points to `n` readable doubles (or is NULL with `n` 0); `result` points to a
@@ -101,14 +119,25 @@ pub unsafe extern "C" fn dbtd_stick_slip_indices(
         let s = samples("omega", try_slice!(omega, n))?;
         positive("dt", dt)?;
         positive("frequency", frequency)?;
-        finite("omega0", omega0)?;
+        positive("omega0", omega0)?;
+        let nyquist = 0.5 / dt;
+        if frequency > nyquist {
+            return Err(Failure::new(
+                dbtd_status::InvalidArgument,
+                format!(
+                    "argument `frequency` = {frequency} Hz is above the Nyquist frequency \
+                     1/(2 dt) = {nyquist} Hz of samples every {dt} s: a cycle needs two samples"
+                ),
+            ));
+        }
         let c = Cycles::new(s, dt, frequency);
+        let cause = "`omega0` is too small for the speed range";
         let r = dbtd_stick_slip {
             struct_size: 0,
             cycles: c.n as u64,
-            ssi: c.ssi(omega0),
-            ssfi: c.ssfi(),
-            ssfi_printed: c.ssfi_printed(),
+            ssi: finite_result("SSI", c.ssi(omega0), cause)?,
+            ssfi: finite_result("SSFI", c.ssfi(), "the cycle maxima overflow")?,
+            ssfi_printed: finite_result("SSFI", c.ssfi_printed(), "the cycle maxima overflow")?,
         };
         // SAFETY: forwarded from the caller.
         unsafe { write_sized(result, "result", r) }
@@ -132,8 +161,13 @@ pub unsafe extern "C" fn dbtd_lvii(
         let out = try_out!(lvii);
         positive("window", window)?;
         positive("frequency", frequency)?;
+        let v = finite_result(
+            "LVII",
+            indices::lvii(contact_events, window, frequency),
+            "`window` times `frequency` is too small",
+        )?;
         // SAFETY: checked non-null; the caller promises it is writable.
-        unsafe { out.write(indices::lvii(contact_events, window, frequency)) };
+        unsafe { out.write(v) };
         Ok(())
     })
 }

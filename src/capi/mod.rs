@@ -23,12 +23,12 @@ use std::ffi::c_char;
 pub const DBTD_VERSION_MAJOR: u32 = 1;
 /// Minor version of the C API: bumped when functions, status codes or struct fields are
 /// appended.
-pub const DBTD_VERSION_MINOR: u32 = 1;
+pub const DBTD_VERSION_MINOR: u32 = 2;
 /// Patch version of the C API: bumped for fixes that change no declaration.
 pub const DBTD_VERSION_PATCH: u32 = 0;
 /// The version as one number, `major * 1000000 + minor * 1000 + patch`, as returned by
 /// `dbtd_version()`.
-pub const DBTD_VERSION: u32 = 1_001_000;
+pub const DBTD_VERSION: u32 = 1_002_000;
 
 /// Status returned by every function that can fail. The numbers are fixed: new codes are
 /// only ever appended, and existing numbers never change meaning. On any status other than
@@ -97,11 +97,22 @@ pub enum dbtd_status {
     /// stretch (a bit bounce growing without bound); the model was kept at the last good
     /// step.
     AxialRunaway = 24,
+    /// The parameters imply histories larger than the memory budget of one model (1 GiB;
+    /// core: `ParamError::MemoryBudget`): lower `angular_nodes`, `regen_order` or
+    /// `n_blades`. Appended in 1.2.
+    ParamMemoryBudget = 25,
+    /// `dt` is at or above the stability limit of the integration scheme for the
+    /// parameters' stiffest or most damped mode; the message gives the largest stable dt
+    /// (core: `ParamError::UnstableStep`). Appended in 1.2.
+    ParamUnstableStep = 26,
+    /// An output would be NaN or infinite (the parameters, inputs or restored state carry
+    /// values too large for the model); nothing was written. Appended in 1.2.
+    OutputNotFinite = 27,
 }
 
 impl dbtd_status {
     /// Every status, in number order.
-    pub const ALL: [dbtd_status; 25] = [
+    pub const ALL: [dbtd_status; 28] = [
         dbtd_status::Ok,
         dbtd_status::NullPointer,
         dbtd_status::WrongStructSize,
@@ -127,6 +138,9 @@ impl dbtd_status {
         dbtd_status::Panic,
         dbtd_status::LateralRunaway,
         dbtd_status::AxialRunaway,
+        dbtd_status::ParamMemoryBudget,
+        dbtd_status::ParamUnstableStep,
+        dbtd_status::OutputNotFinite,
     ];
 
     fn name(self) -> &'static std::ffi::CStr {
@@ -156,6 +170,9 @@ impl dbtd_status {
             dbtd_status::Panic => c"DBTD_STATUS_PANIC",
             dbtd_status::LateralRunaway => c"DBTD_STATUS_LATERAL_RUNAWAY",
             dbtd_status::AxialRunaway => c"DBTD_STATUS_AXIAL_RUNAWAY",
+            dbtd_status::ParamMemoryBudget => c"DBTD_STATUS_PARAM_MEMORY_BUDGET",
+            dbtd_status::ParamUnstableStep => c"DBTD_STATUS_PARAM_UNSTABLE_STEP",
+            dbtd_status::OutputNotFinite => c"DBTD_STATUS_OUTPUT_NOT_FINITE",
         }
     }
 }
@@ -172,7 +189,7 @@ pub unsafe extern "C" fn dbtd_version() -> u32 {
 }
 
 /// The C API version and the library's package version as static text, e.g.
-/// `"1.1.0 (dbtd 0.1.0)"`. The pointer is valid for the life of the process.
+/// `"1.2.0 (dbtd 0.1.0)"`. The pointer is valid for the life of the process.
 ///
 /// # Safety
 /// Always safe to call; do not free the result.
@@ -182,7 +199,7 @@ pub unsafe extern "C" fn dbtd_version_string() -> *const c_char {
 }
 
 const VERSION_TEXT: &std::ffi::CStr = match std::ffi::CStr::from_bytes_with_nul(
-    concat!("1.1.0 (dbtd ", env!("CARGO_PKG_VERSION"), ")\0").as_bytes(),
+    concat!("1.2.0 (dbtd ", env!("CARGO_PKG_VERSION"), ")\0").as_bytes(),
 ) {
     Ok(s) => s,
     Err(_) => panic!("version text has an interior NUL"),

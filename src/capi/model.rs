@@ -165,6 +165,63 @@ impl dbtd_outputs {
     }
 }
 
+/// Largest top-drive speed `dbtd_model_set_inputs` accepts, rad/s (the bound of the
+/// `omega0` parameter, 955 r/min).
+pub const MAX_INPUT_OMEGA0: f64 = 100.0;
+/// Largest hook speed `dbtd_model_set_inputs` accepts, m/s (3600 m/h, 50 times a fast
+/// rate of penetration).
+pub const MAX_INPUT_V0: f64 = 1.0;
+/// Largest weight on bit `dbtd_model_set_inputs` accepts, N (1000 t).
+pub const MAX_INPUT_W0: f64 = 1e7;
+
+/// Refuses a non-finite input (`NotFinite`) or one beyond its bound in magnitude
+/// (`InvalidArgument`), naming it.
+fn input_in_range(name: &str, value: f64, max: f64, unit: &str) -> CResult {
+    finite(name, value)?;
+    if value.abs() > max {
+        return Err(Failure::new(
+            dbtd_status::InvalidArgument,
+            format!(
+                "input `{name}` = {value} {unit} is beyond the accepted range -{max}..={max} {unit}"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The C outputs of a model, refused with `OutputNotFinite` if any is NaN or infinite.
+fn honest_outputs(m: &Model) -> Result<dbtd_outputs, Failure> {
+    let o = dbtd_outputs::from_core(&m.outputs(), m.params().n_blades);
+    let values = [
+        ("time", o.time),
+        ("x", o.x),
+        ("y", o.y),
+        ("z", o.z),
+        ("theta", o.theta),
+        ("vx", o.vx),
+        ("vy", o.vy),
+        ("vz", o.vz),
+        ("omega", o.omega),
+        ("rpm", o.rpm),
+        ("fx", o.fx),
+        ("fy", o.fy),
+        ("wob", o.wob),
+        ("tob", o.tob),
+        ("top_torque", o.top_torque),
+        ("string_force", o.string_force),
+    ];
+    match values.iter().find(|(_, v)| !v.is_finite()) {
+        None => Ok(o),
+        Some((name, v)) => Err(Failure::new(
+            dbtd_status::OutputNotFinite,
+            format!(
+                "output {name} would be {v} at t = {} s: the model's values are too large",
+                o.time
+            ),
+        )),
+    }
+}
+
 /// Copies per-blade depths into caller arrays, or reports the length needed.
 pub(crate) fn write_depths(
     d_a: &[f64],
@@ -235,6 +292,15 @@ pub unsafe extern "C" fn dbtd_model_create(
         // SAFETY: forwarded from the caller.
         let p = unsafe { dbtd_params::read_valid(params, "params") }?;
         let m = Model::new(p)?;
+        honest_outputs(&m).map_err(|f| {
+            Failure::new(
+                f.status,
+                format!(
+                    "the parameters give a non-finite initial state: {}",
+                    f.message
+                ),
+            )
+        })?;
         // SAFETY: checked non-null.
         unsafe { give(out, m) };
         Ok(())
@@ -297,7 +363,8 @@ pub unsafe extern "C" fn dbtd_model_params(
 
 /// Sets constant inputs from the current time on: top-drive speed `omega0` (rad/s), hook
 /// speed `v0` (m/s, down) and weight on bit `w0` (N). `DBTD_STATUS_NOT_FINITE` for a NaN
-/// or infinite input (the inputs are then unchanged).
+/// or infinite input, `DBTD_STATUS_INVALID_ARGUMENT` for one beyond its range (|omega0| <=
+/// 100 rad/s, |v0| <= 1 m/s, |w0| <= 1e7 N); the inputs are then unchanged.
 ///
 /// # Safety
 /// `model` is a live handle not in use by another thread.
@@ -309,7 +376,11 @@ pub unsafe extern "C" fn dbtd_model_set_inputs(
     w0: f64,
 ) -> dbtd_status {
     guard("dbtd_model_set_inputs", || {
-        try_mut!(model).with_mut(|m| Ok(m.set_inputs(omega0, v0, w0)?))
+        let h = try_mut!(model);
+        input_in_range("omega0", omega0, MAX_INPUT_OMEGA0, "rad/s")?;
+        input_in_range("v0", v0, MAX_INPUT_V0, "m/s")?;
+        input_in_range("w0", w0, MAX_INPUT_W0, "N")?;
+        h.with_mut(|m| Ok(m.set_inputs(omega0, v0, w0)?))
     })
 }
 
@@ -379,7 +450,8 @@ pub unsafe extern "C" fn dbtd_model_time(model: *const dbtd_model, time: *mut f6
     })
 }
 
-/// Writes every output at the model's current time to `*outputs`.
+/// Writes every output at the model's current time to `*outputs`;
+/// `DBTD_STATUS_OUTPUT_NOT_FINITE` (nothing written) if one would be NaN or infinite.
 ///
 /// # Safety
 /// `model` is a live handle; `outputs` points to a writable `dbtd_outputs` whose
@@ -391,7 +463,7 @@ pub unsafe extern "C" fn dbtd_model_outputs(
 ) -> dbtd_status {
     guard("dbtd_model_outputs", || {
         let m = try_ref!(model).get()?;
-        let o = dbtd_outputs::from_core(&m.outputs(), m.params().n_blades);
+        let o = honest_outputs(m)?;
         // SAFETY: forwarded from the caller.
         unsafe { write_sized(outputs, "outputs", o) }
     })

@@ -122,13 +122,17 @@ pub struct dbtd_params {
     pub v0: f64,
     /// Nominal weight on bit W0 (initial input), N.
     pub w0: f64,
-    /// Damping ratio of the penalty collision (0 = elastic), -. Appended in 1.1.
+    /// Damping ratio of the penalty collision (0 = elastic), -. Appended in 1.1: a caller
+    /// built against 1.0 passes `struct_size = offsetof(dbtd_params, zeta_p)` and gets the
+    /// default 1.
     pub zeta_p: f64,
 }
 
 // SAFETY: repr(C), first field usize struct_size, only f64 and u32 fields.
 unsafe impl SizedStruct for dbtd_params {
-    const MIN_SIZE: usize = std::mem::size_of::<dbtd_params>();
+    /// The 1.0 layout ended before `zeta_p`: a caller built against it passes this size
+    /// and gets the default for the fields it lacks.
+    const MIN_SIZE: usize = std::mem::offset_of!(dbtd_params, zeta_p);
     const NAME: &'static str = "dbtd_params";
     fn set_size(&mut self, size: usize) {
         self.struct_size = size;

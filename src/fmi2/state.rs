@@ -146,11 +146,12 @@ impl FmuState {
         if crc32fast::hash(&bytes[..end]) != crc {
             return Err("state checksum does not match: corrupted bytes".into());
         }
-        let p: Payload =
-            postcard::from_bytes(payload).map_err(|e| format!("state does not decode: {e}"))?;
+        let p: Payload = crate::model::persist::decode_payload(payload)
+            .map_err(|e| format!("FMU state: {e}"))?;
         let phase = Phase::from_u8(p.phase)
             .ok_or_else(|| format!("state holds an unknown phase {}", p.phase))?;
         let sim = Sim::from_saved(kind, p.sim)?;
+        check_sim(&sim)?;
         let consistent = match phase {
             Phase::Instantiated | Phase::InitializationMode => !sim.initialized(),
             Phase::StepComplete | Phase::StepFailed | Phase::Terminated => sim.initialized(),
@@ -170,4 +171,43 @@ impl FmuState {
             bytes: Some(bytes.to_vec()),
         })
     }
+}
+
+/// Checks what the wrapper holds beside the core's snapshot (which its own decoder has
+/// checked): the model's parameters equal to the instance's, the BitRock anchor finite
+/// and its contact mask within the blade count.
+fn check_sim(sim: &Sim) -> Result<(), String> {
+    use crate::model::bitrock::same_params;
+    let differ = || "FMU state: the model's parameters differ from the instance's".to_string();
+    match sim {
+        Sim::Dbtd(s) => {
+            if let Some(m) = &s.model {
+                if !same_params(m.params(), &s.params) {
+                    return Err(differ());
+                }
+            }
+        }
+        Sim::BitRock(s) => {
+            if let Some(b) = &s.bit {
+                if !same_params(b.params(), &s.params) {
+                    return Err(differ());
+                }
+            }
+            let a = &s.anchor;
+            let anchor = [a.x, a.y, a.z, a.theta, a.vx, a.vy, a.vz, a.omega];
+            if anchor.iter().any(|v| !v.is_finite()) {
+                return Err(format!(
+                    "FMU state: the committed kinematics {anchor:?} are not finite"
+                ));
+            }
+            let n = s.params.n_blades;
+            if n < 32 && s.in_contact >> n != 0 {
+                return Err(format!(
+                    "FMU state: contact mask {:#x} names blades beyond n_blades = {n}",
+                    s.in_contact
+                ));
+            }
+        }
+    }
+    Ok(())
 }

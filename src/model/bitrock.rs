@@ -239,6 +239,49 @@ impl BitRock {
         };
         axial + self.lateral.as_ref().map_or(0, |l| l.memory_bytes())
     }
+
+    /// Checks a restored interaction against the (validated) parameters `p` of its owner
+    /// before anything is derived from it: its own copy of the parameters equal to `p`,
+    /// the history kinds the model and the lateral switch call for, and each history.
+    pub(crate) fn check(&self, p: &Params) -> Result<(), String> {
+        if !same_params(&self.params, p) {
+            return Err(
+                "the bit-rock interaction's copy of the parameters differs from the model's".into(),
+            );
+        }
+        match (&self.axial, p.model) {
+            (AxialHistory::Profile(u), ModelKind::Dbtd) => u.check(p)?,
+            (AxialHistory::Delay(d), ModelKind::Rgd) => d.check(p)?,
+            _ => {
+                return Err(format!(
+                    "axial history does not belong to the {:?} model",
+                    p.model
+                ));
+            }
+        }
+        let lateral = p.model == ModelKind::Dbtd && p.lateral_cutting;
+        match (&self.lateral, lateral) {
+            (Some(l), true) => l.check(p),
+            (None, false) => Ok(()),
+            _ => Err(format!(
+                "lateral history is {} while lateral_cutting = {} for the {:?} model",
+                if self.lateral.is_some() {
+                    "present"
+                } else {
+                    "missing"
+                },
+                p.lateral_cutting as u8,
+                p.model
+            )),
+        }
+    }
+}
+
+/// Bitwise equality of two parameter sets (so that -0.0 and 0.0 differ and no NaN hides).
+pub(crate) fn same_params(a: &Params, b: &Params) -> bool {
+    super::params::PARAMETERS
+        .iter()
+        .all(|i| (i.get)(a).to_bits() == (i.get)(b).to_bits())
 }
 
 impl From<AxialProfile> for AxialHistory {

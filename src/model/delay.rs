@@ -55,4 +55,14 @@ impl DelayLine {
     pub fn memory_bytes(&self) -> usize {
         self.ring.capacity() * std::mem::size_of::<f64>()
     }
+
+    /// Checks a restored delay line against the parameters: grid, ring size, finite
+    /// positions.
+    pub(crate) fn check(&self, p: &super::params::Params) -> Result<(), String> {
+        self.grid.check(p.angular_nodes, p.n_blades)?;
+        let cap = (2 * self.grid.per_blade + 8) as usize;
+        self.ring
+            .check(cap.max(2), |z| z.is_finite())
+            .map_err(|e| format!("delay line: {e}"))
+    }
 }

@@ -68,13 +68,14 @@ pub struct Cycles {
 }
 
 impl Cycles {
-    /// Cuts `omega` (sampled every `dt` s) into floor(T f) cycles of length 1/f.
+    /// Cuts `omega` (sampled every `dt` s) into floor(T f) cycles of length 1/f, at most
+    /// one per sample (so that the memory is bounded by the signal's, whatever f is).
     pub fn new(omega: &[f64], dt: f64, f: f64) -> Cycles {
         let t = omega.len() as f64 * dt;
-        if f.is_nan() || f <= 0.0 || omega.is_empty() {
+        if !(f.is_finite() && f > 0.0 && dt.is_finite() && dt > 0.0) || omega.is_empty() {
             return Cycles::default();
         }
-        let n = (t * f).floor() as usize;
+        let n = ((t * f).floor() as usize).min(omega.len());
         let per = 1.0 / (f * dt);
         let mut c = Cycles {
             n,
@@ -82,7 +83,9 @@ impl Cycles {
             min: Vec::with_capacity(n),
         };
         for i in 0..n {
-            let a = (i as f64 * per).round() as usize;
+            // Clamped into the signal, so that every cycle holds at least one sample
+            // whatever rounding the cycle length suffered.
+            let a = ((i as f64 * per).round() as usize).min(omega.len() - 1);
             let b = (((i + 1) as f64 * per).round() as usize).min(omega.len());
             let seg = &omega[a..b.max(a + 1).min(omega.len())];
             c.max
@@ -206,6 +209,14 @@ mod tests {
         assert!((c.ssi(w0) - 1.0).abs() < 1e-3, "{}", c.ssi(w0));
         assert!(c.ssfi() < 1e-6);
         assert!(Cycles::new(&vec![w0; 20000], dt, f).ssi(w0) == 0.0);
+    }
+
+    #[test]
+    fn cycles_are_bounded_by_the_samples() {
+        let s = vec![1.0; 256];
+        let c = Cycles::new(&s, 1e-3, 4e9);
+        assert!(c.n <= 256 && c.max.len() <= 256, "{}", c.n);
+        assert_eq!(Cycles::new(&s, f64::NAN, 1.0).n, 0);
     }
 
     #[test]

@@ -521,4 +521,55 @@ impl LateralHistory {
             + self.index.lens.capacity() * 8;
         nodes + derived + filed
     }
+
+    /// Checks a restored history against the parameters before anything is derived from
+    /// it: grid, blade count, radius, window and ring sizes as [`LateralHistory::new`]
+    /// makes them, a newest node within range, centres finite, pull-backs in [0, r].
+    pub(crate) fn check(&self, p: &super::params::Params) -> Result<(), String> {
+        self.grid.check(p.angular_nodes, p.n_blades)?;
+        let per_blade = self.grid.per_blade;
+        let lag_min = (per_blade / 2).max(1);
+        let lag_max = p.regen_order as i64 * per_blade + per_blade / 2;
+        let cap = lag_max + per_blade + 4;
+        let sizes = (self.n, self.lag_min, self.lag_max, self.cap);
+        if sizes != (p.n_blades as usize, lag_min, lag_max, cap) {
+            return Err(format!(
+                "lateral history sizes (blades, window, ring) {sizes:?} do not match the \
+                 parameters ({}, {lag_min}, {lag_max}, {cap})",
+                p.n_blades
+            ));
+        }
+        if self.r.to_bits() != p.r.to_bits() {
+            return Err(format!(
+                "lateral history radius {} is not r = {}",
+                self.r, p.r
+            ));
+        }
+        let slots = cap as usize;
+        if self.centre.len() != slots || self.pull.len() != slots * self.n {
+            return Err(format!(
+                "lateral history holds {} centres and {} pull-backs (expected {slots} and {})",
+                self.centre.len(),
+                self.pull.len(),
+                slots * self.n
+            ));
+        }
+        if self.k_hi.abs() > super::nodes::MAX_NODE {
+            return Err(format!(
+                "lateral history node {} is out of range",
+                self.k_hi
+            ));
+        }
+        let finite = |c: &[f64; 2]| c[0].is_finite() && c[1].is_finite();
+        if let Some(i) = self.centre.iter().position(|c| !finite(c)) {
+            return Err(format!(
+                "lateral history centre {i} is {:?}",
+                self.centre[i]
+            ));
+        }
+        if let Some(i) = self.pull.iter().position(|&e| !(0.0..=p.r).contains(&e)) {
+            return Err(format!("lateral history pull-back {i} is {}", self.pull[i]));
+        }
+        Ok(())
+    }
 }

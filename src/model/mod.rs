@@ -5,6 +5,7 @@
 //! [`BitRock`] is the bit-rock interaction with its history alone.
 
 pub mod bitrock;
+pub mod budget;
 pub mod contact;
 pub mod delay;
 pub mod indices;
@@ -13,6 +14,7 @@ pub mod nodes;
 pub mod params;
 pub mod persist;
 pub mod profile;
+pub mod stability;
 pub mod stepper;
 
 pub use bitrock::{BitRock, steady_drilling};

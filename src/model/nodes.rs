@@ -15,6 +15,11 @@ pub fn floor_i64(x: f64) -> i64 {
     if (t as f64) > x { t - 1 } else { t }
 }
 
+/// Largest node index (in magnitude) a saved history may hold: far beyond any run
+/// (2^50 nodes of 7200 per revolution is 1.6e11 revolutions) and far from overflowing i64
+/// arithmetic on node indices.
+pub const MAX_NODE: i64 = 1 << 50;
+
 /// The rotation-angle grid.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct AngleGrid {
@@ -65,6 +70,22 @@ impl AngleGrid {
             let k = if forward { lo + i } else { hi - i };
             (k, ((k as f64 * delta - from) / span).clamp(0.0, 1.0))
         })
+    }
+
+    /// Checks a restored grid against the one the parameters make.
+    pub(crate) fn check(&self, per_rev: u32, n_blades: u32) -> Result<(), String> {
+        let want = AngleGrid::new(per_rev, n_blades);
+        if self.per_rev != want.per_rev
+            || self.per_blade != want.per_blade
+            || self.delta.to_bits() != want.delta.to_bits()
+        {
+            return Err(format!(
+                "angle grid ({} nodes per revolution, {} per blade) does not match \
+                 angular_nodes = {per_rev} and n_blades = {n_blades}",
+                self.per_rev, self.per_blade
+            ));
+        }
+        Ok(())
     }
 }
 
@@ -126,5 +147,24 @@ impl<T: Clone> NodeRing<T> {
             return;
         }
         self.slots[k.rem_euclid(self.cap) as usize] = value;
+    }
+
+    /// Checks a restored ring: `cap` nodes held, a newest node within [`MAX_NODE`], and
+    /// every record accepted by `ok`.
+    pub(crate) fn check(&self, cap: usize, ok: impl Fn(&T) -> bool) -> Result<(), String> {
+        if self.cap != cap as i64 || self.slots.len() != cap {
+            return Err(format!(
+                "node ring holds {} slots of {} (expected {cap})",
+                self.slots.len(),
+                self.cap
+            ));
+        }
+        if self.k_hi.abs() > MAX_NODE {
+            return Err(format!("node index {} is out of range", self.k_hi));
+        }
+        if let Some(i) = self.slots.iter().position(|v| !ok(v)) {
+            return Err(format!("node ring slot {i} holds an invalid value"));
+        }
+        Ok(())
     }
 }

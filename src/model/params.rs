@@ -186,6 +186,23 @@ pub enum ParamError {
     NotInteger { name: &'static str, value: f64 },
     /// No parameter has this name.
     UnknownName(String),
+    /// The histories these parameters imply need more memory than the budget
+    /// ([`crate::model::budget`]).
+    MemoryBudget {
+        bytes: u64,
+        limit: u64,
+        n_blades: u32,
+        regen_order: u32,
+        angular_nodes: u32,
+    },
+    /// `dt` is at or above the stability limit of the integration scheme for the mode
+    /// named ([`crate::model::stability`]).
+    UnstableStep {
+        dt: f64,
+        max_dt: f64,
+        mode: &'static str,
+        from: &'static str,
+    },
 }
 
 impl fmt::Display for ParamError {
@@ -220,6 +237,32 @@ impl fmt::Display for ParamError {
                 write!(f, "parameter {name} = {value} must be a whole number")
             }
             ParamError::UnknownName(name) => write!(f, "no parameter is named {name:?}"),
+            ParamError::MemoryBudget {
+                bytes,
+                limit,
+                n_blades,
+                regen_order,
+                angular_nodes,
+            } => {
+                let gib = |b: u64| b as f64 / (1u64 << 30) as f64;
+                write!(
+                    f,
+                    "parameters n_blades = {n_blades}, regen_order = {regen_order}, angular_nodes = {angular_nodes} \
+                     need about {:.2} GiB of history, more than the {:.2} GiB a model may hold",
+                    gib(*bytes),
+                    gib(*limit)
+                )
+            }
+            ParamError::UnstableStep {
+                dt,
+                max_dt,
+                mode,
+                from,
+            } => write!(
+                f,
+                "parameter dt = {dt} s is too large for the {mode} mode (set by {from}): the \
+                 integration would be unstable; the largest stable dt is {max_dt:.3e} s"
+            ),
         }
     }
 }
@@ -544,6 +587,7 @@ impl Params {
                 max: 100.0,
             });
         }
-        Ok(())
+        super::budget::check(self)?;
+        super::stability::check(self)
     }
 }

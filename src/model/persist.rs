@@ -4,14 +4,32 @@
 //! (u32: 1 = whole model, 2 = bit-rock interaction alone), payload length (u64), payload
 //! (postcard encoding of the serde value), CRC-32 of everything before it (u32). Floats are
 //! stored bit-exactly, so a restored model steps on bitwise as the original would.
+//!
+//! Decoding is the one validated path for every face (C API handles, FMU states): the CRC
+//! only catches accidents, so crafted bytes are checked as data. A payload longer than the
+//! memory budget is refused before decoding; the decoder itself never reserves more than
+//! the bytes it has read can fill (serde caps its size hints), and trailing bytes are
+//! refused. The decoded value is then checked against the parameters it carries (which
+//! must pass [`crate::model::Params::validate`], memory budget and stability rule
+//! included): every size, index and float, the interaction's copy of the parameters equal
+//! to the model's. Only then are the derived buffers (sized by those checked parameters)
+//! rebuilt.
+//!
+//! Versions: 2 is the current layout; 1 was written by releases up to 1.1, whose layout
+//! is the same as version 2 once the parameters carry `zeta_p` (1.1). A version-1 state
+//! without `zeta_p` (1.0) does not decode as such and is refused as a version mismatch.
 
+use super::budget::MEMORY_LIMIT;
 use serde::{Serialize, de::DeserializeOwned};
 use std::fmt;
 
 /// First bytes of every snapshot.
 pub const MAGIC: &[u8; 8] = b"DBTDSNAP";
-/// Version of the snapshot format; bumped whenever the serialized state changes.
-pub const FORMAT_VERSION: u32 = 1;
+/// Version of the snapshot format; bumped whenever the serialized state changes (2: the
+/// parameters carry `zeta_p`).
+pub const FORMAT_VERSION: u32 = 2;
+/// The oldest version still read (version 1 with `zeta_p`, as written by 1.1).
+pub const OLDEST_VERSION: u32 = 1;
 const HEADER: usize = 8 + 4 + 4 + 8;
 
 /// What a snapshot holds.
@@ -54,7 +72,8 @@ impl fmt::Display for SnapshotError {
             SnapshotError::Version { found, expected } => {
                 write!(
                     f,
-                    "state format version {found} is not the supported version {expected}"
+                    "state format version {found} cannot be read (this library reads versions \
+                     {OLDEST_VERSION} with zeta_p to {expected})"
                 )
             }
             SnapshotError::Kind { found, expected } => {
@@ -82,7 +101,8 @@ pub fn encode<T: Serialize>(kind: SnapshotKind, value: &T) -> Vec<u8> {
     out
 }
 
-/// Decodes a snapshot of `kind`, checking magic, version, kind, length and checksum.
+/// Decodes a snapshot of `kind`, checking magic, version, kind, length and checksum, and
+/// refusing a payload above the memory budget or with bytes after the value.
 pub fn decode<T: DeserializeOwned>(kind: SnapshotKind, bytes: &[u8]) -> Result<T, SnapshotError> {
     if bytes.len() < HEADER + 4 {
         return Err(SnapshotError::Truncated {
@@ -95,7 +115,7 @@ pub fn decode<T: DeserializeOwned>(kind: SnapshotKind, bytes: &[u8]) -> Result<T
     }
     let u32_at = |i: usize| u32::from_le_bytes(bytes[i..i + 4].try_into().expect("4 bytes"));
     let version = u32_at(8);
-    if version != FORMAT_VERSION {
+    if !(OLDEST_VERSION..=FORMAT_VERSION).contains(&version) {
         return Err(SnapshotError::Version {
             found: version,
             expected: FORMAT_VERSION,
@@ -109,6 +129,11 @@ pub fn decode<T: DeserializeOwned>(kind: SnapshotKind, bytes: &[u8]) -> Result<T
         });
     }
     let len = u64::from_le_bytes(bytes[16..24].try_into().expect("8 bytes"));
+    if len > MEMORY_LIMIT {
+        return Err(SnapshotError::Invalid(format!(
+            "payload of {len} bytes exceeds the memory budget of {MEMORY_LIMIT} bytes"
+        )));
+    }
     let needed = (HEADER as u64).saturating_add(len).saturating_add(4);
     if (bytes.len() as u64) != needed {
         return Err(SnapshotError::Truncated {
@@ -120,7 +145,27 @@ pub fn decode<T: DeserializeOwned>(kind: SnapshotKind, bytes: &[u8]) -> Result<T
     if crc32fast::hash(&bytes[..end]) != u32_at(end) {
         return Err(SnapshotError::Checksum);
     }
-    postcard::from_bytes(&bytes[HEADER..end]).map_err(|e| SnapshotError::Invalid(e.to_string()))
+    match decode_payload(&bytes[HEADER..end]) {
+        Err(_) if version < FORMAT_VERSION => Err(SnapshotError::Version {
+            found: version,
+            expected: FORMAT_VERSION,
+        }),
+        r => r,
+    }
+}
+
+/// Decodes a whole payload: an error for bytes that are not one value, or that leave
+/// bytes over.
+pub(crate) fn decode_payload<T: DeserializeOwned>(payload: &[u8]) -> Result<T, SnapshotError> {
+    let (value, rest) =
+        postcard::take_from_bytes(payload).map_err(|e| SnapshotError::Invalid(e.to_string()))?;
+    if !rest.is_empty() {
+        return Err(SnapshotError::Invalid(format!(
+            "{} bytes after the end of the state",
+            rest.len()
+        )));
+    }
+    Ok(value)
 }
 
 /// Reads the declared total length of a snapshot from its header (for importers that
@@ -133,6 +178,27 @@ pub fn declared_len(bytes: &[u8]) -> Option<usize> {
     usize::try_from(len).ok()?.checked_add(HEADER + 4)
 }
 
+/// Runs a load; a state of an older version that does not decode to a valid value is
+/// reported as a version mismatch (its layout is not the one read), not as invalid data.
+fn old_version_as_such<T>(
+    bytes: &[u8],
+    load: impl FnOnce() -> Result<T, SnapshotError>,
+) -> Result<T, SnapshotError> {
+    match load() {
+        Err(SnapshotError::Invalid(_))
+            if bytes.len() >= 12
+                && u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"))
+                    < FORMAT_VERSION =>
+        {
+            Err(SnapshotError::Version {
+                found: u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes")),
+                expected: FORMAT_VERSION,
+            })
+        }
+        r => r,
+    }
+}
+
 impl crate::model::Model {
     /// The whole state as a versioned snapshot.
     pub fn save_state(&self) -> Vec<u8> {
@@ -141,12 +207,15 @@ impl crate::model::Model {
 
     /// A model from a snapshot made by [`crate::model::Model::save_state`].
     pub fn load_state(bytes: &[u8]) -> Result<Self, SnapshotError> {
-        let mut m: Self = decode(SnapshotKind::Model, bytes)?;
-        m.params()
-            .validate()
-            .map_err(|e| SnapshotError::Invalid(e.to_string()))?;
-        m.rebuild();
-        Ok(m)
+        old_version_as_such(bytes, || {
+            let mut m: Self = decode(SnapshotKind::Model, bytes)?;
+            m.params()
+                .validate()
+                .map_err(|e| SnapshotError::Invalid(e.to_string()))?;
+            m.check().map_err(SnapshotError::Invalid)?;
+            m.rebuild();
+            Ok(m)
+        })
     }
 }
 
@@ -158,11 +227,14 @@ impl crate::model::BitRock {
 
     /// An interaction from a snapshot made by [`crate::model::BitRock::save_state`].
     pub fn load_state(bytes: &[u8]) -> Result<Self, SnapshotError> {
-        let mut b: Self = decode(SnapshotKind::BitRock, bytes)?;
-        b.params()
-            .validate()
-            .map_err(|e| SnapshotError::Invalid(e.to_string()))?;
-        b.rebuild();
-        Ok(b)
+        old_version_as_such(bytes, || {
+            let mut b: Self = decode(SnapshotKind::BitRock, bytes)?;
+            let p = *b.params();
+            p.validate()
+                .map_err(|e| SnapshotError::Invalid(e.to_string()))?;
+            b.check(&p).map_err(SnapshotError::Invalid)?;
+            b.rebuild();
+            Ok(b)
+        })
     }
 }

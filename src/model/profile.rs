@@ -69,4 +69,27 @@ impl AxialProfile {
     pub fn memory_bytes(&self) -> usize {
         self.u.capacity() * std::mem::size_of::<f64>()
     }
+
+    /// Checks a restored profile against the parameters: grid, blade count, one finite
+    /// height per node.
+    pub(crate) fn check(&self, p: &super::params::Params) -> Result<(), String> {
+        self.grid.check(p.angular_nodes, p.n_blades)?;
+        if self.n_blades != p.n_blades as i64 {
+            return Err(format!(
+                "axial profile is for {} blades, not n_blades = {}",
+                self.n_blades, p.n_blades
+            ));
+        }
+        if self.u.len() != self.grid.per_rev as usize {
+            return Err(format!(
+                "axial profile holds {} heights, not angular_nodes = {}",
+                self.u.len(),
+                p.angular_nodes
+            ));
+        }
+        if let Some(i) = self.u.iter().position(|u| !u.is_finite()) {
+            return Err(format!("axial profile height {i} is {}", self.u[i]));
+        }
+        Ok(())
+    }
 }

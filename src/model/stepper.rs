@@ -499,4 +499,60 @@ impl Model {
     pub fn memory_bytes(&self) -> usize {
         std::mem::size_of::<Model>() + self.bit.memory_bytes()
     }
+
+    /// Checks a restored model whose parameters are validated, before anything is
+    /// derived from it: the bit-rock interaction against the model's parameters, every
+    /// state, input and clock value finite, the rotation angle within the node range, the
+    /// bit centre within half the bit radius (as every step leaves it), the contact mask
+    /// within the blade count.
+    pub(crate) fn check(&self) -> Result<(), String> {
+        let p = &self.params;
+        self.bit.check(p)?;
+        let k = &self.state.kin;
+        let values = [
+            ("x", k.x),
+            ("y", k.y),
+            ("z", k.z),
+            ("theta", k.theta),
+            ("vx", k.vx),
+            ("vy", k.vy),
+            ("vz", k.vz),
+            ("omega", k.omega),
+            ("top-drive angle", self.state.phi),
+            ("hook position", self.state.z_hook),
+            ("input omega0", self.inputs.omega0),
+            ("input v0", self.inputs.v0),
+            ("input w0", self.inputs.w0),
+            ("input omega0 rate", self.inputs.rates[0]),
+            ("input v0 rate", self.inputs.rates[1]),
+            ("input w0 rate", self.inputs.rates[2]),
+            ("input reference time", self.inputs.t_ref),
+            ("start time", self.clock.start),
+            ("partial steps", self.clock.extra),
+            ("time", self.time()),
+        ];
+        if let Some((name, v)) = values.iter().find(|(_, v)| !v.is_finite()) {
+            return Err(format!("{name} is {v}, not a finite number"));
+        }
+        let nodes = k.theta / (std::f64::consts::TAU / p.angular_nodes as f64);
+        if nodes.abs() > super::nodes::MAX_NODE as f64 {
+            return Err(format!("rotation angle {} rad is out of range", k.theta));
+        }
+        if k.x * k.x + k.y * k.y > 0.25 * p.r * p.r {
+            return Err(format!(
+                "bit centre ({}, {}) m lies beyond half the bit radius",
+                k.x, k.y
+            ));
+        }
+        if self.clock.extra < 0.0 {
+            return Err(format!("partial steps sum to {} s", self.clock.extra));
+        }
+        if p.n_blades < 32 && self.in_contact >> p.n_blades != 0 {
+            return Err(format!(
+                "contact mask {:#x} names blades beyond n_blades = {}",
+                self.in_contact, p.n_blades
+            ));
+        }
+        Ok(())
+    }
 }

@@ -1,5 +1,6 @@
 /* Every error path of the C API returns its status and a message, never crashes. */
 #include <math.h>
+#include <stddef.h>
 
 #include "check.h"
 
@@ -15,7 +16,7 @@ static dbtd_params defaults(void) {
 static void check_version_and_messages(void) {
     CHECK(dbtd_version() == DBTD_VERSION);
     CHECK(dbtd_version() / 1000000 == DBTD_VERSION_MAJOR);
-    CHECK(strncmp(dbtd_version_string(), "1.1.0", 5) == 0);
+    CHECK(strncmp(dbtd_version_string(), "1.2.0", 5) == 0);
     CHECK(strcmp(dbtd_status_name(DBTD_STATUS_OK), "DBTD_STATUS_OK") == 0);
     CHECK(strcmp(dbtd_status_name(DBTD_STATUS_PANIC), "DBTD_STATUS_PANIC") == 0);
     CHECK(strcmp(dbtd_status_name(999), "DBTD_STATUS_UNKNOWN") == 0);
@@ -51,7 +52,10 @@ static void check_struct_sizes(void) {
     dbtd_params q = p;
     q.struct_size = 0;
     CHECK_ERROR(dbtd_params_validate(&q), DBTD_STATUS_WRONG_STRUCT_SIZE, "struct_size");
-    q.struct_size = sizeof q - 8;
+    /* The 1.0 layout (without zeta_p) is accepted (tests/c/abi_1_0.c); less is not. */
+    q.struct_size = offsetof(dbtd_params, zeta_p);
+    CHECK_OK(dbtd_params_validate(&q));
+    q.struct_size = offsetof(dbtd_params, zeta_p) - 8;
     CHECK_ERROR(dbtd_params_validate(&q), DBTD_STATUS_WRONG_STRUCT_SIZE, "dbtd_params");
     q.struct_size = 5000;
     CHECK_ERROR(dbtd_params_default(&q), DBTD_STATUS_WRONG_STRUCT_SIZE, "4096");
@@ -294,21 +298,32 @@ static void check_stepping(void) {
     CHECK_ERROR(dbtd_model_set_inputs(m, p.omega0, INFINITY, p.w0), DBTD_STATUS_NOT_FINITE, "v0");
     CHECK_ERROR(dbtd_model_set_inputs(m, p.omega0, p.v0, -INFINITY), DBTD_STATUS_NOT_FINITE, "w0");
 
-    /* A step that would overflow the state is refused and the model kept as it was. */
+    /* Absurd inputs are refused (and the inputs kept): they would only make infinities. */
+    CHECK_ERROR(dbtd_model_set_inputs(m, 1e308, 0.0, p.w0), DBTD_STATUS_INVALID_ARGUMENT, "omega0");
+    CHECK_ERROR(dbtd_model_set_inputs(m, p.omega0, -2.0, p.w0), DBTD_STATUS_INVALID_ARGUMENT, "v0");
+    CHECK_ERROR(dbtd_model_set_inputs(m, p.omega0, p.v0, 1e308), DBTD_STATUS_INVALID_ARGUMENT, "w0");
+
+    /* A step that would overflow the state is refused and the model kept as it was:
+       full reverse speed under the heaviest weight throws the bit sideways. */
     dbtd_model *spare = NULL;
     CHECK_OK(dbtd_model_clone(m, &spare));
     dbtd_outputs before = {.struct_size = sizeof before}, after = {.struct_size = sizeof after};
+    CHECK_OK(dbtd_model_set_inputs(m, -100.0, 1.0, 1e7));
     CHECK_OK(dbtd_model_outputs(m, &before));
-    CHECK_OK(dbtd_model_set_inputs(m, 1e308, 0.0, p.w0));
     CHECK_ERROR(dbtd_model_advance(m, 10.0), DBTD_STATUS_STEP_FAILED, "non-finite");
     CHECK_OK(dbtd_model_outputs(m, &after));
-    CHECK(after.time == before.time && after.z == before.z && after.theta == before.theta);
+    CHECK(after.time > before.time && after.time < before.time + 10.0);
+    CHECK(isfinite(after.top_torque) && isfinite(after.fx));
+    dbtd_outputs again = {.struct_size = sizeof again};
     CHECK_STATUS(dbtd_model_advance(m, 1.0), DBTD_STATUS_STEP_FAILED);
+    CHECK_OK(dbtd_model_outputs(m, &again));
+    CHECK(again.time == after.time && again.z == after.z && again.theta == after.theta);
     /* A weight on bit that throws the bit down without bound is an axial runaway. */
-    CHECK_OK(dbtd_model_set_inputs(spare, p.omega0, p.v0, 1e308));
+    CHECK_OK(dbtd_model_set_inputs(spare, 0.0, 1.0, 1e7));
+    CHECK_OK(dbtd_model_outputs(spare, &before));
     CHECK_ERROR(dbtd_model_advance(spare, 10.0), DBTD_STATUS_AXIAL_RUNAWAY, "axial spring");
     CHECK_OK(dbtd_model_outputs(spare, &after));
-    CHECK(after.time == before.time && after.z == before.z);
+    CHECK(after.time > before.time && isfinite(after.z));
     dbtd_model_free(spare);
 
     /* Per-blade depths: too small a buffer reports the count. */

@@ -1,0 +1,190 @@
+//! The limits that validation and the C API enforce: the memory budget of a parameter
+//! set, the stability rule for dt, the index functions' arguments, the C API's inputs
+//! and outputs. Each case reproduced a failure (an abort, a hang-like run, or nonsense
+//! reported as success) before these limits.
+
+use dbtd::capi::dbtd_status;
+use dbtd::capi::indices::{dbtd_lvii, dbtd_stick_slip, dbtd_stick_slip_indices};
+use dbtd::capi::model::*;
+use dbtd::capi::params::{dbtd_params, dbtd_params_default, dbtd_params_set};
+use dbtd::model::{Model, ParamError, Params, stability};
+use std::ffi::CString;
+use std::process::Command;
+
+fn c_defaults() -> dbtd_params {
+    // SAFETY: zeroed is a valid dbtd_params (numbers only).
+    let mut c: dbtd_params = unsafe { std::mem::zeroed() };
+    c.struct_size = std::mem::size_of::<dbtd_params>();
+    // SAFETY: a local struct with its size set.
+    assert_eq!(unsafe { dbtd_params_default(&mut c) }, dbtd_status::Ok);
+    c
+}
+
+fn set(c: &mut dbtd_params, name: &str, v: f64) {
+    let n = CString::new(name).unwrap();
+    // SAFETY: a local struct and a NUL-terminated name.
+    assert_eq!(
+        unsafe { dbtd_params_set(c, n.as_ptr(), v) },
+        dbtd_status::Ok
+    );
+}
+
+fn create(c: &dbtd_params) -> (dbtd_status, *mut dbtd_model) {
+    let mut h = std::ptr::null_mut();
+    // SAFETY: valid pointers.
+    let s = unsafe { dbtd_model_create(c, &mut h) };
+    (s, h)
+}
+
+fn last_error() -> String {
+    // SAFETY: always a valid NUL-terminated string.
+    unsafe { std::ffi::CStr::from_ptr(dbtd::capi::dbtd_last_error_message()) }
+        .to_string_lossy()
+        .into_owned()
+}
+
+#[test]
+fn parameters_that_would_exhaust_memory_are_refused_by_name() {
+    let p = Params {
+        n_blades: 1,
+        regen_order: 1000,
+        angular_nodes: 1_000_000,
+        ..Params::default()
+    };
+    let e = p.validate().unwrap_err();
+    assert!(matches!(e, ParamError::MemoryBudget { .. }), "{e:?}");
+    assert!(Model::new(p).is_err());
+    let mut c = c_defaults();
+    set(&mut c, "n_blades", 1.0);
+    set(&mut c, "regen_order", 1000.0);
+    set(&mut c, "angular_nodes", 1e6);
+    let (s, h) = create(&c);
+    assert_eq!(s, dbtd_status::ParamMemoryBudget);
+    assert!(h.is_null());
+    let msg = last_error();
+    assert!(
+        msg.contains("regen_order = 1000") && msg.contains("GiB"),
+        "{msg}"
+    );
+}
+
+#[test]
+fn a_time_step_beyond_the_stability_limit_is_refused_with_the_largest_stable_dt() {
+    for (name, v) in [("c_t", 1e9), ("k_t", 1e300), ("j", 1e-9), ("k_p", 1e13)] {
+        let mut p = Params::default();
+        p.set(name, v).unwrap();
+        let e = p.validate().unwrap_err();
+        let ParamError::UnstableStep { max_dt, .. } = e else {
+            panic!("{name} = {v}: {e:?}")
+        };
+        assert!(max_dt < p.dt, "{name}");
+        // The limit it gives is stable.
+        let ok = Params {
+            dt: 0.9 * max_dt,
+            ..p
+        };
+        if ok.dt > 0.0 {
+            assert!(stability::check(&ok).is_ok(), "{name}: {max_dt}");
+        }
+    }
+    // The defaults, the literal model and the documented examples pass.
+    for p in [
+        Params::default(),
+        Params {
+            zeta_p: 0.0,
+            ..Params::default()
+        },
+        Params {
+            regen_order: 6,
+            ..Params::default()
+        },
+        Params {
+            model: dbtd::model::ModelKind::Rgd,
+            ..Params::default()
+        },
+    ] {
+        p.validate().unwrap();
+    }
+}
+
+#[test]
+fn the_cli_refuses_an_unstable_run() {
+    let out = Command::new(env!("CARGO_BIN_EXE_dbtd"))
+        .args(["simulate", "--duration", "3", "--set", "c_t=1e9", "-q"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success(), "an unstable run exited 0");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("largest stable dt"), "{err}");
+}
+
+fn ssi(omega: &[f64], dt: f64, f: f64, w0: f64) -> (dbtd_status, dbtd_stick_slip) {
+    let mut r = dbtd_stick_slip {
+        struct_size: std::mem::size_of::<dbtd_stick_slip>(),
+        ..Default::default()
+    };
+    // SAFETY: a valid array and struct.
+    let s = unsafe { dbtd_stick_slip_indices(omega.as_ptr(), omega.len(), dt, f, w0, &mut r) };
+    (s, r)
+}
+
+#[test]
+fn index_functions_refuse_what_would_abort_or_mislead() {
+    let w: Vec<f64> = (0..256).map(|i| 4.0 + (i as f64 * 0.3).sin()).collect();
+    // 4e9 Hz over 256 samples once reserved 80 GB; 4e7 Hz gave SSI = -inf.
+    for f in [4e9, 4e7, 501.0] {
+        let (s, _) = ssi(&w, 1e-3, f, 4.0);
+        assert_eq!(s, dbtd_status::InvalidArgument, "f = {f}");
+        assert!(last_error().contains("Nyquist"), "{}", last_error());
+    }
+    let (s, r) = ssi(&w, 1e-3, 500.0, 4.0);
+    assert_eq!(s, dbtd_status::Ok);
+    assert!(r.ssi.is_finite() && r.ssi >= 0.0);
+    // omega0 = 5e-324 gave SSI = inf, omega0 = -1 a negative SSI.
+    assert_eq!(ssi(&w, 1e-3, 5.0, 5e-324).0, dbtd_status::InvalidArgument);
+    assert_eq!(ssi(&w, 1e-3, 5.0, -1.0).0, dbtd_status::InvalidArgument);
+    assert_eq!(ssi(&w, 1e-3, 5.0, 0.0).0, dbtd_status::InvalidArgument);
+    let mut v = f64::NAN;
+    // SAFETY: a valid out-pointer.
+    let s = unsafe { dbtd_lvii(u64::MAX, 5e-324, 5e-324, &mut v) };
+    assert_eq!(s, dbtd_status::InvalidArgument);
+}
+
+#[test]
+fn the_c_api_never_reports_a_non_finite_value_with_ok() {
+    let mut c = c_defaults();
+    set(&mut c, "angular_nodes", 720.0);
+    set(&mut c, "regen_order", 2.0);
+    let (s, h) = create(&c);
+    assert_eq!(s, dbtd_status::Ok);
+    // SAFETY: a live handle.
+    unsafe {
+        assert_eq!(
+            dbtd_model_set_inputs(h, f64::MAX, 0.0, 5e4),
+            dbtd_status::InvalidArgument
+        );
+        assert!(last_error().contains("omega0"));
+        assert_eq!(
+            dbtd_model_set_inputs(h, 4.0, 0.005, f64::MAX),
+            dbtd_status::InvalidArgument
+        );
+        assert_eq!(
+            dbtd_model_set_inputs(h, 4.0, f64::NAN, 5e4),
+            dbtd_status::NotFinite
+        );
+        let mut o = dbtd_outputs {
+            struct_size: std::mem::size_of::<dbtd_outputs>(),
+            ..Default::default()
+        };
+        assert_eq!(dbtd_model_outputs(h, &mut o), dbtd_status::Ok);
+        assert!(o.top_torque.is_finite());
+        dbtd_model_free(h);
+    }
+    // Parameters whose steady start is not finite (a friction coefficient of 1.8e308)
+    // once gave a model with theta = -inf and OK outputs.
+    let mut c = c_defaults();
+    set(&mut c, "mu", f64::MAX);
+    let (s, h) = create(&c);
+    assert!(h.is_null());
+    assert_eq!(s, dbtd_status::OutputNotFinite, "{}", last_error());
+}

@@ -1,0 +1,272 @@
+//! Crafted saved states (valid checksum, hostile content) are refused with a status by
+//! the one validated decode path, whichever face they arrive through, and old format
+//! versions are read or refused with the version status.
+//!
+//! Each case here reproduced a failure: before the validated decoder, the huge grid
+//! aborted the process (a 16 TB allocation), the other crafted states were accepted or
+//! reached a caught panic. `DBTD_WRITE_CORPUS=1` also writes them into
+//! `tests/fuzz/corpus/`, which `tests/fuzz_state.rs` replays.
+
+#[path = "fuzz/postcard_tokens.rs"]
+mod postcard_tokens;
+
+use dbtd::capi::dbtd_status;
+use dbtd::capi::model::{dbtd_model, dbtd_model_free, dbtd_model_from_state};
+use dbtd::model::persist::{FORMAT_VERSION, MAGIC};
+use dbtd::model::{BitRock, Model, Params, SnapshotError};
+use postcard_tokens::{Tok, emit, tokens};
+use std::path::Path;
+
+fn small() -> Params {
+    Params {
+        angular_nodes: 720,
+        regen_order: 2,
+        ..Params::default()
+    }
+}
+
+fn model() -> Model {
+    let mut m = Model::new(small()).unwrap();
+    m.advance(0.3).unwrap();
+    m
+}
+
+fn wrap(kind: u32, version: u32, payload: &[u8]) -> Vec<u8> {
+    let mut out = Vec::new();
+    out.extend_from_slice(MAGIC);
+    out.extend_from_slice(&version.to_le_bytes());
+    out.extend_from_slice(&kind.to_le_bytes());
+    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    out.extend_from_slice(payload);
+    let crc = crc32fast::hash(&out);
+    out.extend_from_slice(&crc.to_le_bytes());
+    out
+}
+
+/// Positions of the tokens equal to `t`.
+fn find(toks: &[Tok], t: Tok) -> Vec<usize> {
+    (0..toks.len()).filter(|&i| toks[i] == t).collect()
+}
+
+fn corpus(name: &str, bytes: &[u8]) {
+    if std::env::var_os("DBTD_WRITE_CORPUS").is_some() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fuzz/corpus");
+        std::fs::create_dir_all(&dir).unwrap();
+        std::fs::write(dir.join(name), bytes).unwrap();
+    }
+}
+
+/// The model state is refused by the core and by the C API with STATE_INVALID and a
+/// message containing `needle`.
+fn refused(name: &str, bytes: &[u8], needle: &str) {
+    corpus(name, bytes);
+    let e = Model::load_state(bytes).unwrap_err();
+    assert!(matches!(e, SnapshotError::Invalid(_)), "{name}: {e:?}");
+    assert!(e.to_string().contains(needle), "{name}: {e}");
+    let mut h: *mut dbtd_model = std::ptr::null_mut();
+    // SAFETY: a valid buffer and out-pointer.
+    let s = unsafe { dbtd_model_from_state(bytes.as_ptr(), bytes.len(), &mut h) };
+    assert_eq!(s, dbtd_status::StateInvalid, "{name}");
+    assert!(h.is_null());
+}
+
+#[test]
+fn a_huge_angle_grid_is_refused_before_anything_is_allocated() {
+    let m = model();
+    let mut toks = tokens(&m);
+    // The grids of the profile and of the lateral history hold per_rev = 720.
+    let at = find(&toks, Tok::SInt(720));
+    assert_eq!(at.len(), 2, "{at:?}");
+    toks[at[1]] = Tok::SInt(1 << 40);
+    refused(
+        "model-lateral-grid-2e40-refuse.bin",
+        &wrap(1, FORMAT_VERSION, &emit(&toks)),
+        "angle grid",
+    );
+    let mut toks = tokens(&m);
+    toks[at[0]] = Tok::SInt(1 << 40);
+    refused(
+        "model-profile-grid-2e40-refuse.bin",
+        &wrap(1, FORMAT_VERSION, &emit(&toks)),
+        "angle grid",
+    );
+}
+
+#[test]
+fn the_bit_rock_copy_of_the_parameters_must_equal_the_model_s() {
+    let m = model();
+    let mut toks = tokens(&m);
+    // eps and sigma are both 3e7: the model's copy first, then the interaction's.
+    let at = find(&toks, Tok::F64(30e6));
+    assert_eq!(at.len(), 4, "{at:?}");
+    toks[at[2]] = Tok::F64(1e8);
+    refused(
+        "model-bitrock-eps-1e8-refuse.bin",
+        &wrap(1, FORMAT_VERSION, &emit(&toks)),
+        "copy of the parameters",
+    );
+}
+
+#[test]
+fn trailing_bytes_are_refused() {
+    let m = model();
+    let mut payload = postcard::to_stdvec(&m).unwrap();
+    payload.extend_from_slice(&[0, 1, 2]);
+    refused(
+        "model-trailing-bytes-refuse.bin",
+        &wrap(1, FORMAT_VERSION, &payload),
+        "after the end",
+    );
+}
+
+#[test]
+fn non_finite_kinematics_inputs_and_history_are_refused() {
+    let m = model();
+    let base = tokens(&m);
+    let k = m.state().kin;
+    // The first token equal to a state value is that value (the parameters come first
+    // and hold none of these).
+    let cases = [
+        (
+            "model-nan-theta-refuse.bin",
+            Tok::F64(k.theta),
+            f64::NAN,
+            "theta",
+        ),
+        (
+            "model-inf-omega-refuse.bin",
+            Tok::F64(k.omega),
+            f64::INFINITY,
+            "omega",
+        ),
+        (
+            "model-nan-input-w0-refuse.bin",
+            Tok::F64(m.inputs().w0),
+            f64::NAN,
+            "w0",
+        ),
+    ];
+    for (name, t, v, needle) in cases {
+        let mut toks = base.clone();
+        let first = toks.iter().position(|x| *x == t).unwrap();
+        let first = if needle == "w0" {
+            // w0 is also a parameter: its occurrences are the model's parameters, the
+            // inputs, the interaction's parameters.
+            find(&toks, t)[1]
+        } else {
+            first
+        };
+        toks[first] = Tok::F64(v);
+        refused(name, &wrap(1, FORMAT_VERSION, &emit(&toks)), needle);
+    }
+    // A profile height: the first float after the profile's length token.
+    let per_rev = find(&base, Tok::SInt(720))[0];
+    let len = (per_rev..base.len())
+        .find(|&i| base[i] == Tok::Len(720))
+        .unwrap();
+    let mut toks = base.clone();
+    toks[len + 5] = Tok::F64(f64::NAN);
+    refused(
+        "model-nan-profile-height-refuse.bin",
+        &wrap(1, FORMAT_VERSION, &emit(&toks)),
+        "profile height",
+    );
+    // One height too few: the count no longer matches angular_nodes.
+    let mut toks = base.clone();
+    toks[len] = Tok::Len(719);
+    toks.remove(len + 1);
+    refused(
+        "model-short-profile-refuse.bin",
+        &wrap(1, FORMAT_VERSION, &emit(&toks)),
+        "heights",
+    );
+}
+
+#[test]
+fn a_ring_index_out_of_range_is_refused() {
+    let m = model();
+    let mut toks = tokens(&m);
+    // The lateral history's ring capacity: lag_max + per_blade + 4 with per_blade = 180,
+    // s = 2: 2 * 180 + 90 + 184 = 634.
+    let at = find(&toks, Tok::SInt(634));
+    assert_eq!(at.len(), 1, "{at:?}");
+    toks[at[0]] = Tok::SInt(1);
+    refused(
+        "model-lateral-ring-cap-refuse.bin",
+        &wrap(1, FORMAT_VERSION, &emit(&toks)),
+        "sizes",
+    );
+}
+
+#[test]
+fn a_crafted_bit_rock_state_is_refused_by_its_handle() {
+    let m = model();
+    let b = m.bit_rock();
+    let mut toks = tokens(b);
+    let at = find(&toks, Tok::SInt(720));
+    toks[at[1]] = Tok::SInt(1 << 40);
+    let bytes = wrap(2, FORMAT_VERSION, &emit(&toks));
+    corpus("bitrock-lateral-grid-2e40-refuse.bin", &bytes);
+    let e = BitRock::load_state(&bytes).unwrap_err();
+    assert!(e.to_string().contains("angle grid"), "{e}");
+}
+
+#[test]
+fn old_versions_are_read_or_refused_with_the_version_status() {
+    let m = model();
+    let payload = postcard::to_stdvec(&m).unwrap();
+    // Version 1 as 1.1 wrote it (with zeta_p): read, the same model.
+    let v1 = wrap(1, 1, &payload);
+    let back = Model::load_state(&v1).unwrap();
+    assert_eq!(back.save_state(), m.save_state());
+    // Version 1 as 1.0 wrote it: the parameters end before zeta_p (the last 8 bytes of
+    // their encoding).
+    let p_len = postcard::to_stdvec(m.params()).unwrap().len();
+    let mut old = payload[..p_len - 8].to_vec();
+    // The interaction's copy of the parameters lacks it too.
+    let rest = &payload[p_len..];
+    let b_at = rest
+        .windows(p_len)
+        .position(|w| w == &payload[..p_len])
+        .expect("the interaction carries the same parameters");
+    old.extend_from_slice(&rest[..b_at]);
+    old.extend_from_slice(&rest[b_at..b_at + p_len - 8]);
+    old.extend_from_slice(&rest[b_at + p_len..]);
+    let v1_0 = wrap(1, 1, &old);
+    corpus("model-version-1-0-refuse.bin", &v1_0);
+    let e = Model::load_state(&v1_0).unwrap_err();
+    assert!(
+        matches!(e, SnapshotError::Version { found: 1, .. }),
+        "{e:?}"
+    );
+    let mut h: *mut dbtd_model = std::ptr::null_mut();
+    // SAFETY: a valid buffer and out-pointer.
+    let s = unsafe { dbtd_model_from_state(v1_0.as_ptr(), v1_0.len(), &mut h) };
+    assert_eq!(s, dbtd_status::StateVersion);
+    // A future version is refused with the version status too.
+    let v9 = wrap(1, FORMAT_VERSION + 1, &payload);
+    assert!(matches!(
+        Model::load_state(&v9).unwrap_err(),
+        SnapshotError::Version { .. }
+    ));
+    // What this library writes is the current version, and reads back.
+    assert_eq!(&m.save_state()[8..12], &FORMAT_VERSION.to_le_bytes());
+    assert_eq!(FORMAT_VERSION, 2);
+    // SAFETY: a valid buffer and out-pointer.
+    let s = unsafe {
+        let bytes = m.save_state();
+        dbtd_model_from_state(bytes.as_ptr(), bytes.len(), &mut h)
+    };
+    assert_eq!(s, dbtd_status::Ok);
+    // SAFETY: owned here.
+    unsafe { dbtd_model_free(h) };
+}
+
+#[test]
+fn a_payload_above_the_memory_budget_is_refused_from_its_header() {
+    let m = model();
+    let mut bytes = m.save_state();
+    bytes[16..24].copy_from_slice(&(4u64 << 30).to_le_bytes());
+    let e = Model::load_state(&bytes).unwrap_err();
+    assert!(e.to_string().contains("memory budget"), "{e}");
+}
