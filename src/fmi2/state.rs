@@ -181,17 +181,19 @@ fn check_sim(sim: &Sim) -> Result<(), String> {
     let differ = || "FMU state: the model's parameters differ from the instance's".to_string();
     match sim {
         Sim::Dbtd(s) => {
-            if let Some(m) = &s.model {
-                if !same_params(m.params(), &s.params) {
-                    return Err(differ());
-                }
+            if s.model
+                .as_ref()
+                .is_some_and(|m| !same_params(m.params(), &s.params))
+            {
+                return Err(differ());
             }
         }
         Sim::BitRock(s) => {
-            if let Some(b) = &s.bit {
-                if !same_params(b.params(), &s.params) {
-                    return Err(differ());
-                }
+            if s.bit
+                .as_ref()
+                .is_some_and(|b| !same_params(b.params(), &s.params))
+            {
+                return Err(differ());
             }
             let a = &s.anchor;
             let anchor = [a.x, a.y, a.z, a.theta, a.vx, a.vy, a.vz, a.omega];

@@ -113,10 +113,13 @@ mod tests {
     /// Steps one linear mode by the stepper's scheme and returns the amplitude growth.
     fn growth(mode: &Mode, h: f64, steps: usize) -> f64 {
         let (w2, g) = (mode.stiffness / mode.inertia, mode.damping / mode.inertia);
-        let (mut q, mut v) = (1.0f64, 0.0f64);
+        let (mut q, mut v) = (1.0f64, 1.0f64);
         for _ in 0..steps {
             v += h * (-g * v - w2 * q);
             q += h * v;
+            if !(q.abs() < 1e100 && v.abs() < 1e100) {
+                return f64::INFINITY;
+            }
         }
         q.hypot(v / w2.sqrt().max(1.0))
     }

@@ -311,13 +311,15 @@ static void check_stepping(void) {
     CHECK_OK(dbtd_model_set_inputs(m, -100.0, 1.0, 1e7));
     CHECK_OK(dbtd_model_outputs(m, &before));
     CHECK_ERROR(dbtd_model_advance(m, 10.0), DBTD_STATUS_STEP_FAILED, "non-finite");
-    CHECK_OK(dbtd_model_outputs(m, &after));
-    CHECK(after.time > before.time && after.time < before.time + 10.0);
-    CHECK(isfinite(after.top_torque) && isfinite(after.fx));
-    dbtd_outputs again = {.struct_size = sizeof again};
+    /* The state kept is the last with finite kinematics; its forces are not finite, and
+       outputs says so instead of returning NaN with OK. */
+    double t_fail = 0.0, t_again = 0.0;
+    CHECK_OK(dbtd_model_time(m, &t_fail));
+    CHECK(t_fail > before.time && t_fail < before.time + 10.0);
+    CHECK_ERROR(dbtd_model_outputs(m, &after), DBTD_STATUS_OUTPUT_NOT_FINITE, "would be");
     CHECK_STATUS(dbtd_model_advance(m, 1.0), DBTD_STATUS_STEP_FAILED);
-    CHECK_OK(dbtd_model_outputs(m, &again));
-    CHECK(again.time == after.time && again.z == after.z && again.theta == after.theta);
+    CHECK_OK(dbtd_model_time(m, &t_again));
+    CHECK(t_again == t_fail);
     /* A weight on bit that throws the bit down without bound is an axial runaway. */
     CHECK_OK(dbtd_model_set_inputs(spare, 0.0, 1.0, 1e7));
     CHECK_OK(dbtd_model_outputs(spare, &before));
@@ -407,9 +409,10 @@ static void check_states(void) {
     state[0] = 'X';
     CHECK_ERROR(dbtd_model_restore_state(m, state, size), DBTD_STATUS_STATE_BAD_MAGIC, "magic");
     state[0] = 'D';
+    uint8_t version = state[8];
     state[8] = 99; /* format version */
     CHECK_ERROR(dbtd_model_restore_state(m, state, size), DBTD_STATUS_STATE_VERSION, "version");
-    state[8] = 1;
+    state[8] = version;
     CHECK_OK(dbtd_model_outputs(m, &now));
     CHECK(memcmp(&ref, &now, sizeof ref) == 0);
 
