@@ -135,7 +135,7 @@ fn main() {
     );
     println!("  core advance_to + outputs   {:8.3} us/step", per(core));
     println!(
-        "  fmi2DoStep                  {:8.3} us/step  (overhead {:+.3} us, {:+.1}%)",
+        "  fmi2DoStep                  {:8.3} us/step  (overhead {:+.3} us, {:+.1}%; target < 1 us)",
         per(fmi),
         per(fmi - core),
         100.0 * (fmi - core) / core

@@ -40,14 +40,25 @@ fn peak_rss_kib() -> u64 {
         .unwrap_or(0)
 }
 
+/// Wall seconds for `seconds` more simulated time of an existing model.
+fn time_more(m: &mut Model, seconds: f64) -> f64 {
+    let steps = (seconds / m.params().dt).round() as u64;
+    let t = Instant::now();
+    for _ in 0..steps {
+        m.step().unwrap();
+    }
+    t.elapsed().as_secs_f64()
+}
+
 fn main() {
     let quick = std::env::args().any(|a| a == "quick");
     let sim = if quick { 5.0 } else { 20.0 };
     println!("== throughput: dt = 0.0002 s, s = 12, {sim} s simulated per case ==");
     println!(
-        "{:<6} {:>6} {:>12} {:>14} {:>10}",
-        "model", "r/min", "ns/step", "x real time", "target"
+        "{:<6} {:>6} {:>12} {:>14} {:>10} {:>6}",
+        "model", "r/min", "ns/step", "x real time", "target", "met"
     );
+    let mut default_120 = f64::NAN;
     for model in [ModelKind::Dbtd, ModelKind::Rgd] {
         for rpm in [40.0, 120.0, 270.0] {
             let p = params(model, rpm, 12);
@@ -58,15 +69,78 @@ fn main() {
             } else {
                 5000.0
             };
+            if model == ModelKind::Dbtd && rpm == 120.0 {
+                default_120 = wall * 1e9 / steps;
+            }
             println!(
-                "{:<6} {:>6} {:>12.1} {:>14.0} {:>10}",
+                "{:<6} {:>6} {:>12.1} {:>14.0} {:>10} {:>6}",
                 format!("{model:?}"),
                 rpm,
                 wall * 1e9 / steps,
                 sim / wall,
-                target
+                target,
+                if sim / wall >= target { "yes" } else { "no" }
             );
         }
+    }
+
+    println!(
+        "\n== state independence (DBTD, s = 12): slow states against the 120 r/min default =="
+    );
+    println!(
+        "{:<44} {:>10} {:>14} {:>8}",
+        "state", "ns/step", "/ 120 default", "target"
+    );
+    let centred = Params {
+        x0: 0.0,
+        y0: 0.0,
+        ..params(ModelKind::Dbtd, 120.0, 12)
+    };
+    let mut m = Model::new(centred).unwrap();
+    let wall = time_more(&mut m, sim);
+    let ns = wall * 1e9 / (sim / centred.dt);
+    println!(
+        "{:<44} {:>10.1} {:>14.2} {:>8}",
+        "120 r/min, centred bit (every pass one circle)",
+        ns,
+        ns / default_120,
+        "<= 1.5"
+    );
+    let p40 = params(ModelKind::Dbtd, 40.0, 12);
+    let mut m = Model::new(p40).unwrap();
+    m.advance(sim).unwrap();
+    let wall = time_more(&mut m, sim);
+    let ns = wall * 1e9 / (sim / p40.dt);
+    println!(
+        "{:<44} {:>10.1} {:>14.2} {:>8}",
+        format!("40 r/min, stick-slip excursions after {sim} s"),
+        ns,
+        ns / default_120,
+        "<= 1.5"
+    );
+
+    println!("\n== whole step against regeneration order s (DBTD, 120 r/min, {sim} s) ==");
+    println!(
+        "{:>4} {:>10} {:>12} {:>8}",
+        "s", "ns/step", "/ fastest", "target"
+    );
+    let per_s: Vec<(u32, f64)> = [3u32, 12, 48]
+        .iter()
+        .map(|&s| {
+            let p = params(ModelKind::Dbtd, 120.0, s);
+            let (wall, _) = time_run(p, sim);
+            (s, wall * 1e9 / (sim / p.dt))
+        })
+        .collect();
+    let fastest = per_s.iter().map(|x| x.1).fold(f64::INFINITY, f64::min);
+    for (s, ns) in &per_s {
+        println!(
+            "{:>4} {:>10.1} {:>12.2} {:>8}",
+            s,
+            ns,
+            ns / fastest,
+            "<= 1.5"
+        );
     }
 
     println!("\n== scaling with simulated time: DBTD, 120 r/min ==");

@@ -241,7 +241,16 @@ pub fn simulate(
     let (t0, z0) = window_z0.unwrap_or((end.time, end.kin.z));
     let window = end.time - t0;
     let mean = |v: f64| if window > 0.0 { v / window } else { 0.0 };
-    let f_t = indices::dominant_frequency(&series.omega, series.dt);
+    // The spectra use the latest samples of a fast FFT length (at most a few samples fewer
+    // than the window: 90,001 samples, a prime, become 90,000), with one planner.
+    let fast = indices::fast_len(series.omega.len());
+    let mut planner = rustfft::FftPlanner::new();
+    let dt_sample = series.dt;
+    let mut spectrum_peak = |v: &[f64]| {
+        let latest = &v[v.len() - fast.min(v.len())..];
+        indices::dominant_frequency_with(&mut planner, latest, dt_sample)
+    };
+    let f_t = spectrum_peak(&series.omega);
     let cycles = Cycles::new(&series.omega, series.dt, f_t);
     let events = end.contact_events - events_at_window.unwrap_or(end.contact_events);
     let (whirl, whirl_turns) = indices::whirl(&series.x, &series.y, params.omega0);
@@ -274,8 +283,8 @@ pub fn simulate(
         lvii: indices::lvii(events, window, f_t),
         contact_events: events,
         f_torsional_hz: f_t,
-        f_axial_hz: indices::dominant_frequency(&series.vz, series.dt),
-        f_lateral_hz: indices::dominant_frequency(&series.vx, series.dt),
+        f_axial_hz: spectrum_peak(&series.vz),
+        f_lateral_hz: spectrum_peak(&series.vx),
         whirl,
         whirl_turns,
         max_lateral_mm: max_lateral * 1e3,

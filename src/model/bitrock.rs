@@ -4,7 +4,7 @@
 //! This is what BitRock.fmu and the C API's bit-rock handle wrap for a drill-string model
 //! that owns the bit's motion; [`crate::model::Model`] composes it with the lumped string.
 
-use super::contact::{Contact, Kinematics};
+use super::contact::{AxialBlade, Contact, Kinematics, penalty_damping};
 use super::delay::DelayLine;
 use super::lateral::LateralHistory;
 use super::nodes::AngleGrid;
@@ -135,11 +135,7 @@ impl BitRock {
         let mut d_a = [0.0; MAX_BLADES];
         let mut d_l = [f64::NEG_INFINITY; MAX_BLADES];
         match &self.axial {
-            AxialHistory::Profile(u) => {
-                for (i, d) in d_a.iter_mut().enumerate().take(n) {
-                    *d = u.depth(kin.theta, kin.z, i);
-                }
-            }
+            AxialHistory::Profile(u) => u.depths(kin.theta, kin.z, &mut d_a[..n]),
             AxialHistory::Delay(line) => {
                 let d = kin.z - line.delayed_z(kin.theta);
                 d_a[..n].fill(d);
@@ -155,32 +151,39 @@ impl BitRock {
         Contact::evaluate(&self.params, kin, &dirs[..n], &d_a, &d_l)
     }
 
+    /// [`Self::evaluate`] written into `out` (no copy of the result on the RGD path).
+    #[inline]
+    pub fn evaluate_into(&self, kin: &Kinematics, out: &mut Contact) {
+        match &self.axial {
+            AxialHistory::Delay(line) => self.rgd_into(kin, kin.z - line.delayed_z(kin.theta), out),
+            AxialHistory::Profile(_) => *out = self.evaluate(kin),
+        }
+    }
+
     /// RGD: every blade has the depth `d` and the bit does not move sideways, so the law is
     /// that of one blade times N, without lateral forces.
     fn evaluate_rgd(&self, kin: &Kinematics, d: f64) -> Contact {
+        let mut c = Contact::default();
+        self.rgd_into(kin, d, &mut c);
+        c
+    }
+
+    fn rgd_into(&self, kin: &Kinematics, d: f64, c: &mut Contact) {
         let n = self.offsets.len();
-        let mut d_a = [0.0; MAX_BLADES];
-        d_a[..n].fill(d);
-        let one = Contact::evaluate(
-            &self.params,
-            kin,
-            &[[1.0, 0.0]],
-            &d_a,
-            &[f64::NEG_INFINITY; MAX_BLADES],
-        );
-        let k = n as f64;
-        Contact {
+        *c = Contact {
             n,
-            d_a,
-            fz_cut: k * one.fz_cut,
-            fz_pen: k * one.fz_pen,
-            fz_fric: k * one.fz_fric,
-            t_cut: k * one.t_cut,
-            t_fric: k * one.t_fric,
-            ..Contact {
-                d_l: [f64::NEG_INFINITY; MAX_BLADES],
-                ..Contact::default()
-            }
+            d_l: [f64::NEG_INFINITY; MAX_BLADES],
+            ..Contact::default()
+        };
+        c.d_a[..n].fill(d);
+        let p = &self.params;
+        if let Some(a) = AxialBlade::new(p, d, kin.vz, penalty_damping(p)) {
+            let k = n as f64;
+            c.fz_cut = k * a.fz_cut;
+            c.fz_pen = k * a.fz_pen;
+            c.fz_fric = k * a.fz_fric;
+            c.t_cut = k * a.t_cut;
+            c.t_fric = k * a.t_fric;
         }
     }
 

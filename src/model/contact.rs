@@ -103,6 +103,59 @@ fn sign(x: f64) -> f64 {
     }
 }
 
+/// The axial part of one blade's law (Eqs. 2, 3, 8, 9) at axial depth of cut `d_a` (m).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AxialBlade {
+    /// Axial cutting force, N.
+    pub fz_cut: f64,
+    /// Axial penalty force, N.
+    pub fz_pen: f64,
+    /// Axial wear-flat friction force, N.
+    pub fz_fric: f64,
+    /// Cutting torque, N m.
+    pub t_cut: f64,
+    /// Friction torque, N m.
+    pub t_fric: f64,
+    /// Tangential cutting force, N.
+    pub ft_cut: f64,
+    /// Tangential friction force, N.
+    pub ft_fric: f64,
+}
+
+impl AxialBlade {
+    /// The blade's axial law at depth `da` (m), axial speed `vz` (m/s) and penalty damping
+    /// coefficient `c_pen` (N s/m); `None` off bottom (`da < 0`).
+    #[inline]
+    pub fn new(p: &Params, da: f64, vz: f64, c_pen: f64) -> Option<AxialBlade> {
+        if da.is_nan() || da < 0.0 {
+            return None;
+        }
+        let r = p.r;
+        let r2 = r * r;
+        let cut = da.min(p.d_ac);
+        let la = (p.kappa * da).min(p.l_am);
+        Some(AxialBlade {
+            fz_cut: p.zeta * p.eps * r * cut,
+            fz_pen: if da > p.d_ac {
+                (p.k_p * (da - p.d_ac) + c_pen * vz).max(0.0)
+            } else {
+                0.0
+            },
+            fz_fric: r * la * p.sigma,
+            t_cut: 0.5 * p.eps * r2 * cut,
+            t_fric: 0.5 * p.gamma * p.mu * p.sigma * la * r2,
+            ft_cut: p.eps * r * cut,
+            ft_fric: p.gamma * p.mu * p.sigma * la * r,
+        })
+    }
+}
+
+/// Penalty damping coefficient 2 zeta_p sqrt(k_p m), N s/m.
+#[inline]
+pub fn penalty_damping(p: &Params) -> f64 {
+    2.0 * p.zeta_p * (p.k_p * p.m).sqrt()
+}
+
 impl Contact {
     /// Evaluates Eqs. 2-9 for the depths `d_a`, `d_l` of each blade, whose unit radial
     /// directions are `dirs`.
@@ -121,25 +174,19 @@ impl Contact {
             ..Contact::default()
         };
         let r = p.r;
-        let r2 = r * r;
-        let c_pen = 2.0 * p.zeta_p * (p.k_p * p.m).sqrt();
+        let c_pen = penalty_damping(p);
         for (i, e) in dirs.iter().enumerate() {
             let et = [-e[1], e[0]];
             let (mut f_n_fixed, mut f_t_fixed, mut f_n_cut, mut f_t_cut, mut f_t_fric) =
                 (0.0, 0.0, 0.0, 0.0, 0.0);
-            let da = d_a[i];
-            if da >= 0.0 {
-                let cut = da.min(p.d_ac);
-                let la = (p.kappa * da).min(p.l_am);
-                c.fz_cut += p.zeta * p.eps * r * cut;
-                if da > p.d_ac {
-                    c.fz_pen += (p.k_p * (da - p.d_ac) + c_pen * kin.vz).max(0.0);
-                }
-                c.fz_fric += r * la * p.sigma;
-                c.t_cut += 0.5 * p.eps * r2 * cut;
-                c.t_fric += 0.5 * p.gamma * p.mu * p.sigma * la * r2;
-                f_t_cut += p.eps * r * cut;
-                f_t_fric += p.gamma * p.mu * p.sigma * la * r;
+            if let Some(a) = AxialBlade::new(p, d_a[i], kin.vz, c_pen) {
+                c.fz_cut += a.fz_cut;
+                c.fz_pen += a.fz_pen;
+                c.fz_fric += a.fz_fric;
+                c.t_cut += a.t_cut;
+                c.t_fric += a.t_fric;
+                f_t_cut += a.ft_cut;
+                f_t_fric += a.ft_fric;
             }
             let dl = d_l[i];
             if dl >= 0.0 {

@@ -40,7 +40,7 @@ impl DelayLine {
         if k + 1 > self.ring.k_hi() {
             return *self.ring.get(self.ring.k_hi());
         }
-        let (z0, z1) = (*self.ring.get(k), *self.ring.get(k + 1));
+        let (&z0, &z1) = self.ring.pair(k);
         z0 + frac * (z1 - z0)
     }
 

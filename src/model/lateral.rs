@@ -18,9 +18,13 @@
 //! they span, each bucket sorted by the largest distance of its segments from the axis. A
 //! query visits only the buckets that its ray can cross at the radii present in the
 //! history and stops in each as soon as no remaining segment can lie farther out than the
-//! best hit found: a handful of segment tests, whatever s is. [`LateralHistory::depth_brute`]
-//! scans every segment of the window and is kept as the test oracle: both give the same
-//! segment maximum (up to the last bit of round-off in the stopping test).
+//! best hit found (less a margin far above round-off, so the exact maximum is found
+//! whatever the visiting order); within a filed chunk only the segments whose ends lie on
+//! both sides of the ray's line get the full intersection test. The derived per-node
+//! arrays are a power-of-two ring (no division per access).
+//! [`LateralHistory::depth_brute`] is the test oracle: it scans every segment of the
+//! window with its own geometry (tips recomputed from the records, Cramer's rule) and
+//! agrees with the index to round-off (tested to 1e-12 m on every query of recorded runs).
 
 use super::nodes::AngleGrid;
 use serde::{Deserialize, Serialize};
@@ -63,7 +67,6 @@ struct Index {
     purge_at: Vec<u32>,
     n_buckets: usize,
     bucket_cap: usize,
-    bucket_width: f64,
     /// Highest chunk filed.
     chunk_filed: i64,
     /// Upper bound of |C_k| over the ring, m.
@@ -74,6 +77,14 @@ struct Index {
     span_max: f64,
     /// k_hi when the bounds were last recomputed exactly.
     bounds_at: i64,
+    /// Lower bound of the distance from the hole axis of any filed segment, m (from
+    /// `c_max`, `pull_max` and `span_max`; kept so that a query takes no cosine).
+    r_lo: f64,
+    /// 1 / bucket_width, rad^-1.
+    inv_width: f64,
+    /// The derived per-node arrays (tips, radii, offsets) are a ring of a power-of-two
+    /// length: node k lives in slot `k & ring_mask` (no division).
+    ring_mask: usize,
 }
 
 /// The trajectory history of all blades.
@@ -123,6 +134,19 @@ fn ray_hit(c: [f64; 2], e: [f64; 2], p0: [f64; 2], p1: [f64; 2]) -> Option<f64> 
     inside.then(|| rn / den)
 }
 
+/// Side of the ray's line on which `p` lies: `(p - c) x e` computed exactly as the `un` of
+/// [`ray_hit`] (so `ray_hit` can only accept the segment p0-p1 when `side(p0) >= 0` and
+/// `side(p1) <= 0` up to round-off, or the mirror case).
+#[inline]
+fn side(c: [f64; 2], e: [f64; 2], p: [f64; 2]) -> f64 {
+    let a = [p[0] - c[0], p[1] - c[1]];
+    a[0] * e[1] - a[1] * e[0]
+}
+
+/// Round-off allowance (m) of the straddle test against `ray_hit`'s own (`un <= den`): the
+/// two differ by a few units in the last place of lengths of about 0.1 m (1e-17 m).
+const SIDE_SLACK: f64 = 1e-15;
+
 /// Reads the first cache line of `slice` so that a later access finds it in cache (a safe
 /// stand-in for a prefetch: the value is discarded).
 #[inline]
@@ -131,6 +155,11 @@ fn touch(slice: &[Entry]) {
         std::hint::black_box(e.hi);
     }
 }
+
+/// Margin (m) by which a bound must lie below the best hit's distance from the axis before
+/// it is skipped: far above the round-off of the radii (about 1e-17 m), so the query
+/// finds the exact maximum over the segments whatever order it visits them in.
+const PRUNE_MARGIN: f64 = 1e-15;
 
 impl LateralHistory {
     /// A history whose wall is the circle of radius r about the hole axis (every centre
@@ -160,20 +189,21 @@ impl LateralHistory {
         h
     }
 
+    /// Slot of node k in the serialized records.
     #[inline]
     fn slot(&self, k: i64) -> usize {
         k.rem_euclid(self.cap) as usize
     }
 
+    /// Index of blade j at node k in the derived arrays (a power-of-two ring).
+    #[inline]
+    fn at(&self, k: i64, blade: usize) -> usize {
+        ((k as usize) & self.index.ring_mask) * self.n + blade
+    }
+
     #[inline]
     fn holds(&self, k: i64) -> bool {
         k <= self.k_hi && k > self.k_hi - self.cap
-    }
-
-    /// Tip of blade j at node k (both held), m.
-    #[inline]
-    fn tip(&self, k: i64, blade: usize) -> [f64; 2] {
-        self.tips[self.slot(k) * self.n + blade]
     }
 
     /// Oldest node any window can reach: a backward rotation may bring the window back by
@@ -183,12 +213,15 @@ impl LateralHistory {
         self.k_hi - self.lag_max - self.grid.per_blade
     }
 
+    /// The first segments (k, k+1) of the window for the bit at node `k_now`: k runs over
+    /// `lo..end`. Both nodes of each are held.
     #[inline]
-    fn in_window(&self, k: i64, k_now: i64) -> bool {
-        k >= (k_now - self.lag_max).max(self.k_oldest())
-            && k < k_now - self.lag_min
-            && self.holds(k)
-            && self.holds(k + 1)
+    fn window(&self, k_now: i64) -> (i64, i64) {
+        let lo = (k_now - self.lag_max)
+            .max(self.k_oldest())
+            .max(self.k_hi - self.cap + 1);
+        let end = (k_now - self.lag_min).min(self.k_hi);
+        (lo, end)
     }
 
     /// Recomputes the derived tips and the search index from the recorded nodes (after
@@ -201,10 +234,11 @@ impl LateralHistory {
                 [t.cos(), t.sin()]
             })
             .collect();
-        let n_buckets = (per_rev / 4).max(8);
-        // A bucket spans two nodes: about three segments of each pass in the window.
+        let n_buckets = (per_rev / CHUNK as usize).max(8);
+        // A bucket spans one chunk of nodes: about two entries of each pass in the window.
         let passes = (self.lag_max + self.grid.per_blade) / self.grid.per_blade + 1;
         let bucket_cap = (4 * passes as usize).max(16);
+        let ring = (self.cap as usize).next_power_of_two();
         self.index = Index {
             unit,
             entries: vec![Entry { hi: 0.0, key: 0 }; n_buckets * bucket_cap],
@@ -212,33 +246,37 @@ impl LateralHistory {
             purge_at: vec![(bucket_cap as u32 * 2) / 3; n_buckets],
             n_buckets,
             bucket_cap,
-            bucket_width: TAU / n_buckets as f64,
             chunk_filed: (self.k_hi - self.cap).div_euclid(CHUNK) - 1,
             c_max: 0.0,
             pull_max: 0.0,
             span_max: 0.0,
             bounds_at: self.k_hi,
+            r_lo: 0.0,
+            inv_width: n_buckets as f64 / TAU,
+            ring_mask: ring - 1,
         };
-        let slots = self.cap as usize;
-        self.tips = vec![[0.0; 2]; slots * self.n];
-        self.tip_offset = vec![[0.0; 2]; slots * self.n];
-        self.radius = vec![0.0; slots * self.n];
+        self.tips = vec![[0.0; 2]; ring * self.n];
+        self.tip_offset = vec![[0.0; 2]; ring * self.n];
+        self.radius = vec![0.0; ring * self.n];
         for k in self.k_hi - self.cap + 1..=self.k_hi {
             self.derive_tips(k);
         }
         self.recompute_bounds();
         self.file_up_to(self.k_hi - self.lag_min - 1);
+        self.update_r_lo();
     }
 
     fn derive_tips(&mut self, k: i64) {
         let s = self.slot(k);
         let c = self.centre[s];
+        let per_rev = self.grid.per_rev as usize;
+        let mut a = k.rem_euclid(self.grid.per_rev) as usize;
         for j in 0..self.n {
-            let a = (k + j as i64 * self.grid.per_blade).rem_euclid(self.grid.per_rev) as usize;
             let u = self.index.unit[a];
             let rr = self.r - self.pull[s * self.n + j];
             let p = [c[0] + rr * u[0], c[1] + rr * u[1]];
-            self.tips[s * self.n + j] = p;
+            let i = self.at(k, j);
+            self.tips[i] = p;
             // In the frame of the nominal direction u the tip is (rr + C.u, u x C): its angle
             // is atan(x) with x = (u x C) / (rr + C.u), and atan(x) lies between x and
             // x - x^3/3 for |x| <= 1.
@@ -249,28 +287,56 @@ impl LateralHistory {
             } else {
                 f64::INFINITY
             };
-            self.tip_offset[s * self.n + j] = if x.abs() <= 1.0 {
+            self.tip_offset[i] = if x.abs() <= 1.0 {
                 let y = x - x * x * x / 3.0;
                 [x.min(y), x.max(y)]
             } else {
                 [-PI, PI]
             };
-            self.radius[s * self.n + j] = (p[0] * p[0] + p[1] * p[1]).sqrt();
+            self.radius[i] = (p[0] * p[0] + p[1] * p[1]).sqrt();
+            a += self.grid.per_blade as usize;
+            if a >= per_rev {
+                a -= per_rev;
+            }
         }
     }
 
+    /// Upper bound of the polar-angle span (rad) of blade j's segment (k, k+1).
+    #[inline]
+    fn span(&self, k: i64, blade: usize) -> f64 {
+        let lo = self.tip_offset[self.at(k, blade)][0];
+        let hi = self.tip_offset[self.at(k + 1, blade)][1];
+        self.grid.delta + hi - lo
+    }
+
+    /// Recomputes the bounds exactly from the held nodes (they only grow in between, so
+    /// one excursion widens the queries for at most one ring length).
     fn recompute_bounds(&mut self) {
-        let mut c_max = 0.0f64;
+        let mut c2_max = 0.0f64;
         let mut pull_max = 0.0f64;
         for s in 0..self.cap as usize {
-            c_max = c_max.max(self.centre[s][0].hypot(self.centre[s][1]));
+            let [x, y] = self.centre[s];
+            c2_max = c2_max.max(x * x + y * y);
             for j in 0..self.n {
                 pull_max = pull_max.max(self.pull[s * self.n + j]);
             }
         }
-        self.index.c_max = c_max;
+        let mut span_max = 0.0f64;
+        for k in self.k_hi - self.cap + 1..self.k_hi {
+            for j in 0..self.n {
+                span_max = span_max.max(self.span(k, j));
+            }
+        }
+        self.index.c_max = c2_max.sqrt();
         self.index.pull_max = pull_max;
+        self.index.span_max = span_max;
         self.index.bounds_at = self.k_hi;
+    }
+
+    /// Refreshes the cached lower bound of the segments' distance from the axis.
+    fn update_r_lo(&mut self) {
+        let ix = &mut self.index;
+        ix.r_lo = (self.r - ix.c_max - ix.pull_max) * (0.5 * ix.span_max).min(1.0).cos();
     }
 
     /// Files the chunks of every blade whose first segment is at most `k_last`.
@@ -291,18 +357,19 @@ impl LateralHistory {
     /// under one entry per blade bounded by the largest tip radius of its nodes.
     fn file_chunk(&mut self, c: i64) {
         let k0 = c * CHUNK;
-        let nodes = k0..=k0 + CHUNK;
-        if !nodes.clone().all(|k| self.holds(k)) {
+        if !(self.holds(k0) && self.holds(k0 + CHUNK)) {
             return;
         }
+        let base = k0 as f64 * self.grid.delta;
         for j in 0..self.n {
             let mut hi = 0.0f64;
             let (mut lo, mut top) = (f64::INFINITY, f64::NEG_INFINITY);
             let mut prev_lo = f64::NAN;
-            for k in nodes.clone() {
-                let i = self.slot(k) * self.n + j;
+            let nominal0 = base + (j as i64 * self.grid.per_blade) as f64 * self.grid.delta;
+            for (step, k) in (k0..=k0 + CHUNK).enumerate() {
+                let i = self.at(k, j);
                 hi = hi.max(self.radius[i]);
-                let nominal = (k + j as i64 * self.grid.per_blade) as f64 * self.grid.delta;
+                let nominal = nominal0 + step as f64 * self.grid.delta;
                 let [olo, ohi] = self.tip_offset[i];
                 let (a_lo, a_hi) = (nominal + olo, nominal + ohi);
                 if prev_lo.is_finite() {
@@ -321,15 +388,25 @@ impl LateralHistory {
         }
     }
 
+    /// Bucket of the polar angle `a` (rad, unwrapped), before wrapping.
+    #[inline]
+    fn bucket_of(&self, a: f64) -> i64 {
+        super::nodes::floor_i64(a * self.index.inv_width)
+    }
+
     /// Calls `f` for every bucket overlapping the polar-angle range [lo, top] (rad).
     #[inline]
     fn for_buckets(&mut self, lo: f64, top: f64, mut f: impl FnMut(&mut Self, usize)) {
-        let nb = self.index.n_buckets as i64;
-        let w = self.index.bucket_width;
-        let b0 = super::nodes::floor_i64(lo / w);
-        let b1 = super::nodes::floor_i64(top / w);
-        for b in b0..=b1.min(b0 + nb - 1) {
-            f(self, b.rem_euclid(nb) as usize);
+        let nb = self.index.n_buckets;
+        let b0 = self.bucket_of(lo);
+        let b1 = self.bucket_of(top);
+        let mut b = b0.rem_euclid(nb as i64) as usize;
+        for _ in b0..=b1.min(b0 + nb as i64 - 1) {
+            f(self, b);
+            b += 1;
+            if b == nb {
+                b = 0;
+            }
         }
     }
 
@@ -365,8 +442,12 @@ impl LateralHistory {
         let start = b * ix.bucket_cap;
         let len = ix.lens[b] as usize;
         let list = &mut ix.entries[start..start + len + 1];
-        let at = list[..len].partition_point(|e| e.hi > entry.hi);
-        list.copy_within(at..len, at + 1);
+        // Insertion from the end: after every entry of a larger bound.
+        let mut at = len;
+        while at > 0 && list[at - 1].hi <= entry.hi {
+            list[at] = list[at - 1];
+            at -= 1;
+        }
         list[at] = entry;
         ix.lens[b] += 1;
     }
@@ -397,7 +478,10 @@ impl LateralHistory {
         self.centre[s] = c;
         self.pull[s * self.n..(s + 1) * self.n].copy_from_slice(&pull[..self.n]);
         self.derive_tips(k);
-        self.index.c_max = self.index.c_max.max(c[0].hypot(c[1]));
+        let c2 = c[0] * c[0] + c[1] * c[1];
+        if c2 > self.index.c_max * self.index.c_max {
+            self.index.c_max = c2.sqrt();
+        }
         for &p in &pull[..self.n] {
             self.index.pull_max = self.index.pull_max.max(p);
         }
@@ -414,14 +498,23 @@ impl LateralHistory {
     /// Commits an accepted step: the bit turned from `theta0` to `theta1` while its centre
     /// moved from `c0` to `c1`; `pull[j]` is blade j's penetration beyond d_lc (m).
     pub fn commit(&mut self, theta0: f64, theta1: f64, c0: [f64; 2], c1: [f64; 2], pull: &[f64]) {
+        let mut crossed = false;
+        let before = (self.index.c_max, self.index.pull_max, self.index.span_max);
         for (k, l) in self.grid.crossings(theta0, theta1) {
             let c = [c0[0] + l * (c1[0] - c0[0]), c0[1] + l * (c1[1] - c0[1])];
             self.put(k, c, pull);
+            crossed = true;
+        }
+        if !crossed {
+            return;
         }
         if self.k_hi - self.index.bounds_at >= self.cap {
             self.recompute_bounds();
         }
         self.file_up_to(self.k_hi - self.lag_min - 1);
+        if (self.index.c_max, self.index.pull_max, self.index.span_max) != before {
+            self.update_r_lo();
+        }
     }
 
     /// Lateral depth (m) of a blade whose ray leaves the bit centre `c` (m) along the unit
@@ -431,12 +524,13 @@ impl LateralHistory {
         let k_now = self.grid.floor(theta);
         let ix = &self.index;
         let r_hi = self.r + ix.c_max;
-        let r_lo = (self.r - ix.c_max - ix.pull_max) * (0.5 * ix.span_max).min(1.0).cos();
+        let r_lo = ix.r_lo;
         let cc = c[0] * c[0] + c[1] * c[1];
         let ce = c[0] * e[0] + c[1] * e[1];
         if r_lo * r_lo <= cc {
             return self.depth_brute(c, theta, e);
         }
+        let (k_lo, k_end) = self.window(k_now);
         // At distance R from the axis the ray's polar angle is phi + asin(x), x = (e x c) / R,
         // and asin(x) lies between x and x / sqrt(1 - x^2).
         let across = e[0] * c[1] - e[1] * c[0];
@@ -449,62 +543,85 @@ impl LateralHistory {
         }
         let pad = 1e-9;
         let (lo, top) = (phi + lo - pad, phi + top + pad);
-        let nb = ix.n_buckets as i64;
-        let w = ix.bucket_width;
-        let (b0, b1) = (
-            super::nodes::floor_i64(lo / w),
-            super::nodes::floor_i64(top / w),
-        );
+        let nb = ix.n_buckets;
+        let (b0, b1) = (self.bucket_of(lo), self.bucket_of(top));
         let mut best = f64::NEG_INFINITY;
-        let mut best_r = f64::NEG_INFINITY;
+        let mut prune = f64::NEG_INFINITY;
+        let mut b = b0.rem_euclid(nb as i64) as usize;
+        let count = (b1.min(b0 + nb as i64 - 1) - b0 + 1) as usize;
         // The blades sweep forward: warm the next buckets for the coming steps.
-        let ahead = (b1 + 1).rem_euclid(nb) as usize;
-        touch(self.bucket(ahead));
-        for b in b0..=b1.min(b0 + nb - 1) {
-            for entry in self.bucket(b.rem_euclid(nb) as usize) {
-                if entry.hi <= best_r {
+        touch(self.bucket((b + count) % nb));
+        for _ in 0..count {
+            for entry in self.bucket(b) {
+                if entry.hi <= prune {
                     break;
                 }
-                let j = entry.blade();
                 let k0 = entry.chunk() * CHUNK;
-                let whole = self.in_window(k0, k_now) && self.in_window(k0 + CHUNK - 1, k_now);
-                for k in k0..k0 + CHUNK {
-                    if !whole && !self.in_window(k, k_now) {
-                        continue;
-                    }
-                    let (i0, i1) = (self.slot(k) * self.n + j, self.slot(k + 1) * self.n + j);
-                    if self.radius[i0].max(self.radius[i1]) <= best_r {
-                        continue;
-                    }
-                    if let Some(rho) = ray_hit(c, e, self.tips[i0], self.tips[i1]) {
-                        if rho > best {
-                            best = rho;
-                            best_r = (cc + 2.0 * rho * ce + rho * rho).sqrt();
+                let (first, end) = (k0.max(k_lo), (k0 + CHUNK).min(k_end));
+                if first >= end {
+                    continue;
+                }
+                let j = entry.blade();
+                let mut i0 = self.at(first, j);
+                let mut g0 = side(c, e, self.tips[i0]);
+                for k in first..end {
+                    let i1 = self.at(k + 1, j);
+                    let g1 = side(c, e, self.tips[i1]);
+                    // Only a segment whose ends lie on both sides of the ray's line (up to
+                    // round-off) can meet it; `ray_hit` decides.
+                    let straddles =
+                        (g0 >= 0.0 && g1 <= SIDE_SLACK) || (g0 <= 0.0 && g1 >= -SIDE_SLACK);
+                    if straddles && self.radius[i0].max(self.radius[i1]) > prune {
+                        if let Some(rho) = ray_hit(c, e, self.tips[i0], self.tips[i1]) {
+                            if rho > best {
+                                best = rho;
+                                prune = (cc + 2.0 * rho * ce + rho * rho).sqrt() - PRUNE_MARGIN;
+                            }
                         }
                     }
+                    i0 = i1;
+                    g0 = g1;
                 }
+            }
+            b += 1;
+            if b == nb {
+                b = 0;
             }
         }
         self.r - best
     }
 
-    /// The same depth by scanning every segment of the window (test oracle).
+    /// The same depth by scanning every segment of the window (test oracle), written from
+    /// the definition alone: the tips are computed afresh from the recorded centres and
+    /// pull-backs (with the grid's table of unit vectors), the window is taken literally
+    /// node by node, and each segment is met by solving the 2 x 2 system of ray and segment.
     pub fn depth_brute(&self, c: [f64; 2], theta: f64, e: [f64; 2]) -> f64 {
-        let k_now = self.grid.floor(theta);
+        let k_now = (theta / self.grid.delta).floor() as i64;
+        let held = |k: i64| k <= self.k_hi && k > self.k_hi - self.cap;
+        // The unit vectors of the grid angles: the table of (cos, sin)(a delta).
+        let unit = &self.index.unit;
+        let tip = |k: i64, j: usize| {
+            let s = k.rem_euclid(self.cap) as usize;
+            let a = (k + j as i64 * self.grid.per_blade).rem_euclid(self.grid.per_rev);
+            let [cos, sin] = unit[a as usize];
+            let rr = self.r - self.pull[s * self.n + j];
+            [self.centre[s][0] + rr * cos, self.centre[s][1] + rr * sin]
+        };
+        // Oldest node a window may reach: one blade spacing of backward rotation.
+        let oldest = self.k_hi - self.lag_max - self.grid.per_blade;
         let mut best = f64::NEG_INFINITY;
-        for k in (k_now - self.lag_max).max(self.k_oldest())..k_now - self.lag_min {
-            if !self.in_window(k, k_now) {
+        for k in k_now - self.lag_max..=k_now - self.lag_min - 1 {
+            if k < oldest || !held(k) || !held(k + 1) {
                 continue;
             }
             for j in 0..self.n {
-                if let Some(rho) = ray_hit(c, e, self.tip(k, j), self.tip(k + 1, j)) {
+                if let Some(rho) = ray_meets_segment(c, e, tip(k, j), tip(k + 1, j)) {
                     best = best.max(rho);
                 }
             }
         }
         self.r - best
     }
-
     /// Number of segments of the window (what the brute-force scan tests per blade).
     pub fn window_segments(&self) -> usize {
         (self.lag_max - self.lag_min) as usize * self.n
@@ -521,4 +638,19 @@ impl LateralHistory {
             + self.index.lens.capacity() * 8;
         nodes + derived + filed
     }
+}
+
+/// Oracle geometry: the distance rho > 0 at which the ray c + rho e meets the segment
+/// p0 + u (p1 - p0), u in [0, 1], from Cramer's rule on rho e - u (p1 - p0) = p0 - c.
+fn ray_meets_segment(c: [f64; 2], e: [f64; 2], p0: [f64; 2], p1: [f64; 2]) -> Option<f64> {
+    let d = [p1[0] - p0[0], p1[1] - p0[1]];
+    let b = [p0[0] - c[0], p0[1] - c[1]];
+    // Columns of the matrix: e and -d.
+    let det = e[0] * -d[1] - -d[0] * e[1];
+    if det == 0.0 {
+        return None;
+    }
+    let rho = (b[0] * -d[1] - -d[0] * b[1]) / det;
+    let u = (e[0] * b[1] - b[0] * e[1]) / det;
+    (rho > 0.0 && (0.0..=1.0).contains(&u)).then_some(rho)
 }

@@ -116,6 +116,15 @@ impl<T: Clone> NodeRing<T> {
         &self.slots[k.rem_euclid(self.cap) as usize]
     }
 
+    /// The records of nodes `k` and `k + 1` (both held), with one ring-index division.
+    #[inline]
+    pub fn pair(&self, k: i64) -> (&T, &T) {
+        debug_assert!(self.holds(k) && self.holds(k + 1));
+        let s = k.rem_euclid(self.cap) as usize;
+        let s1 = if s + 1 == self.slots.len() { 0 } else { s + 1 };
+        (&self.slots[s], &self.slots[s1])
+    }
+
     /// Writes node `k`. Writing above `k_hi` advances the ring (nodes skipped on the way
     /// are filled by the caller beforehand: crossings come one node at a time).
     #[inline]

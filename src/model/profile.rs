@@ -48,14 +48,33 @@ impl AxialProfile {
     /// Commits an accepted step: the bit turned from `theta0` to `theta1` while moving
     /// axially from `z0` to `z1`; every node each blade crossed is cut (limited to d_ac).
     pub fn commit(&mut self, theta0: f64, theta1: f64, z0: f64, z1: f64, d_ac: f64) {
+        let (per_rev, per_blade) = (self.grid.per_rev as usize, self.grid.per_blade as usize);
         for (k, lambda) in self.grid.crossings(theta0, theta1) {
             let z = z0 + lambda * (z1 - z0);
-            for blade in 0..self.n_blades {
-                let a = self.node(k, blade);
+            let mut a = self.node(k, 0);
+            for _ in 0..self.n_blades {
                 let u = self.u[a];
                 if z > u {
                     self.u[a] = z.min(u + d_ac);
                 }
+                a += per_blade;
+                if a >= per_rev {
+                    a -= per_rev;
+                }
+            }
+        }
+    }
+
+    /// Axial depths of cut of the first `out.len()` blades (as [`Self::depth`]), m.
+    #[inline]
+    pub fn depths(&self, theta: f64, z: f64, out: &mut [f64]) {
+        let (per_rev, per_blade) = (self.grid.per_rev as usize, self.grid.per_blade as usize);
+        let mut a = self.node(self.grid.floor(theta) + 1, 0);
+        for d in out {
+            *d = z - self.u[a];
+            a += per_blade;
+            if a >= per_rev {
+                a -= per_rev;
             }
         }
     }

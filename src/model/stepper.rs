@@ -370,7 +370,7 @@ impl Model {
 
     /// Advances by `h` seconds (one step of that length; h should not exceed dt).
     fn step_by(&mut self, h: f64) -> Result<(), ModelError> {
-        let p = self.params;
+        let p = &self.params;
         let t0 = self.time();
         let (f_drive, t_drive) = self.drive(t0);
         let k0 = self.state.kin;
@@ -401,20 +401,27 @@ impl Model {
         let phi = self.state.phi + 0.5 * h * (om_a + om_b);
         let z_hook = self.state.z_hook + 0.5 * h * (v_a + v_b);
 
-        let checks = [
-            ("x", k1.x),
-            ("y", k1.y),
-            ("z", k1.z),
-            ("theta", k1.theta),
-            ("vx", k1.vx),
-            ("vy", k1.vy),
-            ("vz", k1.vz),
-            ("omega", k1.omega),
-            ("top-drive angle", phi),
-            ("hook position", z_hook),
-        ];
-        if let Some((variable, _)) = checks.iter().find(|(_, v)| !v.is_finite()) {
-            return Err(ModelError::NonFinite { time: t0, variable });
+        let all_finite = [
+            k1.x, k1.y, k1.z, k1.theta, k1.vx, k1.vy, k1.vz, k1.omega, phi, z_hook,
+        ]
+        .iter()
+        .fold(true, |ok, v| ok & v.is_finite());
+        if !all_finite {
+            let checks = [
+                ("x", k1.x),
+                ("y", k1.y),
+                ("z", k1.z),
+                ("theta", k1.theta),
+                ("vx", k1.vx),
+                ("vy", k1.vy),
+                ("vz", k1.vz),
+                ("omega", k1.omega),
+                ("top-drive angle", phi),
+                ("hook position", z_hook),
+            ];
+            if let Some((variable, _)) = checks.iter().find(|(_, v)| !v.is_finite()) {
+                return Err(ModelError::NonFinite { time: t0, variable });
+            }
         }
         if k1.x * k1.x + k1.y * k1.y > 0.25 * p.r * p.r {
             let offset = k1.x.hypot(k1.y);
@@ -425,13 +432,12 @@ impl Model {
             return Err(ModelError::AxialRunaway { time: t0, stretch });
         }
         self.bit.commit(&k0, &k1, &self.contact);
-        let contact = self.bit.evaluate(&k1);
+        self.bit.evaluate_into(&k1, &mut self.contact);
         self.state = BitState {
             kin: k1,
             phi,
             z_hook,
         };
-        self.contact = contact;
         let mask = self.contact_mask(self.in_contact);
         self.contact_events += (mask & !self.in_contact).count_ones() as u64;
         self.in_contact = mask;
