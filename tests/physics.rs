@@ -2,7 +2,7 @@
 
 #[allow(unused_imports)]
 use dbtd::model::ModelError;
-use dbtd::model::{Kinematics, M_PER_H, Model, ModelKind, Params, RPM, StartMode};
+use dbtd::model::{M_PER_H, Model, ModelKind, Params, RPM, StartMode};
 use dbtd::run::{RunConfig, simulate};
 
 fn base(rpm: f64) -> Params {
@@ -306,43 +306,6 @@ fn converges_as_the_time_step_halves() {
             let ratio = w[0] / w[1];
             assert!(ratio > 1.5 && ratio < 3.5, "{model:?}: errors {errors:?}");
         }
-    }
-}
-
-#[test]
-fn indexed_lateral_depths_match_the_brute_force_scan() {
-    for (rpm, s) in [(40.0, 12), (120.0, 3), (270.0, 48)] {
-        let p = Params {
-            regen_order: s,
-            ..base(rpm)
-        };
-        let mut m = Model::new(p).unwrap();
-        let mut compared = 0;
-        let mut touching = 0;
-        let mut i = 0u64;
-        run_for(&mut m, 3.0, |m| {
-            i += 1;
-            if i % 7 != 0 {
-                return;
-            }
-            let kin: Kinematics = m.state().kin;
-            let fast = m.bit_rock().evaluate(&kin).d_l;
-            let slow = m.bit_rock().lateral_depths_brute(&kin);
-            for b in 0..4 {
-                assert!(
-                    (fast[b] - slow[b]).abs() <= 1e-12 || fast[b] == slow[b],
-                    "{rpm} r/min s={s} blade {b}: index {} vs scan {}",
-                    fast[b],
-                    slow[b]
-                );
-                compared += 1;
-                touching += (slow[b] > 0.0) as u32;
-            }
-        });
-        assert!(
-            compared > 1000 && touching > 10,
-            "{compared} comparisons, {touching} in contact"
-        );
     }
 }
 
