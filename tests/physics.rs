@@ -2,7 +2,7 @@
 
 #[allow(unused_imports)]
 use dbtd::model::ModelError;
-use dbtd::model::{M_PER_H, Model, ModelKind, Params, RPM, StartMode};
+use dbtd::model::{Kinematics, M_PER_H, Model, ModelKind, Params, RPM, StartMode};
 use dbtd::run::{RunConfig, simulate};
 
 fn base(rpm: f64) -> Params {
@@ -345,6 +345,97 @@ fn converges_as_the_time_step_halves() {
         for w in errors.windows(2) {
             let ratio = w[0] / w[1];
             assert!(ratio > 1.5 && ratio < 3.5, "{model:?}: errors {errors:?}");
+        }
+    }
+}
+
+/// The axial profile rebuilt from the recorded motion alone, by the rule of Eqs. 10-11 as
+/// docs/model.md states it: every global angle node that a blade crosses (forwards or
+/// backwards) is cut down to the blade's height at the crossing, by at most d_ac per
+/// crossing, and a cut is never filled back in. A blade reads its depth at the next node
+/// ahead of it.
+struct ProfileOracle {
+    delta: f64,
+    per_rev: i64,
+    per_blade: i64,
+    blades: i64,
+    d_ac: f64,
+    u: Vec<f64>,
+    /// Crossings that deepened a node while the bit turned backwards.
+    cut_backwards: usize,
+}
+
+impl ProfileOracle {
+    /// Starts from the model's initial profile (the start condition, not the rule).
+    fn new(m: &Model) -> ProfileOracle {
+        let p = m.params();
+        let per_rev = p.angular_nodes as i64;
+        ProfileOracle {
+            delta: std::f64::consts::TAU / per_rev as f64,
+            per_rev,
+            per_blade: per_rev / p.n_blades as i64,
+            blades: p.n_blades as i64,
+            d_ac: p.d_ac,
+            u: m.bit_rock().profile().unwrap().heights().to_vec(),
+            cut_backwards: 0,
+        }
+    }
+
+    fn node(&self, k: i64, blade: i64) -> usize {
+        (k + blade * self.per_blade).rem_euclid(self.per_rev) as usize
+    }
+
+    /// The bit moved from `a` to `b` within one step, linearly in angle.
+    fn record(&mut self, a: &Kinematics, b: &Kinematics) {
+        let (lo, hi) = (a.theta.min(b.theta), a.theta.max(b.theta));
+        // Nodes k with angle k delta in (lo, hi].
+        let (first, last) = (
+            (lo / self.delta).floor() as i64 + 1,
+            (hi / self.delta).floor() as i64,
+        );
+        let backwards = b.theta < a.theta;
+        for i in 0..(last - first + 1).max(0) {
+            let k = if backwards { last - i } else { first + i };
+            let along = ((k as f64 * self.delta - a.theta) / (b.theta - a.theta)).clamp(0.0, 1.0);
+            let z = a.z + along * (b.z - a.z);
+            for blade in 0..self.blades {
+                let n = self.node(k, blade);
+                if z > self.u[n] {
+                    self.u[n] = z.min(self.u[n] + self.d_ac);
+                    self.cut_backwards += backwards as usize;
+                }
+            }
+        }
+    }
+
+    /// Depth of `blade` at the state `kin`: z minus the height at the next node ahead.
+    fn depth(&self, kin: &Kinematics, blade: usize) -> f64 {
+        let k = (kin.theta / self.delta).floor() as i64 + 1;
+        kin.z - self.u[self.node(k, blade as i64)]
+    }
+
+    /// Asserts that the model reads, at every blade, the depth cut there last, and (if
+    /// `all`) that every node of its profile holds the height cut there last.
+    fn check(&self, m: &Model, all: bool) {
+        let kin = m.state().kin;
+        let d_a = m.outputs().d_a;
+        for (blade, &d) in d_a.iter().enumerate().take(self.blades as usize) {
+            let want = self.depth(&kin, blade);
+            assert!(
+                (d - want).abs() <= 1e-12,
+                "t = {}: blade {blade} reads {d} m, the last cut there leaves {want} m",
+                m.time()
+            );
+        }
+        if all {
+            let u = m.bit_rock().profile().unwrap().heights();
+            for (a, (have, want)) in u.iter().zip(&self.u).enumerate() {
+                assert!(
+                    (have - want).abs() <= 1e-12,
+                    "t = {}: node {a} holds {have} m, the last cut there {want} m",
+                    m.time()
+                );
+            }
         }
     }
 }
