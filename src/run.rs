@@ -241,15 +241,11 @@ pub fn simulate(
     let (t0, z0) = window_z0.unwrap_or((end.time, end.kin.z));
     let window = end.time - t0;
     let mean = |v: f64| if window > 0.0 { v / window } else { 0.0 };
-    // The spectra use the latest samples of a fast FFT length (at most a few samples fewer
-    // than the window: 90,001 samples, a prime, become 90,000), with one planner.
-    let fast = indices::fast_len(series.omega.len());
+    // One FFT planner for the three spectra (its plans and twiddles are reused).
     let mut planner = rustfft::FftPlanner::new();
     let dt_sample = series.dt;
-    let mut spectrum_peak = |v: &[f64]| {
-        let latest = &v[v.len() - fast.min(v.len())..];
-        indices::dominant_frequency_with(&mut planner, latest, dt_sample)
-    };
+    let mut spectrum_peak =
+        |v: &[f64]| indices::dominant_frequency_with(&mut planner, v, dt_sample);
     let f_t = spectrum_peak(&series.omega);
     let cycles = Cycles::new(&series.omega, series.dt, f_t);
     let events = end.contact_events - events_at_window.unwrap_or(end.contact_events);

@@ -22,20 +22,6 @@ pub fn dominant_frequency(signal: &[f64], dt: f64) -> f64 {
     dominant_frequency_with(&mut FftPlanner::new(), signal, dt)
 }
 
-/// Largest length at most `n` with no prime factor above 5 (a fast FFT length: a length
-/// with a large prime factor costs several times more and needs more scratch memory).
-pub fn fast_len(n: usize) -> usize {
-    let smooth = |mut m: usize| {
-        for p in [2, 3, 5] {
-            while m % p == 0 {
-                m /= p;
-            }
-        }
-        m == 1
-    };
-    (1..=n).rev().find(|&m| smooth(m)).unwrap_or(0)
-}
-
 /// [`dominant_frequency`] with a planner shared between calls (its plans are reused).
 pub fn dominant_frequency_with(planner: &mut FftPlanner<f64>, signal: &[f64], dt: f64) -> f64 {
     let n = signal.len();
