@@ -114,6 +114,10 @@ pub struct LateralHistory {
     index: Index,
 }
 
+/// Fraction of a segment by which [`ray_hit`] extends it at each end, so that rounding
+/// cannot let a ray slip between two segments through their common vertex.
+const VERTEX_SLACK: f64 = 1e-9;
+
 /// Distance along the ray `c + rho e` (rho > 0) to the segment p0-p1, if they meet.
 /// Misses are decided without a division.
 #[inline]
@@ -121,13 +125,17 @@ fn ray_hit(c: [f64; 2], e: [f64; 2], p0: [f64; 2], p1: [f64; 2]) -> Option<f64> 
     let w = [p1[0] - p0[0], p1[1] - p0[1]];
     let den = e[0] * w[1] - e[1] * w[0];
     let a = [p0[0] - c[0], p0[1] - c[1]];
-    // u = un / den in [0, 1] and rho = rn / den > 0.
+    // u = un / den in [0, 1] and rho = rn / den > 0. The range of u is widened by
+    // VERTEX_SLACK of the segment at both ends: a ray through a shared vertex (a centred
+    // bit whose blade points exactly at a node) must meet at least one of the two
+    // segments, whatever the rounding of un in each.
     let un = a[0] * e[1] - a[1] * e[0];
     let rn = a[0] * w[1] - a[1] * w[0];
+    let slack = VERTEX_SLACK * den.abs();
     let inside = if den > 0.0 {
-        un >= 0.0 && un <= den && rn > 0.0
+        un >= -slack && un <= den + slack && rn > 0.0
     } else if den < 0.0 {
-        un <= 0.0 && un >= den && rn < 0.0
+        un <= slack && un >= den - slack && rn < 0.0
     } else {
         false
     };
@@ -146,6 +154,17 @@ fn side(c: [f64; 2], e: [f64; 2], p: [f64; 2]) -> f64 {
 /// Round-off allowance (m) of the straddle test against `ray_hit`'s own (`un <= den`): the
 /// two differ by a few units in the last place of lengths of about 0.1 m (1e-17 m).
 const SIDE_SLACK: f64 = 1e-15;
+
+/// Lateral depth r - rho for the farthest hit rho, m; minus infinity (no wall) when no
+/// segment met the ray (`best` is minus infinity), never r - (-inf) = +inf.
+#[inline]
+fn depth_from_hit(r: f64, best: f64) -> f64 {
+    if best == f64::NEG_INFINITY {
+        f64::NEG_INFINITY
+    } else {
+        r - best
+    }
+}
 
 /// Reads the first cache line of `slice` so that a later access finds it in cache (a safe
 /// stand-in for a prefetch: the value is discarded).
@@ -588,7 +607,7 @@ impl LateralHistory {
                 b = 0;
             }
         }
-        self.r - best
+        depth_from_hit(self.r, best)
     }
 
     /// The same depth by scanning every segment of the window (test oracle), written from
@@ -620,7 +639,7 @@ impl LateralHistory {
                 }
             }
         }
-        self.r - best
+        depth_from_hit(self.r, best)
     }
     /// Number of segments of the window (what the brute-force scan tests per blade).
     pub fn window_segments(&self) -> usize {
