@@ -2,11 +2,13 @@
 //!
 //! [`Model`] is the whole DBTD (or RGD) model; its entire state, history included, is one
 //! serde value, and [`Model::step`] is a function of that state and the inputs.
-//! [`BitRock`] is the bit-rock interaction with its history alone.
+//! [`BitRock`] is the bit-rock interaction with its history alone; [`DrillString`] a
+//! multi-element string to couple to it.
 
 pub mod bitrock;
 pub mod contact;
 pub mod delay;
+pub mod drill_string;
 pub mod indices;
 pub mod lateral;
 pub mod nodes;
@@ -17,6 +19,7 @@ pub mod stepper;
 
 pub use bitrock::{BitRock, steady_drilling};
 pub use contact::{Contact, Kinematics, Loads};
+pub use drill_string::{BitLoads, DrillString, DrillStringError, Section, StringConfig};
 pub use params::{
     M_PER_H, MAX_BLADES, ModelKind, PARAMETERS, ParamError, ParamInfo, ParamKind, Params, RPM,
     StartMode,

@@ -1,7 +1,7 @@
 //! Versioned, portable snapshots of a model's whole state (history included).
 //!
 //! Layout, little-endian: magic `DBTDSNAP` (8 bytes), format version (u32), kind tag
-//! (u32: 1 = whole model, 2 = bit-rock interaction alone), payload length (u64), payload
+//! (u32: 1 = whole model, 2 = bit-rock interaction alone, 3 = drill string), payload length (u64), payload
 //! (postcard encoding of the serde value), CRC-32 of everything before it (u32). Floats are
 //! stored bit-exactly, so a restored model steps on bitwise as the original would.
 
@@ -22,6 +22,8 @@ pub enum SnapshotKind {
     Model = 1,
     /// A [`crate::model::BitRock`] alone.
     BitRock = 2,
+    /// A [`crate::model::DrillString`].
+    DrillString = 3,
 }
 
 /// Why a snapshot was refused.
