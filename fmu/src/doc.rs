@@ -69,6 +69,24 @@ master), the history lags one communication step behind the motion.</li>
 </ol>
 "#;
 
+const DRILL_STRING: &str = r#"<h2>What it is</h2>
+<p>A drill string of <code>n_elements</code> lumped axial-torsional elements between the top drive
+and the bit, the bottom one also lateral, built from the lumped values of the paper (<code>build = 0</code>,
+the default: with one element it is exactly the string of DBTD.fmu) or from three sections
+(<code>build = 1</code>: drill pipe, heavy-weight pipe, collars; length, diameters, moduli, density,
+damping). Couple it to BitRock.fmu: its outputs <code>x y z theta vx vy vz omega F_drive T_drive</code>
+are BitRock's inputs, BitRock's <code>Fx Fy Fz TOB held_rotation held_axial</code> are its inputs.</p>
+<ul>
+<li>The kinematics have no direct feedthrough, so the loop is broken here: step DrillString.fmu first,
+then BitRock.fmu with DrillString's new outputs (Gauss-Seidel), and the pair runs the coupling
+contract's scheme. A Jacobi master gives the string the loads one communication step late.</li>
+<li>Each internal step <code>dt</code> is split into as many sub-steps as the stiffest element needs
+(output <code>substeps</code>); more than 1000 is refused at initialization.</li>
+<li>A held bit (<code>held_rotation</code>, <code>held_axial</code>) keeps its speed at zero for the
+whole communication step while the string above it moves.</li>
+</ul>
+"#;
+
 /// The page for `kind`.
 pub fn index_html(kind: FmuKind) -> String {
     let mut h = String::new();
@@ -84,6 +102,7 @@ pub fn index_html(kind: FmuKind) -> String {
     h.push_str(match kind {
         FmuKind::Dbtd => DBTD,
         FmuKind::BitRock => BITROCK,
+        FmuKind::DrillString => DRILL_STRING,
     });
     h.push_str(&COMMON.replace("NO_WALL", &NO_WALL_DEPTH.to_string()));
     h.push_str("<h2>Variables</h2>\n<table><tr><th>value reference</th><th>name</th><th>type</th><th>causality</th><th>variability</th><th>start</th><th>unit</th><th>feedthrough from</th><th>description</th></tr>\n");

@@ -22,9 +22,11 @@ pub fn guid(kind: FmuKind) -> &'static str {
     use std::sync::OnceLock;
     static DBTD: OnceLock<String> = OnceLock::new();
     static BITROCK: OnceLock<String> = OnceLock::new();
+    static DRILL_STRING: OnceLock<String> = OnceLock::new();
     let cell = match kind {
         FmuKind::Dbtd => &DBTD,
         FmuKind::BitRock => &BITROCK,
+        FmuKind::DrillString => &DRILL_STRING,
     };
     cell.get_or_init(|| guid_of(&description_with_guid(kind, GUID_PLACEHOLDER)))
 }
@@ -126,7 +128,8 @@ fn description_with_guid(kind: FmuKind, guid: &str) -> String {
         env!("CARGO_PKG_VERSION"),
         id = kind.model_identifier(),
     );
-    let interpolate = kind == FmuKind::Dbtd;
+    let seam = super::seam::constructor(kind).map(|c| c.capabilities);
+    let interpolate = seam.map_or(kind == FmuKind::Dbtd, |c| c.can_interpolate_inputs);
     let _ = writeln!(
         x,
         "  <CoSimulation modelIdentifier=\"{}\" needsExecutionTool=\"false\" \
@@ -174,10 +177,14 @@ fn description_with_guid(kind: FmuKind, guid: &str) -> String {
         );
     }
     let _ = writeln!(x, "  </LogCategories>");
-    let stop = if kind == FmuKind::Dbtd { 10.0 } else { 1.0 };
+    let (stop, step) = match seam {
+        Some(c) => (c.default_stop_time, c.default_step),
+        None if kind == FmuKind::Dbtd => (10.0, 0.001),
+        None => (1.0, 0.001),
+    };
     let _ = writeln!(
         x,
-        "  <DefaultExperiment startTime=\"0\" stopTime=\"{stop}\" stepSize=\"0.001\"/>"
+        "  <DefaultExperiment startTime=\"0\" stopTime=\"{stop}\" stepSize=\"{step}\"/>"
     );
     let _ = writeln!(x, "  <ModelVariables>");
     for (i, v) in vars.iter().enumerate() {

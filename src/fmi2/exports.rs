@@ -306,11 +306,11 @@ pub unsafe extern "C" fn fmi2Instantiate(
             return fail("fmuGUID is null".into());
         };
         let Some(kind) = FMU_KINDS.into_iter().find(|&k| guid(k) == g) else {
-            return fail(format!(
-                "fmuGUID {g} is not that of DBTD ({}) or BitRock ({})",
-                guid(super::variables::FmuKind::Dbtd),
-                guid(super::variables::FmuKind::BitRock)
-            ));
+            let known: Vec<String> = FMU_KINDS
+                .iter()
+                .map(|&k| format!("{} ({})", k.model_identifier(), guid(k)))
+                .collect();
+            return fail(format!("fmuGUID {g} is not that of {}", known.join(", ")));
         };
         let inst = Instance::new(kind, log);
         inst.note(

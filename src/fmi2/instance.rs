@@ -2,6 +2,7 @@
 //! two models behind it. Safe Rust throughout; [`super::exports`] is the C boundary.
 
 use super::logging::{Category, Logger};
+use super::seam::{FmuModel, StepNotes, constructor};
 use super::types::Fmi2Status;
 use super::variables::{
     Binding, Causality, FmuKind, NO_WALL_DEPTH, ScalarType, Variable, bitrock_in, dbtd_in,
@@ -206,6 +207,8 @@ pub enum Sim {
     Dbtd(Box<DbtdSim>),
     /// BitRock.fmu.
     BitRock(Box<BitRockSim>),
+    /// An FMU built on the seam (DrillString.fmu).
+    Seam(Box<dyn FmuModel>),
 }
 
 fn kin_from(v: &[f64]) -> Kinematics {
@@ -234,6 +237,9 @@ fn lateral_depth(d: f64) -> f64 {
 impl Sim {
     /// A fresh model of `kind` with the default parameters and start values.
     pub fn new(kind: FmuKind) -> Sim {
+        if let Some(c) = constructor(kind) {
+            return Sim::Seam((c.new)());
+        }
         let params = Params::default();
         match kind {
             FmuKind::Dbtd => Sim::Dbtd(Box::new(DbtdSim {
@@ -264,6 +270,7 @@ impl Sim {
                     provisional: None,
                 }))
             }
+            FmuKind::DrillString => unreachable!("DrillString.fmu is built on the seam"),
         }
     }
 
@@ -272,27 +279,38 @@ impl Sim {
         match self {
             Sim::Dbtd(_) => FmuKind::Dbtd,
             Sim::BitRock(_) => FmuKind::BitRock,
+            Sim::Seam(m) => m.kind(),
         }
     }
 
-    /// The parameters.
-    pub fn params(&self) -> &Params {
+    /// The core parameters (None for an FMU on the seam, which has its own table).
+    pub fn params(&self) -> Option<&Params> {
         match self {
-            Sim::Dbtd(s) => &s.params,
-            Sim::BitRock(s) => &s.params,
+            Sim::Dbtd(s) => Some(&s.params),
+            Sim::BitRock(s) => Some(&s.params),
+            Sim::Seam(_) => None,
         }
     }
 
-    fn params_mut(&mut self) -> &mut Params {
+    fn params_mut(&mut self) -> Option<&mut Params> {
         match self {
             Sim::Dbtd(s) => {
                 s.provisional = None;
-                &mut s.params
+                Some(&mut s.params)
             }
             Sim::BitRock(s) => {
                 s.provisional = None;
-                &mut s.params
+                Some(&mut s.params)
             }
+            Sim::Seam(_) => None,
+        }
+    }
+
+    /// Value of the parameter bound at index `i`.
+    pub fn param(&self, i: usize) -> f64 {
+        match self {
+            Sim::Seam(m) => m.parameter(i),
+            _ => (PARAMETERS[i].get)(self.params().expect("core parameters")),
         }
     }
 
@@ -301,6 +319,7 @@ impl Sim {
         match self {
             Sim::Dbtd(s) => s.model.is_some(),
             Sim::BitRock(s) => s.bit.is_some(),
+            Sim::Seam(m) => m.initialized(),
         }
     }
 
@@ -315,6 +334,7 @@ impl Sim {
                 None => [s.params.omega0, s.params.v0, s.params.w0][i],
             },
             Sim::BitRock(s) => s.inputs[i],
+            Sim::Seam(m) => m.input(i),
         }
     }
 
@@ -356,6 +376,7 @@ impl Sim {
                 }
                 Ok(())
             }
+            Sim::Seam(m) => m.set_inputs(values),
         }
     }
 
@@ -376,6 +397,7 @@ impl Sim {
             Sim::BitRock(_) => Err(Refusal::error(
                 "BitRock.fmu cannot interpolate inputs (canInterpolateInputs=false)",
             )),
+            Sim::Seam(m) => m.set_input_rates(values),
         }
     }
 
@@ -406,6 +428,7 @@ impl Sim {
                 s.bit = Some(bit);
                 Ok(())
             }
+            Sim::Seam(m) => m.initialize(start_time),
         }
     }
 
@@ -485,6 +508,7 @@ impl Sim {
                 v.push(contact_mask(&contact).count_ones() as f64);
                 Ok(v)
             }
+            Sim::Seam(m) => m.outputs(),
         }
     }
 
@@ -493,6 +517,7 @@ impl Sim {
         match self {
             Sim::Dbtd(s) => s.params.dt,
             Sim::BitRock(_) => 0.0,
+            Sim::Seam(m) => m.internal_step(),
         }
     }
 }
@@ -508,12 +533,6 @@ impl BitRockSim {
             self.inputs[bitrock_in::KIN + 2],
         ))
     }
-}
-
-/// What a step reports for the logs.
-struct StepNotes {
-    stick: Option<String>,
-    contact: Option<String>,
 }
 
 /// Marks a live instance (checked on every call, to catch foreign or freed pointers early).
@@ -650,7 +669,7 @@ impl Instance {
         for (k, var) in vars.iter().enumerate() {
             let value = match var.binding {
                 Binding::Input(i) => self.sim.input(i),
-                Binding::Param(i) => (PARAMETERS[i].get)(self.sim.params()),
+                Binding::Param(i) => self.sim.param(i),
                 Binding::Output(i) => {
                     if self.cache.is_none() {
                         self.cache = Some(self.sim.outputs()?);
@@ -673,7 +692,8 @@ impl Instance {
 
     /// Writes variables of type `ty`; all values are checked before any is stored.
     pub fn set(&mut self, vrs: &[u32], ty: ScalarType, values: &[f64]) -> Outcome {
-        let mut params = *self.sim.params();
+        let mut params = self.sim.params().copied();
+        let mut seam_params = Vec::new();
         let mut param_changed = false;
         let mut inputs = Vec::new();
         for (&vr, &value) in vrs.iter().zip(values) {
@@ -697,16 +717,23 @@ impl Instance {
                             self.phase.name()
                         )));
                     }
-                    params
-                        .set(PARAMETERS[i].name, value)
-                        .map_err(|e| Refusal::error(e.to_string()))?;
+                    match &mut params {
+                        Some(p) => p
+                            .set(PARAMETERS[i].name, value)
+                            .map_err(|e| Refusal::error(e.to_string()))?,
+                        None => seam_params.push((i, value)),
+                    }
                     param_changed = true;
                 }
                 Binding::Input(i) => inputs.push((i, value)),
             }
         }
         if param_changed {
-            *self.sim.params_mut() = params;
+            match (params, &mut self.sim) {
+                (_, Sim::Seam(m)) => m.set_parameters(&seam_params)?,
+                (Some(p), sim) => *sim.params_mut().expect("core parameters") = p,
+                (None, _) => unreachable!("only seam models lack core parameters"),
+            }
         }
         if !inputs.is_empty() {
             self.sim.set_inputs(&inputs)?;
@@ -842,6 +869,20 @@ impl Instance {
                 });
                 StepNotes { stick, contact }
             }
+            Sim::Seam(m) => match m.do_step(end) {
+                Ok(notes) => notes,
+                Err(failure) => {
+                    self.timing.last_ok = failure.time;
+                    self.phase = Phase::StepFailed;
+                    return Err(Refusal {
+                        status: Fmi2Status::Discard,
+                        message: format!(
+                            "step from {t} to {end} failed at t = {} s: {}",
+                            failure.time, failure.message
+                        ),
+                    });
+                }
+            },
         };
         self.timing.next_time = end;
         self.timing.last_ok = end;
@@ -871,6 +912,15 @@ impl Sim {
     /// The serializable form.
     pub(crate) fn to_saved(&self) -> SavedSim {
         match self {
+            Sim::Seam(m) => SavedSim {
+                params: Params::default(),
+                rates: [0.0; 3],
+                inputs: Vec::new(),
+                anchor: Kinematics::default(),
+                contact_events: 0,
+                in_contact: 0,
+                core: Some(m.save()),
+            },
             Sim::Dbtd(s) => SavedSim {
                 params: s.params,
                 rates: s.rates,
@@ -899,7 +949,12 @@ impl Sim {
         if !finite(&saved.rates) || !finite(&saved.inputs) {
             return Err("non-finite input in state".into());
         }
+        if let Some(c) = constructor(kind) {
+            let bytes = saved.core.ok_or("state holds no model")?;
+            return Ok(Sim::Seam((c.restore)(&bytes)?));
+        }
         match kind {
+            FmuKind::DrillString => unreachable!("DrillString.fmu is built on the seam"),
             FmuKind::Dbtd => {
                 let model = match saved.core {
                     Some(bytes) => Some(Model::load_state(&bytes).map_err(|e| e.to_string())?),

@@ -2,14 +2,14 @@
 //! history) and its serialized form.
 //!
 //! Serialized layout, little-endian: magic `DBTDFMU2` (8 bytes), wrapper format version
-//! (u32), FMU kind tag (u8: 1 = DBTD, 2 = BitRock), GUID length (u16) and GUID (UTF-8),
+//! (u32), FMU kind tag (u8: 1 = DBTD, 2 = BitRock, 3 = DrillString), GUID length (u16) and GUID (UTF-8),
 //! payload length (u64), payload (postcard: phase, timing, wrapper state, and the core's own
 //! versioned and checksummed snapshot), CRC-32 of everything before it (u32). A state of
 //! another FMU, another description (GUID), another version, or altered bytes is refused.
 
 use super::description::guid;
 use super::instance::{Phase, SavedSim, Sim, Timing};
-use super::variables::FmuKind;
+use super::variables::{FMU_KINDS, FmuKind};
 use serde::{Deserialize, Serialize};
 
 /// First bytes of a serialized FMU state.
@@ -110,13 +110,10 @@ impl FmuState {
         }
         let tag = take(1)?[0];
         if tag != kind.tag() {
-            let other = if tag == FmuKind::Dbtd.tag() {
-                "DBTD"
-            } else if tag == FmuKind::BitRock.tag() {
-                "BitRock"
-            } else {
-                "unknown"
-            };
+            let other = FMU_KINDS
+                .into_iter()
+                .find(|k| k.tag() == tag)
+                .map_or("unknown", |k| k.model_identifier());
             return Err(format!(
                 "state belongs to a {other} FMU, not to {}",
                 kind.model_identifier()

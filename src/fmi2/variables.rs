@@ -16,10 +16,12 @@ pub enum FmuKind {
     Dbtd,
     /// BitRock.fmu: the bit-rock interaction alone, for an external string model.
     BitRock,
+    /// DrillString.fmu: a multi-element drill string for BitRock.fmu.
+    DrillString,
 }
 
 /// The FMUs in a fixed order.
-pub const FMU_KINDS: [FmuKind; 2] = [FmuKind::Dbtd, FmuKind::BitRock];
+pub const FMU_KINDS: [FmuKind; 3] = [FmuKind::Dbtd, FmuKind::BitRock, FmuKind::DrillString];
 
 impl FmuKind {
     /// `modelIdentifier`: names the shared object inside the archive.
@@ -27,6 +29,7 @@ impl FmuKind {
         match self {
             FmuKind::Dbtd => "DBTD",
             FmuKind::BitRock => "BitRock",
+            FmuKind::DrillString => "DrillString",
         }
     }
 
@@ -39,6 +42,9 @@ impl FmuKind {
             FmuKind::BitRock => {
                 "Bit-rock interaction with its cutting history, for an external drill-string model"
             }
+            FmuKind::DrillString => {
+                "Drill string of lumped axial-torsional elements between the top drive and BitRock.fmu"
+            }
         }
     }
 
@@ -47,6 +53,7 @@ impl FmuKind {
         match self {
             FmuKind::Dbtd => 1,
             FmuKind::BitRock => 2,
+            FmuKind::DrillString => 3,
         }
     }
 
@@ -54,9 +61,11 @@ impl FmuKind {
     pub fn variables(self) -> &'static [Variable] {
         static DBTD: OnceLock<Vec<Variable>> = OnceLock::new();
         static BITROCK: OnceLock<Vec<Variable>> = OnceLock::new();
+        static DRILL_STRING: OnceLock<Vec<Variable>> = OnceLock::new();
         match self {
             FmuKind::Dbtd => DBTD.get_or_init(dbtd_variables),
             FmuKind::BitRock => BITROCK.get_or_init(bitrock_variables),
+            FmuKind::DrillString => DRILL_STRING.get_or_init(super::drill_string::variables),
         }
     }
 
@@ -176,7 +185,8 @@ impl Initial {
 pub enum Binding {
     /// Input number i of the FMU.
     Input(usize),
-    /// Entry i of [`PARAMETERS`].
+    /// Entry i of [`PARAMETERS`] (DBTD, BitRock) or of the model's own parameter table
+    /// (FMUs on the seam).
     Param(usize),
     /// Output number i of the FMU.
     Output(usize),
@@ -311,6 +321,24 @@ pub static UNITS: &[UnitDef] = &[
     UnitDef {
         name: "N.m.s/rad",
         exponents: [1, 2, -1, -1],
+        factor: 1.0,
+        display: &[],
+    },
+    UnitDef {
+        name: "kg/m3",
+        exponents: [1, -3, 0, 0],
+        factor: 1.0,
+        display: &[],
+    },
+    UnitDef {
+        name: "N.s/m2",
+        exponents: [1, -1, -1, 0],
+        factor: 1.0,
+        display: &[],
+    },
+    UnitDef {
+        name: "N.s/rad",
+        exponents: [1, 1, -1, -1],
         factor: 1.0,
         display: &[],
     },

@@ -1,0 +1,822 @@
+//! DrillString.fmu: the multi-element string of [`crate::model::drill_string`] behind the
+//! seam ([`super::seam::FmuModel`]), with its variable table.
+//!
+//! Inputs: the top drive (`omega0`, `v0`, `w0`, as DBTD.fmu) and BitRock.fmu's outputs
+//! (`Fx Fy Fz TOB held_rotation held_axial`). Outputs: the bit's kinematics and the drive
+//! at the bit (BitRock.fmu's inputs), the top torque and hook force. The kinematics have no
+//! direct feedthrough (they are state), so the loop string -> bit -> string is broken here:
+//! a master that steps this FMU first and BitRock.fmu second with this FMU's new outputs
+//! (Gauss-Seidel) runs the coupling contract's recommended scheme.
+
+use super::instance::{Outcome, Refusal};
+use super::seam::{Capabilities, Constructor, FmuModel, StepFailure, StepNotes};
+use super::variables::{
+    Binding, Causality, FmuKind, Initial, OUTPUT_VR_BASE, PARAM_VR_BASE, ScalarType, Variability,
+    Variable,
+};
+use crate::model::drill_string::{
+    AxialDrive, BitLoads, Build, DrillString, Lumped, MAX_ELEMENTS, Section, Start, StringConfig,
+};
+use crate::model::{Params, StartMode, steady_drilling};
+use serde::{Deserialize, Serialize};
+
+/// Input numbers.
+pub mod ds_in {
+    /// Top-drive speed, rad/s.
+    pub const OMEGA0: usize = 0;
+    /// Hook speed, m/s.
+    pub const V0: usize = 1;
+    /// Weight on bit W0, N.
+    pub const W0: usize = 2;
+    /// Bit loads Fx, Fy, Fz, TOB: inputs 3..7.
+    pub const LOADS: usize = 3;
+    /// Rotation held (Boolean).
+    pub const HELD_ROTATION: usize = 7;
+    /// Axial motion held (Boolean).
+    pub const HELD_AXIAL: usize = 8;
+    /// Number of inputs.
+    pub const COUNT: usize = 9;
+}
+
+/// One parameter of DrillString.fmu.
+struct Param {
+    name: &'static str,
+    ty: ScalarType,
+    unit: &'static str,
+    default: f64,
+    min: f64,
+    max: f64,
+    description: &'static str,
+}
+
+const SECTION_FIELDS: [(&str, &str, &str); 10] = [
+    ("length", "m", "length (0 leaves the section out)"),
+    ("od", "m", "outer diameter"),
+    ("id", "m", "inner diameter"),
+    ("young", "Pa", "Young's modulus"),
+    ("shear", "Pa", "shear modulus"),
+    ("density", "kg/m3", "density"),
+    (
+        "tau_axial",
+        "s",
+        "axial material damping: Kelvin-Voigt retardation time (damper = tau k)",
+    ),
+    (
+        "tau_torsional",
+        "s",
+        "torsional material damping: Kelvin-Voigt retardation time",
+    ),
+    (
+        "mud_axial",
+        "N.s/m2",
+        "axial viscous damping against the borehole per metre",
+    ),
+    (
+        "mud_torsional",
+        "N.s/rad",
+        "torsional viscous damping against the borehole per metre",
+    ),
+];
+
+/// Sections of the table: name prefix and default (drill pipe, heavy-weight, collars).
+fn default_sections() -> [(&'static str, Section); 3] {
+    [
+        ("pipe", Section::drill_pipe(4000.0)),
+        ("hwdp", Section::heavy_weight(0.0)),
+        ("collars", Section::collars(200.0)),
+    ]
+}
+
+fn section_values(s: &Section) -> [f64; 10] {
+    [
+        s.length,
+        s.od,
+        s.id,
+        s.young,
+        s.shear,
+        s.density,
+        s.tau_axial,
+        s.tau_torsional,
+        s.mud_axial,
+        s.mud_torsional,
+    ]
+}
+
+/// Index of the first section parameter.
+const SECTIONS_AT: usize = 8;
+/// Index of the first parameter after the sections.
+#[cfg(test)]
+const AFTER_SECTIONS: usize = SECTIONS_AT + 30;
+
+fn params_table() -> Vec<Param> {
+    let d = Params::default();
+    let (_, fz0, tb0) = steady_drilling(&d);
+    let big = 1e30;
+    let real = |name, unit, default, min, description| Param {
+        name,
+        ty: ScalarType::Real,
+        unit,
+        default,
+        min,
+        max: big,
+        description,
+    };
+    let mut t = vec![
+        Param {
+            name: "n_elements",
+            ty: ScalarType::Integer,
+            unit: "1",
+            default: 1.0,
+            min: 1.0,
+            max: MAX_ELEMENTS as f64,
+            description: "number of lumped elements between the top drive and the bit",
+        },
+        Param {
+            name: "build",
+            ty: ScalarType::Integer,
+            unit: "1",
+            default: 0.0,
+            min: 0.0,
+            max: 1.0,
+            description: "0: split the lumped values m, j, k_a, k_t, c_a, c_t into n_elements; 1: build from the sections",
+        },
+        real("m", "kg", d.m, 0.0, "lumped: equivalent mass"),
+        real(
+            "j",
+            "kg.m2",
+            d.j,
+            0.0,
+            "lumped: equivalent moment of inertia",
+        ),
+        real(
+            "k_a",
+            "N/m",
+            d.k_a,
+            0.0,
+            "lumped: equivalent axial stiffness",
+        ),
+        real(
+            "k_t",
+            "N.m/rad",
+            d.k_t,
+            0.0,
+            "lumped: equivalent torsional stiffness",
+        ),
+        real(
+            "c_a",
+            "N.s/m",
+            d.c_a,
+            0.0,
+            "lumped: equivalent axial damping (relative to the hook)",
+        ),
+        real(
+            "c_t",
+            "N.m.s/rad",
+            d.c_t,
+            0.0,
+            "lumped: equivalent torsional damping (relative to the top drive)",
+        ),
+    ];
+    for (i, (prefix, sec)) in default_sections().iter().enumerate() {
+        let values = section_values(sec);
+        for (k, (field, unit, desc)) in SECTION_FIELDS.iter().enumerate() {
+            let name: &'static str = Box::leak(format!("{prefix}_{field}").into_boxed_str());
+            let description: &'static str =
+                Box::leak(format!("section {} ({prefix}): {desc}", i + 1).into_boxed_str());
+            t.push(real(name, unit, values[k], 0.0, description));
+        }
+    }
+    t.extend([
+        real("bit_mass", "kg", 0.0, 0.0, "mass added at the bit node"),
+        real(
+            "bit_inertia",
+            "kg.m2",
+            0.0,
+            0.0,
+            "moment of inertia added at the bit node",
+        ),
+        real("k_b", "N/m", d.k_b, 0.0, "lateral stiffness at the bit node"),
+        real("c_b", "N.s/m", d.c_b, 0.0, "lateral damping at the bit node"),
+        real("dt", "s", d.dt, 0.0, "internal time step (split further as the stiffest element needs)"),
+        Param {
+            name: "start",
+            ty: ScalarType::Integer,
+            unit: "1",
+            default: 0.0,
+            min: 0.0,
+            max: 1.0,
+            description: "0: steady drilling at the initial inputs with the bit loads fz0, tb0; 1: at rest, springs relaxed",
+        },
+        Param {
+            ty: ScalarType::Real,
+            min: -big,
+            ..real(
+                "fz0",
+                "N",
+                fz0,
+                0.0,
+                "rock's axial force on the bit in steady drilling (initial stretch)",
+            )
+        },
+        Param {
+            min: -big,
+            ..real(
+                "tb0",
+                "N.m",
+                tb0,
+                0.0,
+                "rock's torque on the bit in steady drilling (initial twist)",
+            )
+        },
+        Param {
+            min: -big,
+            ..real("x0", "m", d.x0, 0.0, "initial lateral offset of the bit")
+        },
+        Param {
+            min: -big,
+            ..real("y0", "m", d.y0, 0.0, "initial lateral offset of the bit")
+        },
+        Param {
+            name: "axial_drive",
+            ty: ScalarType::Integer,
+            unit: "1",
+            default: 0.0,
+            min: 0.0,
+            max: 0.0,
+            description: "0: the hook moves at v0 (imposed ROP), W0 acts at the bit",
+        },
+    ]);
+    t
+}
+
+fn table() -> &'static [Param] {
+    static T: std::sync::OnceLock<Vec<Param>> = std::sync::OnceLock::new();
+    T.get_or_init(params_table)
+}
+
+fn index(name: &str) -> usize {
+    table()
+        .iter()
+        .position(|p| p.name == name)
+        .expect("parameter in table")
+}
+
+fn unit_of(u: &'static str) -> Option<&'static str> {
+    if u == "1" { None } else { Some(u) }
+}
+
+/// The variable table of DrillString.fmu.
+pub fn variables() -> Vec<Variable> {
+    use ds_in::*;
+    let d = Params::default();
+    let (_, fz0, tb0) = steady_drilling(&d);
+    let input = |i: usize, name: &str, ty, start: f64, unit, display, desc: &str| Variable {
+        vr: i as u32,
+        name: name.to_string(),
+        ty,
+        causality: Causality::Input,
+        variability: if ty == ScalarType::Real {
+            Variability::Continuous
+        } else {
+            Variability::Discrete
+        },
+        initial: None,
+        start: Some(start),
+        unit: if ty == ScalarType::Real {
+            unit_of(unit)
+        } else {
+            None
+        },
+        display_unit: display,
+        min: None,
+        max: None,
+        description: desc.to_string(),
+        binding: Binding::Input(i),
+        feedthrough: Vec::new(),
+    };
+    let real = ScalarType::Real;
+    let mut v = vec![
+        input(
+            OMEGA0,
+            "omega0",
+            real,
+            d.omega0,
+            "rad/s",
+            Some("rpm"),
+            "top-drive speed",
+        ),
+        input(
+            V0,
+            "v0",
+            real,
+            d.v0,
+            "m/s",
+            Some("m/h"),
+            "hook speed (down)",
+        ),
+        input(
+            W0,
+            "w0",
+            real,
+            d.w0,
+            "N",
+            Some("kN"),
+            "weight on bit W0, a constant force down at the bit",
+        ),
+        input(
+            LOADS,
+            "Fx",
+            real,
+            0.0,
+            "N",
+            None,
+            "lateral force of the bit on the rock (BitRock.fmu Fx)",
+        ),
+        input(
+            LOADS + 1,
+            "Fy",
+            real,
+            0.0,
+            "N",
+            None,
+            "lateral force of the bit on the rock (BitRock.fmu Fy)",
+        ),
+        input(
+            LOADS + 2,
+            "Fz",
+            real,
+            fz0,
+            "N",
+            Some("kN"),
+            "axial force of the bit on the rock (BitRock.fmu Fz)",
+        ),
+        input(
+            LOADS + 3,
+            "TOB",
+            real,
+            tb0,
+            "N.m",
+            None,
+            "torque of the bit on the rock (BitRock.fmu TOB)",
+        ),
+        input(
+            HELD_ROTATION,
+            "held_rotation",
+            ScalarType::Boolean,
+            0.0,
+            "1",
+            None,
+            "the rock holds the bit's rotation (BitRock.fmu held_rotation)",
+        ),
+        input(
+            HELD_AXIAL,
+            "held_axial",
+            ScalarType::Boolean,
+            0.0,
+            "1",
+            None,
+            "the rock holds the bit's axial motion (BitRock.fmu held_axial)",
+        ),
+    ];
+    for (i, p) in table().iter().enumerate() {
+        let integer = p.ty == ScalarType::Integer;
+        v.push(Variable {
+            vr: PARAM_VR_BASE + i as u32,
+            name: p.name.to_string(),
+            ty: p.ty,
+            causality: Causality::Parameter,
+            variability: Variability::Fixed,
+            initial: Some(Initial::Exact),
+            start: Some(p.default),
+            unit: if integer { None } else { unit_of(p.unit) },
+            display_unit: None,
+            min: Some(p.min),
+            max: (p.max < 1e29).then_some(p.max),
+            description: p.description.to_string(),
+            binding: Binding::Param(i),
+            feedthrough: Vec::new(),
+        });
+    }
+    let outputs: [(&str, ScalarType, &str, &str, Vec<usize>); 15] = [
+        (
+            "x",
+            real,
+            "m",
+            "lateral position of the bit (BitRock.fmu x)",
+            vec![],
+        ),
+        (
+            "y",
+            real,
+            "m",
+            "lateral position of the bit (BitRock.fmu y)",
+            vec![],
+        ),
+        (
+            "z",
+            real,
+            "m",
+            "axial position of the bit, down (BitRock.fmu z)",
+            vec![],
+        ),
+        (
+            "theta",
+            real,
+            "rad",
+            "rotation angle of the bit (BitRock.fmu theta)",
+            vec![],
+        ),
+        ("vx", real, "m/s", "lateral velocity of the bit", vec![]),
+        ("vy", real, "m/s", "lateral velocity of the bit", vec![]),
+        ("vz", real, "m/s", "axial velocity of the bit", vec![]),
+        (
+            "omega",
+            real,
+            "rad/s",
+            "angular velocity of the bit",
+            vec![],
+        ),
+        (
+            "F_drive",
+            real,
+            "N",
+            "axial force of the string on the bit, down, W0 included (BitRock.fmu F_drive)",
+            vec![V0, W0],
+        ),
+        (
+            "T_drive",
+            real,
+            "N.m",
+            "torque of the string on the bit (BitRock.fmu T_drive)",
+            vec![OMEGA0],
+        ),
+        (
+            "top_torque",
+            real,
+            "N.m",
+            "torque the string takes from the top drive",
+            vec![OMEGA0],
+        ),
+        (
+            "hook_force",
+            real,
+            "N",
+            "force of the string on the hook, down",
+            vec![V0],
+        ),
+        ("rpm", real, "rpm", "bit speed", vec![]),
+        (
+            "stuck",
+            ScalarType::Boolean,
+            "1",
+            "the bit's rotation is at rest",
+            vec![],
+        ),
+        (
+            "substeps",
+            ScalarType::Integer,
+            "1",
+            "sub-steps per internal step that the stiffest element needs",
+            vec![],
+        ),
+    ];
+    for (i, (name, ty, unit, desc, ft)) in outputs.into_iter().enumerate() {
+        v.push(Variable {
+            vr: OUTPUT_VR_BASE + i as u32,
+            name: name.to_string(),
+            ty,
+            causality: Causality::Output,
+            variability: if ty == real {
+                Variability::Continuous
+            } else {
+                Variability::Discrete
+            },
+            initial: Some(Initial::Calculated),
+            start: None,
+            unit: if ty == real { unit_of(unit) } else { None },
+            display_unit: match unit {
+                "rad/s" => Some("rpm"),
+                _ => None,
+            },
+            min: None,
+            max: None,
+            description: desc.to_string(),
+            binding: Binding::Output(i),
+            feedthrough: ft,
+        });
+    }
+    v
+}
+
+/// The string's configuration from parameter values and the nominal inputs.
+fn config(p: &[f64], nominal: [f64; 3]) -> StringConfig {
+    let at = |name: &str| p[index(name)];
+    let build = if at("build") == 0.0 {
+        Build::Lumped(Lumped {
+            m: at("m"),
+            j: at("j"),
+            k_a: at("k_a"),
+            k_t: at("k_t"),
+            c_a: at("c_a"),
+            c_t: at("c_t"),
+        })
+    } else {
+        Build::Sections(
+            (0..3)
+                .map(|s| {
+                    let f = |k: usize| p[SECTIONS_AT + 10 * s + k];
+                    Section {
+                        length: f(0),
+                        od: f(1),
+                        id: f(2),
+                        young: f(3),
+                        shear: f(4),
+                        density: f(5),
+                        tau_axial: f(6),
+                        tau_torsional: f(7),
+                        mud_axial: f(8),
+                        mud_torsional: f(9),
+                    }
+                })
+                .filter(|s| s.length != 0.0)
+                .collect(),
+        )
+    };
+    let start = if at("start") == 0.0 && nominal[0] > 0.0 {
+        StartMode::Steady
+    } else {
+        StartMode::Rest
+    };
+    StringConfig {
+        n_elements: at("n_elements") as u32,
+        build,
+        bit_mass: at("bit_mass"),
+        bit_inertia: at("bit_inertia"),
+        k_lateral: at("k_b"),
+        c_lateral: at("c_b"),
+        dt: at("dt"),
+        axial_drive: AxialDrive::HookSpeed,
+        start: Start {
+            mode: start,
+            omega0: nominal[0],
+            v0: nominal[1],
+            w0: nominal[2],
+            fz0: at("fz0"),
+            tb0: at("tb0"),
+            x0: at("x0"),
+            y0: at("y0"),
+        },
+    }
+}
+
+/// The model behind DrillString.fmu.
+#[derive(Clone, Debug)]
+pub struct DrillStringSim {
+    /// Parameter values by table index.
+    params: Vec<f64>,
+    /// Current inputs.
+    inputs: [f64; ds_in::COUNT],
+    /// The string, from fmi2ExitInitializationMode on.
+    string: Option<DrillString>,
+    /// String built from the current parameters for the outputs of initialization mode.
+    provisional: Option<DrillString>,
+}
+
+/// Serialized form: the wrapper's values and the core's own versioned, checksummed
+/// snapshot of the string.
+#[derive(Serialize, Deserialize)]
+struct Saved {
+    params: Vec<f64>,
+    inputs: Vec<f64>,
+    core: Option<Vec<u8>>,
+}
+
+fn refuse(e: impl std::fmt::Display) -> Refusal {
+    Refusal::error(e.to_string())
+}
+
+impl DrillStringSim {
+    fn new() -> DrillStringSim {
+        let mut inputs = [0.0; ds_in::COUNT];
+        for v in variables()
+            .iter()
+            .filter(|v| v.causality == Causality::Input)
+        {
+            if let Binding::Input(i) = v.binding {
+                inputs[i] = v.start.unwrap_or(0.0);
+            }
+        }
+        DrillStringSim {
+            params: table().iter().map(|p| p.default).collect(),
+            inputs,
+            string: None,
+            provisional: None,
+        }
+    }
+
+    fn build(&self) -> Outcome<DrillString> {
+        let c = config(
+            &self.params,
+            [self.inputs[0], self.inputs[1], self.inputs[2]],
+        );
+        DrillString::new(c).map_err(refuse)
+    }
+
+    fn loads(&self) -> BitLoads {
+        let l = &self.inputs[ds_in::LOADS..];
+        BitLoads {
+            fx: l[0],
+            fy: l[1],
+            fz: l[2],
+            tb: l[3],
+            held_rotation: self.inputs[ds_in::HELD_ROTATION] != 0.0,
+            held_axial: self.inputs[ds_in::HELD_AXIAL] != 0.0,
+        }
+    }
+
+    fn restore(bytes: &[u8]) -> Result<Box<dyn FmuModel>, String> {
+        let s: Saved =
+            postcard::from_bytes(bytes).map_err(|e| format!("state does not decode: {e}"))?;
+        if s.params.len() != table().len() {
+            return Err("wrong number of drill-string parameters in state".into());
+        }
+        let inputs: [f64; ds_in::COUNT] = s
+            .inputs
+            .as_slice()
+            .try_into()
+            .map_err(|_| "wrong number of inputs in state".to_string())?;
+        if !s.params.iter().chain(&inputs).all(|x| x.is_finite()) {
+            return Err("non-finite value in state".into());
+        }
+        let string = match s.core {
+            Some(bytes) => Some(DrillString::load_state(&bytes).map_err(|e| e.to_string())?),
+            None => None,
+        };
+        Ok(Box::new(DrillStringSim {
+            params: s.params,
+            inputs,
+            string,
+            provisional: None,
+        }))
+    }
+}
+
+impl FmuModel for DrillStringSim {
+    fn kind(&self) -> FmuKind {
+        FmuKind::DrillString
+    }
+
+    fn boxed_clone(&self) -> Box<dyn FmuModel> {
+        Box::new(self.clone())
+    }
+
+    fn input(&self, i: usize) -> f64 {
+        self.inputs[i]
+    }
+
+    fn set_inputs(&mut self, values: &[(usize, f64)]) -> Outcome<()> {
+        let mut u = self.inputs;
+        for &(i, x) in values {
+            u[i] = x;
+        }
+        if let Some(s) = &mut self.string {
+            s.set_inputs(u[0], u[1], u[2]).map_err(refuse)?;
+        } else if values.iter().any(|&(i, _)| i < ds_in::LOADS) {
+            self.provisional = None;
+        }
+        self.inputs = u;
+        Ok(())
+    }
+
+    fn parameter(&self, i: usize) -> f64 {
+        self.params[i]
+    }
+
+    fn set_parameters(&mut self, values: &[(usize, f64)]) -> Outcome<()> {
+        let mut p = self.params.clone();
+        for &(i, x) in values {
+            let info = &table()[i];
+            if info.ty == ScalarType::Integer && x.fract() != 0.0 {
+                return Err(Refusal::error(format!(
+                    "parameter {} = {x} must be a whole number",
+                    info.name
+                )));
+            }
+            if x < info.min || x > info.max {
+                return Err(Refusal::error(format!(
+                    "parameter {} = {x} must lie in [{}, {}]",
+                    info.name, info.min, info.max
+                )));
+            }
+            p[i] = x;
+        }
+        self.params = p;
+        self.provisional = None;
+        Ok(())
+    }
+
+    fn initialize(&mut self, start_time: f64) -> Outcome<()> {
+        let mut s = match self.provisional.take() {
+            Some(s) => s,
+            None => self.build()?,
+        };
+        s.set_start_time(start_time).map_err(refuse)?;
+        s.set_inputs(self.inputs[0], self.inputs[1], self.inputs[2])
+            .map_err(refuse)?;
+        self.string = Some(s);
+        Ok(())
+    }
+
+    fn initialized(&self) -> bool {
+        self.string.is_some()
+    }
+
+    fn outputs(&mut self) -> Outcome<Vec<f64>> {
+        if self.string.is_none() && self.provisional.is_none() {
+            self.provisional = Some(self.build()?);
+        }
+        let s = self
+            .string
+            .as_ref()
+            .or(self.provisional.as_ref())
+            .expect("a string was just ensured");
+        let k = s.bit();
+        let (f, t) = s.bit_drive();
+        Ok(vec![
+            k.x,
+            k.y,
+            k.z,
+            k.theta,
+            k.vx,
+            k.vy,
+            k.vz,
+            k.omega,
+            f,
+            t,
+            s.top_torque(),
+            s.hook_force(),
+            k.omega * 30.0 / std::f64::consts::PI,
+            (k.omega == 0.0) as u8 as f64,
+            s.substeps() as f64,
+        ])
+    }
+
+    fn internal_step(&self) -> f64 {
+        self.params[index("dt")]
+    }
+
+    fn do_step(&mut self, end: f64) -> Result<StepNotes, StepFailure> {
+        let loads = self.loads();
+        let s = self.string.as_mut().expect("initialized in step complete");
+        let before = s.bit().omega == 0.0;
+        s.advance_to(end, &loads).map_err(|e| StepFailure {
+            time: s.time(),
+            message: e.to_string(),
+        })?;
+        let after = s.bit().omega == 0.0;
+        Ok(StepNotes {
+            stick: (before != after).then(|| {
+                format!(
+                    "t = {end} s: bit rotation {}",
+                    if after { "at rest" } else { "moving" }
+                )
+            }),
+            contact: None,
+        })
+    }
+
+    fn save(&self) -> Vec<u8> {
+        let saved = Saved {
+            params: self.params.clone(),
+            inputs: self.inputs.to_vec(),
+            core: self.string.as_ref().map(|s| s.save_state()),
+        };
+        postcard::to_stdvec(&saved).expect("drill-string state always serializes")
+    }
+}
+
+/// DrillString.fmu's entry in the seam's table.
+pub const CONSTRUCTOR: Constructor = Constructor {
+    kind: FmuKind::DrillString,
+    new: || Box::new(DrillStringSim::new()),
+    restore: DrillStringSim::restore,
+    capabilities: Capabilities {
+        can_interpolate_inputs: false,
+        default_stop_time: 10.0,
+        default_step: 2e-4,
+    },
+};
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn section_parameters_sit_where_the_config_reads_them() {
+        let t = table();
+        assert_eq!(t[SECTIONS_AT].name, "pipe_length");
+        assert_eq!(t[SECTIONS_AT + 10].name, "hwdp_length");
+        assert_eq!(t[AFTER_SECTIONS].name, "bit_mass");
+        assert_eq!(t[SECTIONS_AT + 25].name, "collars_density");
+    }
+}
