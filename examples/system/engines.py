@@ -77,6 +77,52 @@ def run_fmpy(ssp, duration, step):
     return np.column_stack([t, z, th, om, om == 0.0]), wall
 
 
+def run_gauss_seidel(string_params, duration, step, bit_params=None):
+    """Our own Gauss-Seidel master with fmpy's FMU2Slave: DrillString.fmu steps first, then
+    BitRock.fmu with the string's new outputs (the coupling contract's scheme); returns
+    (samples, wall seconds)."""
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    kin = ["x", "y", "z", "theta", "vx", "vy", "vz", "omega", "F_drive", "T_drive"]
+    slaves = []
+    for name, params in (("DrillString", string_params), ("BitRock", bit_params or {})):
+        path = FMU_DIR / f"{name}.fmu"
+        md = read_model_description(str(path))
+        vs = {v.name: v for v in md.modelVariables}
+        f = FMU2Slave(guid=md.guid, unzipDirectory=extract(str(path)), modelIdentifier=name,
+                      instanceName=name)
+        f.instantiate()
+        f.setupExperiment(startTime=0.0)
+        f.enterInitializationMode()
+        for n, value in params.items():
+            v = vs[n]
+            {"Real": f.setReal, "Integer": f.setInteger}[v.type]([v.valueReference], [value])
+        slaves.append((f, vs))
+    (s, sv), (b, bv) = slaves
+    vr = lambda vs, names: [vs[n].valueReference for n in names]  # noqa: E731
+    s.exitInitializationMode()
+    b.setReal(vr(bv, kin), s.getReal(vr(sv, kin)))
+    b.exitInitializationMode()
+    n = int(round(duration / step))
+    out = np.empty((n, 5))
+    loads, held = ["Fx", "Fy", "Fz", "TOB"], ["held_rotation", "held_axial"]
+    t0 = time.perf_counter()
+    for i in range(n):
+        s.setReal(vr(sv, loads), b.getReal(vr(bv, loads)))
+        s.setBoolean(vr(sv, held), b.getBoolean(vr(bv, held)))
+        s.doStep(currentCommunicationPoint=i * step, communicationStepSize=step)
+        k = s.getReal(vr(sv, kin))
+        b.setReal(vr(bv, kin), k)
+        b.doStep(currentCommunicationPoint=i * step, communicationStepSize=step)
+        out[i] = ((i + 1) * step, k[2], k[3], k[7], k[7] == 0.0)
+    wall = time.perf_counter() - t0
+    for f, _ in slaves:
+        f.terminate()
+        f.freeInstance()
+    return out, wall
+
+
 def run_dbtd(duration, step, params=None):
     """DBTD.fmu alone at communication step `step`; returns (samples, wall seconds)."""
     from fmpy import extract, read_model_description

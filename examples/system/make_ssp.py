@@ -27,8 +27,9 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 # (string output, bit input) and (bit output, string input).
 STRING_TO_BIT = ["x", "y", "z", "theta", "vx", "vy", "vz", "omega", "F_drive", "T_drive"]
 BIT_TO_STRING = ["Fx", "Fy", "Fz", "TOB", "held_rotation", "held_axial"]
-# Core parameters that both FMUs have and must agree on.
-SHARED = ["x0", "y0"]
+# Values that both FMUs have and must agree on (the bit takes omega0, v0 as the
+# parameters of its start mode).
+SHARED = ["x0", "y0", "omega0", "v0"]
 
 
 class SystemError_(Exception):

@@ -197,6 +197,13 @@ fn params_table() -> Vec<Param> {
         ),
         real("k_b", "N/m", d.k_b, 0.0, "lateral stiffness at the bit node"),
         real("c_b", "N.s/m", d.c_b, 0.0, "lateral damping at the bit node"),
+        real(
+            "m_b",
+            "kg",
+            d.m,
+            0.0,
+            "mass of the bit's lateral motion (the BHA's lateral mode; 0: the bit node's mass)",
+        ),
         real("dt", "s", d.dt, 0.0, "internal time step (split further as the stiffest element needs)"),
         Param {
             name: "start",
@@ -554,6 +561,7 @@ fn config(p: &[f64], nominal: [f64; 3]) -> StringConfig {
         bit_inertia: at("bit_inertia"),
         k_lateral: at("k_b"),
         c_lateral: at("c_b"),
+        lateral_mass: at("m_b"),
         dt: at("dt"),
         axial_drive: AxialDrive::HookSpeed,
         start: Start {

@@ -217,6 +217,10 @@ pub struct StringConfig {
     pub k_lateral: f64,
     /// Lateral damping at the bit node, N s/m.
     pub c_lateral: f64,
+    /// Mass of the bit node's lateral motion, kg; 0 takes the node's own mass. The lateral
+    /// degree of freedom stands for the BHA's lateral mode, whose mass is not that of the
+    /// axial node (and BitRock's collision damping assumes the paper's m).
+    pub lateral_mass: f64,
     /// Internal time step, s.
     pub dt: f64,
     /// Hook drive.
@@ -245,6 +249,7 @@ impl StringConfig {
             bit_inertia: 0.0,
             k_lateral: p.k_b,
             c_lateral: p.c_b,
+            lateral_mass: p.m,
             dt: p.dt,
             axial_drive: AxialDrive::HookSpeed,
             start: Start {
@@ -356,6 +361,7 @@ impl StringConfig {
         non_negative("bit_inertia", self.bit_inertia)?;
         non_negative("k_lateral", self.k_lateral)?;
         non_negative("c_lateral", self.c_lateral)?;
+        non_negative("lateral_mass", self.lateral_mass)?;
         positive("dt", self.dt)?;
         if self.dt > 1.0 {
             return bad("dt".into(), self.dt, "must be at most 1 s");
@@ -478,7 +484,11 @@ impl Elements {
         }
         e.mass[n - 1] += c.bit_mass;
         e.inertia[n - 1] += c.bit_inertia;
-        e.m_lateral = e.mass[n - 1];
+        e.m_lateral = if c.lateral_mass > 0.0 {
+            c.lateral_mass
+        } else {
+            e.mass[n - 1]
+        };
         e
     }
 

@@ -1,0 +1,77 @@
+//! Cost of the drill string per element, and the coupled string + bit-rock interaction's
+//! real-time factor against the core's single element.
+//!
+//! `cargo bench --bench drill_string`
+
+use dbtd::model::drill_string::{BitLoads, DrillString, Section, StringConfig};
+use dbtd::model::{BitRock, Model, Params, RPM};
+use std::time::Instant;
+
+fn realistic(n: u32, p: &Params) -> StringConfig {
+    StringConfig::from_sections(
+        p,
+        vec![Section::drill_pipe(4000.0), Section::collars(200.0)],
+        n,
+    )
+}
+
+fn main() {
+    let p = Params {
+        omega0: 40.0 * RPM,
+        ..Params::default()
+    };
+    println!("string alone, bit loads held (4000 m pipe + 200 m collars, dt = 0.2 ms):");
+    println!(
+        "{:>6} {:>9} {:>14} {:>16}",
+        "n", "substeps", "ns/step", "ns/element-step"
+    );
+    let loads = BitLoads {
+        fz: 4e4,
+        tb: 1200.0,
+        ..BitLoads::default()
+    };
+    for n in [1, 10, 20, 50, 100, 200, 1000] {
+        let mut s = DrillString::new(realistic(n, &p)).expect("string");
+        let steps = (2_000_000 / n as usize).clamp(2_000, 200_000);
+        let t0 = Instant::now();
+        for _ in 0..steps {
+            s.step(&loads).expect("step");
+        }
+        let ns = t0.elapsed().as_nanos() as f64 / steps as f64;
+        println!(
+            "{n:6} {:9} {ns:14.0} {:16.2}",
+            s.substeps(),
+            ns / (n as f64 * s.substeps() as f64)
+        );
+    }
+    println!("\ncoupled with the bit-rock law in Rust (10 s at 40 r/min), real-time factor:");
+    let secs = 10.0;
+    let mut m = Model::new(p).expect("model");
+    let t0 = Instant::now();
+    m.advance(secs).expect("run");
+    let core = secs / t0.elapsed().as_secs_f64();
+    println!("  core Model (one element):     {core:8.0}x");
+    for n in [1, 20, 200] {
+        let mut s = DrillString::new(if n == 1 {
+            StringConfig::from_params(&p, 1)
+        } else {
+            realistic(n, &p)
+        })
+        .expect("string");
+        let mut bit = BitRock::new(p, s.bit().theta, s.bit().z);
+        let mut contact = bit.evaluate(&s.bit());
+        let steps = (secs / p.dt).round() as usize;
+        let t0 = Instant::now();
+        for _ in 0..steps {
+            let (f, t) = s.bit_drive();
+            let k0 = s.bit();
+            let l = contact.resolve(k0.omega, k0.vz, f, t);
+            s.step(&l.into()).expect("step");
+            let k1 = s.bit();
+            bit.commit(&k0, &k1, &contact);
+            contact = bit.evaluate(&k1);
+        }
+        let rtf = secs / t0.elapsed().as_secs_f64();
+        println!("  string n = {n:3} + BitRock:      {rtf:8.0}x");
+    }
+}
