@@ -17,7 +17,7 @@ pub mod persist;
 pub mod profile;
 pub mod stepper;
 
-pub use bitrock::{BitRock, steady_drilling};
+pub use bitrock::{BitRock, CommitError, MAX_COMMIT_ROTATION, steady_drilling};
 pub use contact::{Contact, Kinematics, Loads};
 pub use drill_string::{BitLoads, DrillString, DrillStringError, Section, StringConfig};
 pub use params::{
