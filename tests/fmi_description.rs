@@ -174,3 +174,131 @@ fn every_parameter_of_the_core_is_in_dbtd() {
     }
     assert_ne!(guid(FmuKind::Dbtd), guid(FmuKind::BitRock));
 }
+
+#[test]
+fn parameter_bounds_are_the_ones_validate_checks() {
+    use dbtd::fmi2::variables::{Binding, ScalarType};
+    use dbtd::model::{PARAMETERS, Params};
+    let xml = model_description(FmuKind::Dbtd);
+    let types = type_elements(&xml);
+    let vars = FmuKind::Dbtd.variables();
+    let mut checked = 0;
+    for ((_, attrs), v) in types.iter().zip(vars) {
+        let Binding::Param(i) = v.binding else {
+            continue;
+        };
+        let info = &PARAMETERS[i];
+        let (min, max) = info.bound.limits();
+        let (min, max) = if v.ty == ScalarType::Boolean {
+            (None, None)
+        } else {
+            (min, max)
+        };
+        let read = |k: &str| attrs.get(k).map(|s| s.parse::<f64>().unwrap());
+        assert_eq!(read("min"), min, "{}: min", v.name);
+        assert_eq!(read("max"), max, "{}: max", v.name);
+        // The written limits are where validate() draws its line: just beyond each one is
+        // refused; the limit itself passes the bound, except 0 for "greater than zero".
+        for (limit, outward) in [(min, -1.0), (max, 1.0)] {
+            let Some(limit) = limit else { continue };
+            let beyond = if v.ty == ScalarType::Real {
+                limit + outward * limit.abs().max(1e-3) * 1e-6
+            } else {
+                limit + outward
+            };
+            let mut p = Params::default();
+            p.n_blades = 1; // every node count is a multiple of one blade
+            let refused = p.set(info.name, beyond).and_then(|_| p.validate());
+            assert!(refused.is_err(), "{} = {beyond} accepted", v.name);
+            let strict = limit == 0.0
+                && matches!(
+                    info.bound,
+                    dbtd::model::Bound::Positive | dbtd::model::Bound::PositiveAtMost(_)
+                );
+            assert_eq!(
+                info.bound.check(info.name, limit).is_err(),
+                strict,
+                "{} = {limit}",
+                v.name
+            );
+            checked += 1;
+        }
+    }
+    assert!(checked >= 30, "only {checked} limits checked");
+}
+
+#[test]
+fn dimensionless_reals_declare_unit_one_and_every_real_has_a_unit() {
+    use dbtd::fmi2::variables::ScalarType;
+    for kind in FMU_KINDS_ALL {
+        let xml = model_description(kind);
+        assert!(xml.contains("<Unit name=\"1\">"), "{kind:?}");
+        for v in kind.variables() {
+            if v.ty == ScalarType::Real {
+                assert!(v.unit.is_some(), "{kind:?} {} has no unit", v.name);
+            } else {
+                assert!(v.unit.is_none(), "{kind:?} {}: FMI 2 gives no unit", v.name);
+            }
+        }
+        let zeta = kind.variables().iter().find(|v| v.name == "zeta").unwrap();
+        assert_eq!(zeta.unit, Some("1"));
+    }
+}
+
+#[test]
+fn every_variable_has_its_own_description() {
+    for kind in FMU_KINDS_ALL {
+        let mut seen = HashMap::new();
+        for v in kind.variables() {
+            if let Some(other) = seen.insert(v.description.clone(), v.name.clone()) {
+                panic!(
+                    "{kind:?}: {} and {other} share the description {:?}",
+                    v.name, v.description
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn header_attributes_and_units_importers_know() {
+    for kind in FMU_KINDS_ALL {
+        let xml = model_description(kind);
+        let root = &elements(&xml, "fmiModelDescription")[0];
+        assert_eq!(root["variableNamingConvention"], "structured");
+        assert_eq!(root["license"], "MIT OR Apache-2.0");
+        assert!(!root["author"].is_empty() && root["copyright"].contains("Copyright"));
+        // A build time would change the GUID between identical builds.
+        assert!(!root.contains_key("generationDateAndTime"));
+        for old in [
+            "unit=\"rpm\"",
+            "Unit=\"rpm\"",
+            "<Unit name=\"rpm\">",
+            "name=\"rpm\" factor",
+        ] {
+            assert!(
+                !xml.contains(old),
+                "{kind:?}: rpm is not a unit name ({old})"
+            );
+        }
+        assert!(xml.contains("<Unit name=\"rev/min\">") || kind == FmuKind::BitRock);
+        assert!(xml.contains("<DisplayUnit name=\"rev/min\""));
+        // Structured names: arrays as name[index], indices from 1.
+        for v in kind.variables() {
+            let ok = v
+                .name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || c == '_')
+                || (v.name.ends_with(']')
+                    && v.name[..v.name.find('[').unwrap()]
+                        .chars()
+                        .all(|c| c.is_ascii_alphanumeric() || c == '_')
+                    && v.name[v.name.find('[').unwrap() + 1..v.name.len() - 1]
+                        .parse::<u32>()
+                        .is_ok_and(|i| i >= 1));
+            assert!(ok, "{kind:?}: {} is not a structured name", v.name);
+        }
+    }
+}
+
+const FMU_KINDS_ALL: [FmuKind; 2] = [FmuKind::Dbtd, FmuKind::BitRock];

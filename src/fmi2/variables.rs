@@ -228,8 +228,20 @@ pub struct UnitDef {
     pub display: &'static [(&'static str, f64)],
 }
 
+/// Revolutions per minute, spelled as Modelica's unit library and importers know it.
+pub const RPM_UNIT: &str = "rev/min";
+
+/// The unit of dimensionless Real variables.
+pub const DIMENSIONLESS: &str = "1";
+
 /// Every unit the FMUs use.
 pub static UNITS: &[UnitDef] = &[
+    UnitDef {
+        name: DIMENSIONLESS,
+        exponents: [0, 0, 0, 0],
+        factor: 1.0,
+        display: &[],
+    },
     UnitDef {
         name: "kg",
         exponents: [1, 0, 0, 0],
@@ -270,10 +282,10 @@ pub static UNITS: &[UnitDef] = &[
         name: "rad/s",
         exponents: [0, 0, -1, 1],
         factor: 1.0,
-        display: &[("rpm", 30.0 / std::f64::consts::PI)],
+        display: &[(RPM_UNIT, 30.0 / std::f64::consts::PI)],
     },
     UnitDef {
-        name: "rpm",
+        name: RPM_UNIT,
         exponents: [0, 0, -1, 1],
         factor: std::f64::consts::PI / 30.0,
         display: &[],
@@ -331,19 +343,10 @@ pub const PARAM_VR_BASE: u32 = 100;
 /// Value reference of output 0.
 pub const OUTPUT_VR_BASE: u32 = 1000;
 
-fn unit_of(u: &'static str) -> Option<&'static str> {
-    if u == "1" { None } else { Some(u) }
-}
-
-/// Bounds known for the switch and count parameters.
-fn param_bounds(name: &str) -> (Option<f64>, Option<f64>) {
-    match name {
-        "model" | "start" => (Some(0.0), Some(1.0)),
-        "n_blades" => (Some(1.0), Some(MAX_BLADES as f64)),
-        "regen_order" => (Some(1.0), Some(1000.0)),
-        "angular_nodes" => (Some(64.0), Some(1e6)),
-        _ => (None, None),
-    }
+/// The unit a variable of type `ty` declares: Reals always have one ("1" when
+/// dimensionless); FMI 2.0 gives Integer and Boolean variables none.
+fn unit_for(ty: ScalarType, u: &'static str) -> Option<&'static str> {
+    (ty == ScalarType::Real).then_some(u)
 }
 
 fn parameters(keep: impl Fn(&str) -> bool) -> Vec<Variable> {
@@ -358,7 +361,11 @@ fn parameters(keep: impl Fn(&str) -> bool) -> Vec<Variable> {
                 ParamKind::Integer => ScalarType::Integer,
                 ParamKind::Boolean => ScalarType::Boolean,
             };
-            let (min, max) = param_bounds(p.name);
+            // The bounds validate() checks, from the same table entry.
+            let (min, max) = match ty {
+                ScalarType::Boolean => (None, None),
+                _ => p.bound.limits(),
+            };
             Variable {
                 vr: PARAM_VR_BASE + i as u32,
                 name: p.name.to_string(),
@@ -367,11 +374,7 @@ fn parameters(keep: impl Fn(&str) -> bool) -> Vec<Variable> {
                 variability: Variability::Fixed,
                 initial: Some(Initial::Exact),
                 start: Some((p.get)(&defaults)),
-                unit: if ty == ScalarType::Real {
-                    unit_of(p.unit)
-                } else {
-                    None
-                },
+                unit: unit_for(ty, p.unit),
                 display_unit: None,
                 min,
                 max,
@@ -399,7 +402,7 @@ fn input(
         variability: Variability::Continuous,
         initial: None,
         start: Some(start),
-        unit: unit_of(unit),
+        unit: unit_for(ScalarType::Real, unit),
         display_unit: display,
         min: None,
         max: None,
@@ -435,11 +438,7 @@ impl Outputs {
             variability,
             initial: Some(Initial::Calculated),
             start: None,
-            unit: if ty == ScalarType::Real {
-                unit_of(unit)
-            } else {
-                None
-            },
+            unit: unit_for(ty, unit),
             display_unit: None,
             min: None,
             max: None,
@@ -449,6 +448,9 @@ impl Outputs {
         });
     }
 
+    /// The per-blade depths `d_a[i]`, `d_l[i]`, i = 1..=16: the blade count is a parameter
+    /// that may be set until initialization, while an FMI 2.0 description is fixed, so every
+    /// slot the core supports is declared; blades beyond `n_blades` read 0 and NO_WALL_DEPTH.
     fn depths(&mut self, ft_axial: &[usize], ft_lateral: &[usize]) {
         for i in 1..=MAX_BLADES {
             self.add(
@@ -496,7 +498,7 @@ fn dbtd_variables() -> Vec<Variable> {
             "omega0",
             d.omega0,
             "rad/s",
-            Some("rpm"),
+            Some(RPM_UNIT),
             "top-drive speed",
         ),
         input(V0, "v0", d.v0, "m/s", Some("m/h"), "hook speed (down)"),
@@ -512,31 +514,41 @@ fn dbtd_variables() -> Vec<Variable> {
     vars.extend(parameters(|n| !DBTD_INPUT_PARAMS.contains(&n)));
     let mut o = Outputs(Vec::new());
     for (name, unit, desc) in [
-        ("x", "m", "lateral position of the bit centre"),
-        ("y", "m", "lateral position of the bit centre"),
+        ("x", "m", "lateral position of the bit centre along x"),
+        ("y", "m", "lateral position of the bit centre along y"),
         ("z", "m", "axial position of the bit (down)"),
-        ("theta", "rad", "rotation angle of the bit"),
-        ("vx", "m/s", "lateral velocity"),
-        ("vy", "m/s", "lateral velocity"),
-        ("vz", "m/s", "axial velocity (rate of penetration)"),
+        ("theta", "rad", "rotation angle of the bit (unwrapped)"),
+        ("vx", "m/s", "lateral velocity of the bit centre along x"),
+        ("vy", "m/s", "lateral velocity of the bit centre along y"),
+        (
+            "vz",
+            "m/s",
+            "axial velocity of the bit (rate of penetration)",
+        ),
         ("omega", "rad/s", "angular velocity of the bit"),
     ] {
         o.add(name, Real, unit, desc, &[]);
     }
-    o.add("rpm", Real, "rpm", "bit speed", &[]);
+    o.add(
+        "rpm",
+        Real,
+        RPM_UNIT,
+        "bit speed in revolutions per minute (omega)",
+        &[],
+    );
     let all = [OMEGA0, V0, W0];
     o.add(
         "Fx",
         Real,
         "N",
-        "lateral force of the bit on the rock",
+        "lateral force of the bit on the rock along x",
         &all,
     );
     o.add(
         "Fy",
         Real,
         "N",
-        "lateral force of the bit on the rock",
+        "lateral force of the bit on the rock along y",
         &all,
     );
     o.add(
@@ -546,7 +558,13 @@ fn dbtd_variables() -> Vec<Variable> {
         "weight on bit taken by the rock, F_z",
         &[V0, W0],
     );
-    o.add("TOB", Real, "N.m", "torque on bit, T_b", &all);
+    o.add(
+        "TOB",
+        Real,
+        "N.m",
+        "torque of the rock on the bit, T_b",
+        &all,
+    );
     o.add(
         "top_torque",
         Real,
@@ -566,14 +584,14 @@ fn dbtd_variables() -> Vec<Variable> {
         "stuck",
         Boolean,
         "1",
-        "the rotation is stuck (omega = 0)",
+        "the rotation of the bit is stuck (omega = 0)",
         &[],
     );
     o.add(
         "stuck_axial",
         Boolean,
         "1",
-        "the axial motion is stuck (vz = 0)",
+        "the axial motion of the bit is stuck (vz = 0)",
         &[],
     );
     o.add(
@@ -615,21 +633,31 @@ fn bitrock_variables() -> Vec<Variable> {
     let d = Params::default();
     let (_, fz, tb) = steady_drilling(&d);
     let kin = [
-        ("x", 0.0, "m", "lateral position of the bit centre"),
-        ("y", 0.0, "m", "lateral position of the bit centre"),
+        ("x", 0.0, "m", "lateral position of the bit centre along x"),
+        ("y", 0.0, "m", "lateral position of the bit centre along y"),
         ("z", 0.0, "m", "axial position of the bit (down)"),
         ("theta", 0.0, "rad", "rotation angle of the bit (unwrapped)"),
-        ("vx", 0.0, "m/s", "lateral velocity"),
-        ("vy", 0.0, "m/s", "lateral velocity"),
-        ("vz", d.v0, "m/s", "axial velocity"),
-        ("omega", d.omega0, "rad/s", "angular velocity"),
+        (
+            "vx",
+            0.0,
+            "m/s",
+            "lateral velocity of the bit centre along x",
+        ),
+        (
+            "vy",
+            0.0,
+            "m/s",
+            "lateral velocity of the bit centre along y",
+        ),
+        ("vz", d.v0, "m/s", "axial velocity of the bit (down)"),
+        ("omega", d.omega0, "rad/s", "angular velocity of the bit"),
     ];
     let mut vars: Vec<Variable> = kin
         .iter()
         .enumerate()
         .map(|(i, (n, s, u, desc))| {
             let display = match *u {
-                "rad/s" => Some("rpm"),
+                "rad/s" => Some(RPM_UNIT),
                 "m/s" if *n == "vz" => Some("m/h"),
                 _ => None,
             };
@@ -661,14 +689,14 @@ fn bitrock_variables() -> Vec<Variable> {
         "Fx",
         Real,
         "N",
-        "lateral force of the bit on the rock",
+        "lateral force of the bit on the rock along x",
         &all,
     );
     o.add(
         "Fy",
         Real,
         "N",
-        "lateral force of the bit on the rock",
+        "lateral force of the bit on the rock along y",
         &all,
     );
     o.add(
@@ -678,7 +706,13 @@ fn bitrock_variables() -> Vec<Variable> {
         "axial force of the bit on the rock (weight on bit)",
         &all,
     );
-    o.add("TOB", Real, "N.m", "torque on bit, T_b", &all);
+    o.add(
+        "TOB",
+        Real,
+        "N.m",
+        "torque of the rock on the bit, T_b",
+        &all,
+    );
     o.depths(&axial, &lateral);
     o.add(
         "held_rotation",

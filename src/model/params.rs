@@ -237,6 +237,62 @@ pub enum ParamKind {
     Boolean,
 }
 
+/// The physical range of a parameter: checked by [`Params::validate`] and written as
+/// `min`/`max` into the FMUs' descriptions, so that both read the same bound.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Bound {
+    /// Any finite value (a switch, or a range that depends on other parameters and is
+    /// checked by [`Params::validate`] itself).
+    Finite,
+    /// Greater than zero.
+    Positive,
+    /// Zero or more.
+    NonNegative,
+    /// Greater than zero and at most the given value.
+    PositiveAtMost(f64),
+    /// Within `min..=max`.
+    Range(f64, f64),
+}
+
+impl Bound {
+    /// Lower and upper limits as a description writes them; both inclusive, so a
+    /// parameter that must be greater than zero shows `min = 0`.
+    pub fn limits(self) -> (Option<f64>, Option<f64>) {
+        match self {
+            Bound::Finite => (None, None),
+            Bound::Positive | Bound::NonNegative => (Some(0.0), None),
+            Bound::PositiveAtMost(max) => (Some(0.0), Some(max)),
+            Bound::Range(min, max) => (Some(min), Some(max)),
+        }
+    }
+
+    /// Checks a finite value of the parameter `name`.
+    pub fn check(self, name: &'static str, value: f64) -> Result<(), ParamError> {
+        match self {
+            Bound::Finite => Ok(()),
+            Bound::Positive | Bound::PositiveAtMost(_) if value <= 0.0 => {
+                Err(ParamError::NotPositive { name, value })
+            }
+            Bound::PositiveAtMost(max) if value > max => Err(ParamError::OutOfRange {
+                name,
+                value,
+                min: 0.0,
+                max,
+            }),
+            Bound::NonNegative if value < 0.0 => Err(ParamError::Negative { name, value }),
+            Bound::Range(min, max) if !(min..=max).contains(&value) => {
+                Err(ParamError::OutOfRange {
+                    name,
+                    value,
+                    min,
+                    max,
+                })
+            }
+            _ => Ok(()),
+        }
+    }
+}
+
 /// What the table knows of one parameter.
 pub struct ParamInfo {
     /// Name used by `--set`, parameter files, the FMU and the C API.
@@ -247,6 +303,8 @@ pub struct ParamInfo {
     pub description: &'static str,
     /// Value kind.
     pub kind: ParamKind,
+    /// Physical range, checked by [`Params::validate`].
+    pub bound: Bound,
     /// Reads the value as f64.
     pub get: fn(&Params) -> f64,
     /// Writes the value; integer and switch values must be whole.
@@ -254,12 +312,13 @@ pub struct ParamInfo {
 }
 
 macro_rules! real {
-    ($field:ident, $unit:expr, $desc:expr) => {
+    ($field:ident, $unit:expr, $bound:expr, $desc:expr) => {
         ParamInfo {
             name: stringify!($field),
             unit: $unit,
             description: $desc,
             kind: ParamKind::Real,
+            bound: $bound,
             get: |p| p.$field,
             set: |p, v| p.$field = v,
         }
@@ -267,62 +326,91 @@ macro_rules! real {
 }
 
 macro_rules! integer {
-    ($field:ident, $desc:expr) => {
+    ($field:ident, $bound:expr, $desc:expr) => {
         ParamInfo {
             name: stringify!($field),
             unit: "1",
             description: $desc,
             kind: ParamKind::Integer,
+            bound: $bound,
             get: |p| p.$field as f64,
             set: |p, v| p.$field = v as u32,
         }
     };
 }
 
+use Bound::{Finite, NonNegative, Positive, PositiveAtMost, Range};
+
+/// Largest regeneration order s.
+pub const MAX_REGEN_ORDER: u32 = 1000;
+/// Fewest and most angular nodes per revolution.
+pub const ANGULAR_NODES_RANGE: (u32, u32) = (64, 1_000_000);
+/// Largest internal time step, s.
+pub const MAX_DT: f64 = 0.01;
+/// Largest nominal top-drive speed magnitude, rad/s.
+pub const MAX_OMEGA0: f64 = 100.0;
+
 /// Every parameter, in a fixed order (the FMU's value references follow it).
 pub static PARAMETERS: &[ParamInfo] = &[
-    real!(m, "kg", "equivalent mass of string and bit"),
-    real!(j, "kg.m2", "equivalent moment of inertia"),
-    real!(k_a, "N/m", "equivalent axial stiffness"),
-    real!(k_b, "N/m", "equivalent lateral stiffness"),
-    real!(k_t, "N.m/rad", "equivalent torsional stiffness"),
-    real!(c_a, "N.s/m", "equivalent axial damping"),
-    real!(c_b, "N.s/m", "equivalent lateral damping"),
-    real!(c_t, "N.m.s/rad", "equivalent torsional damping"),
-    real!(r, "m", "bit radius"),
-    real!(b, "m", "bit gauge height"),
-    real!(eps, "Pa", "intrinsic specific energy of the rock"),
-    real!(sigma, "Pa", "contact strength of the rock"),
-    real!(zeta, "1", "cutter face inclination"),
-    real!(mu, "1", "bit-rock friction coefficient"),
-    real!(gamma, "1", "bit geometry parameter"),
-    real!(kappa, "1", "wear-flat coefficient"),
-    real!(l_am, "m", "maximum axial wear-flat length"),
-    real!(l_lm, "m", "maximum lateral wear-flat length"),
-    real!(d_ac, "m", "maximum axial depth of cut"),
-    real!(d_lc, "m", "maximum lateral depth of cut"),
+    real!(m, "kg", Positive, "equivalent mass of string and bit"),
+    real!(j, "kg.m2", Positive, "equivalent moment of inertia"),
+    real!(k_a, "N/m", Positive, "equivalent axial stiffness"),
+    real!(k_b, "N/m", Positive, "equivalent lateral stiffness"),
+    real!(k_t, "N.m/rad", Positive, "equivalent torsional stiffness"),
+    real!(c_a, "N.s/m", NonNegative, "equivalent axial damping"),
+    real!(c_b, "N.s/m", NonNegative, "equivalent lateral damping"),
+    real!(
+        c_t,
+        "N.m.s/rad",
+        NonNegative,
+        "equivalent torsional damping"
+    ),
+    real!(r, "m", Positive, "bit radius"),
+    real!(b, "m", Positive, "bit gauge height"),
+    real!(eps, "Pa", Positive, "intrinsic specific energy of the rock"),
+    real!(sigma, "Pa", Positive, "contact strength of the rock"),
+    real!(zeta, "1", NonNegative, "cutter face inclination"),
+    real!(mu, "1", NonNegative, "bit-rock friction coefficient"),
+    real!(gamma, "1", NonNegative, "bit geometry parameter"),
+    real!(kappa, "1", Positive, "wear-flat coefficient"),
+    real!(l_am, "m", Positive, "maximum axial wear-flat length"),
+    real!(l_lm, "m", Positive, "maximum lateral wear-flat length"),
+    real!(d_ac, "m", Positive, "maximum axial depth of cut"),
+    real!(d_lc, "m", Positive, "maximum lateral depth of cut"),
     real!(
         k_p,
         "N/m",
+        Positive,
         "penalty stiffness beyond the depth-of-cut limits"
     ),
     real!(
         c_contact,
         "N.s/m",
+        NonNegative,
         "lateral contact damping, an optional added assumption (default 0)"
     ),
-    integer!(n_blades, "number of equally spaced blades, 1..16"),
-    integer!(regen_order, "regeneration order s of the lateral history"),
+    integer!(
+        n_blades,
+        Range(1.0, MAX_BLADES as f64),
+        "number of equally spaced blades, 1..16"
+    ),
+    integer!(
+        regen_order,
+        Range(1.0, MAX_REGEN_ORDER as f64),
+        "regeneration order s of the lateral history"
+    ),
     integer!(
         angular_nodes,
-        "angular nodes per revolution of the histories"
+        Range(ANGULAR_NODES_RANGE.0 as f64, ANGULAR_NODES_RANGE.1 as f64),
+        "angular nodes per revolution of the histories (a multiple of n_blades)"
     ),
-    real!(dt, "s", "internal fixed time step"),
+    real!(dt, "s", PositiveAtMost(MAX_DT), "internal fixed time step"),
     ParamInfo {
         name: "model",
         unit: "1",
         description: "0 = DBTD, 1 = RGD",
         kind: ParamKind::Integer,
+        bound: Range(0.0, 1.0),
         get: |p| match p.model {
             ModelKind::Dbtd => 0.0,
             ModelKind::Rgd => 1.0,
@@ -340,6 +428,7 @@ pub static PARAMETERS: &[ParamInfo] = &[
         unit: "1",
         description: "lateral cutting on (1) or off (0)",
         kind: ParamKind::Boolean,
+        bound: Finite,
         get: |p| p.lateral_cutting as u8 as f64,
         set: |p, v| p.lateral_cutting = v != 0.0,
     },
@@ -348,6 +437,7 @@ pub static PARAMETERS: &[ParamInfo] = &[
         unit: "1",
         description: "history at t = 0: 0 = steady drilling, 1 = rest on a flat bottom",
         kind: ParamKind::Integer,
+        bound: Range(0.0, 1.0),
         get: |p| match p.start {
             StartMode::Steady => 0.0,
             StartMode::Rest => 1.0,
@@ -360,14 +450,35 @@ pub static PARAMETERS: &[ParamInfo] = &[
             }
         },
     },
-    real!(x0, "m", "initial lateral offset of the bit centre, x"),
-    real!(y0, "m", "initial lateral offset of the bit centre, y"),
-    real!(omega0, "rad/s", "nominal top-drive speed (initial input)"),
-    real!(v0, "m/s", "nominal hook speed (initial input)"),
-    real!(w0, "N", "nominal weight on bit W0 (initial input)"),
+    real!(
+        x0,
+        "m",
+        Finite,
+        "initial lateral offset of the bit centre along x (|x0| < d_lc)"
+    ),
+    real!(
+        y0,
+        "m",
+        Finite,
+        "initial lateral offset of the bit centre along y (|y0| < d_lc)"
+    ),
+    real!(
+        omega0,
+        "rad/s",
+        Range(-MAX_OMEGA0, MAX_OMEGA0),
+        "nominal top-drive speed (initial input)"
+    ),
+    real!(v0, "m/s", NonNegative, "nominal hook speed (initial input)"),
+    real!(
+        w0,
+        "N",
+        NonNegative,
+        "nominal weight on bit W0 (initial input)"
+    ),
     real!(
         zeta_p,
         "1",
+        NonNegative,
         "damping ratio of the penalty collision, an added assumption (0 = elastic, literal)"
     ),
 ];
@@ -389,13 +500,9 @@ impl ParamInfo {
             ParamKind::Integer
                 if value.fract() == 0.0 && (0.0..=u32::MAX as f64).contains(&value) =>
             {
-                if matches!(self.name, "model" | "start") && value > 1.0 {
-                    return Err(ParamError::OutOfRange {
-                        name: self.name,
-                        value,
-                        min: 0.0,
-                        max: 1.0,
-                    });
+                // The two modes are enumerations: a value outside them has no meaning to store.
+                if matches!(self.name, "model" | "start") {
+                    return self.bound.check(self.name, value);
                 }
                 Ok(())
             }
@@ -431,7 +538,8 @@ impl Params {
         Ok(())
     }
 
-    /// Refuses non-physical values with an error naming the parameter and the value.
+    /// Refuses non-physical values with an error naming the parameter and the value:
+    /// every entry's [`Bound`] from [`PARAMETERS`], then the checks that relate parameters.
     pub fn validate(&self) -> Result<(), ParamError> {
         for info in PARAMETERS {
             let value = (info.get)(self);
@@ -442,87 +550,20 @@ impl Params {
                 });
             }
         }
-        let positive = [
-            ("m", self.m),
-            ("j", self.j),
-            ("k_a", self.k_a),
-            ("k_b", self.k_b),
-            ("k_t", self.k_t),
-            ("r", self.r),
-            ("b", self.b),
-            ("eps", self.eps),
-            ("sigma", self.sigma),
-            ("kappa", self.kappa),
-            ("l_am", self.l_am),
-            ("l_lm", self.l_lm),
-            ("d_ac", self.d_ac),
-            ("d_lc", self.d_lc),
-            ("k_p", self.k_p),
-            ("dt", self.dt),
-        ];
-        for (name, value) in positive {
-            if value <= 0.0 {
-                return Err(ParamError::NotPositive { name, value });
-            }
+        for info in PARAMETERS {
+            info.bound.check(info.name, (info.get)(self))?;
         }
-        let non_negative = [
-            ("c_a", self.c_a),
-            ("c_b", self.c_b),
-            ("c_t", self.c_t),
-            ("zeta", self.zeta),
-            ("mu", self.mu),
-            ("gamma", self.gamma),
-            ("c_contact", self.c_contact),
-            ("zeta_p", self.zeta_p),
-            ("v0", self.v0),
-            ("w0", self.w0),
-        ];
-        for (name, value) in non_negative {
-            if value < 0.0 {
-                return Err(ParamError::Negative { name, value });
-            }
-        }
-        let n = self.n_blades as f64;
-        if !(1..=MAX_BLADES as u32).contains(&self.n_blades) {
-            return Err(ParamError::OutOfRange {
-                name: "n_blades",
-                value: n,
-                min: 1.0,
-                max: MAX_BLADES as f64,
-            });
-        }
-        if !(1..=1000).contains(&self.regen_order) {
-            let value = self.regen_order as f64;
-            return Err(ParamError::OutOfRange {
-                name: "regen_order",
-                value,
-                min: 1.0,
-                max: 1000.0,
-            });
-        }
-        let nodes = self.angular_nodes;
-        if !(64..=1_000_000).contains(&nodes) {
-            let value = nodes as f64;
-            return Err(ParamError::OutOfRange {
-                name: "angular_nodes",
-                value,
-                min: 64.0,
-                max: 1e6,
-            });
-        }
-        if nodes % self.n_blades != 0 {
+        self.validate_relations()?;
+        Ok(())
+    }
+
+    /// The bounds that depend on other parameters (not expressible as a fixed min/max).
+    fn validate_relations(&self) -> Result<(), ParamError> {
+        if self.angular_nodes % self.n_blades != 0 {
             return Err(ParamError::NotMultipleOfBlades {
                 name: "angular_nodes",
-                value: nodes as f64,
+                value: self.angular_nodes as f64,
                 n_blades: self.n_blades,
-            });
-        }
-        if self.dt > 0.01 {
-            return Err(ParamError::OutOfRange {
-                name: "dt",
-                value: self.dt,
-                min: 0.0,
-                max: 0.01,
             });
         }
         for (name, value) in [("x0", self.x0), ("y0", self.y0)] {
@@ -535,14 +576,6 @@ impl Params {
                     max,
                 });
             }
-        }
-        if self.omega0.abs() > 100.0 {
-            return Err(ParamError::OutOfRange {
-                name: "omega0",
-                value: self.omega0,
-                min: -100.0,
-                max: 100.0,
-            });
         }
         Ok(())
     }

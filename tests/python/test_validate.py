@@ -57,6 +57,6 @@ def test_committed_root_description_is_dbtds():
 def test_display_units_declared():
     md = read_model_description(str(DBTD))
     units = {u.name: {d.name for d in u.displayUnits} for u in md.unitDefinitions}
-    assert "rpm" in units["rad/s"] and "m/h" in units["m/s"] and "kN" in units["N"]
+    assert "rev/min" in units["rad/s"] and "m/h" in units["m/s"] and "kN" in units["N"]
     ins = {v.name: v for v in md.modelVariables if v.causality == "input"}
-    assert (ins["omega0"].displayUnit, ins["v0"].displayUnit, ins["w0"].displayUnit) == ("rpm", "m/h", "kN")
+    assert (ins["omega0"].displayUnit, ins["v0"].displayUnit, ins["w0"].displayUnit) == ("rev/min", "m/h", "kN")
