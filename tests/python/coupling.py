@@ -1,96 +1,30 @@
-"""A one-element lumped drill string (the core's Eq. 1 and its explicit stepping) coupled to
-BitRock.fmu, for the coupling tests and the example in docs/fmu.md."""
+"""Helpers of the coupling tests: DBTD.fmu's run and summaries beside the string of
+examples/python/string_bitrock.py (with one element, the core's own string and stepping)
+coupled to BitRock.fmu. The coupled run is the example's code, imported, not a copy."""
 
 import math
+import sys
 
 import numpy as np
 
-from conftest import BITROCK, Slave
+from conftest import BITROCK, ROOT
 
-KIN = ["x", "y", "z", "theta", "vx", "vy", "vz", "omega"]
+sys.path.insert(0, str(ROOT / "examples" / "python"))
+from string_bitrock import PAPER_STRING, run_string  # noqa: E402
 
 
 def string_params(dbtd_slave):
-    """The string's parameters and the nominal inputs, from DBTD.fmu's start values."""
-    p = {n: float(dbtd_slave.vars[n].start) for n in
-         ["m", "j", "k_a", "k_b", "k_t", "c_a", "c_b", "c_t", "x0", "y0", "r", "eps", "sigma", "zeta",
-          "mu", "gamma", "kappa", "l_am", "d_ac", "k_p"]}
-    p["n_blades"] = int(dbtd_slave.vars["n_blades"].start)
-    for n in ["omega0", "v0", "w0"]:
-        p[n] = float(dbtd_slave.vars[n].start)
+    """The string's parameters (the keys of the example's PAPER_STRING) and the nominal
+    top-drive speed, from DBTD.fmu's start values."""
+    p = {n: float(dbtd_slave.vars[n].start) for n in PAPER_STRING}
+    p["omega0"] = float(dbtd_slave.vars["omega0"].start)
     return p
 
 
-def steady_drilling(p):
-    """Depth of cut, axial force and torque of steady drilling (as the core computes them)."""
-    n = p["n_blades"]
-    d = math.tau * p["v0"] / (n * p["omega0"])
-    cut = min(d, p["d_ac"])
-    la = min(p["kappa"] * d, p["l_am"])
-    fz = n * (p["zeta"] * p["eps"] * p["r"] * cut + p["r"] * la * p["sigma"] + p["k_p"] * max(d - p["d_ac"], 0.0))
-    tb = n * (0.5 * p["eps"] * p["r"] * p["r"] * cut + 0.5 * p["gamma"] * p["mu"] * p["sigma"] * la * p["r"] * p["r"])
-    return d, fz, tb
-
-
-def _advance(v, a, held, h):
-    if held:
-        return 0.0
-    v1 = v + h * a
-    return 0.0 if (v != 0.0 and v1 * v <= 0.0) else v1
-
-
-def run_coupled(p, h, duration, bitrock_params, sample_every=1):
-    """Runs the string with BitRock.fmu at communication step h; returns samples (t, z,
-    theta, omega, stuck) every `sample_every` steps. Scheme: loads at t_n from the
-    kinematics k_n and drive at t_n; string step to k_{n+1}; set k_{n+1}; fmi2DoStep."""
-    br = Slave(BITROCK, "bitrock")
-    m, j = p["m"], p["j"]
-    k_a, c_a, k_t, c_t, k_b, c_b = p["k_a"], p["c_a"], p["k_t"], p["c_t"], p["k_b"], p["c_b"]
-    om0, v0, w0 = p["omega0"], p["v0"], p["w0"]
-    _, fz0, tb0 = steady_drilling(p)
-    x, y = p["x0"], p["y0"]
-    z, th = (w0 - fz0) / k_a, -tb0 / k_t
-    vx = vy = 0.0
-    vz, om = v0, om0
-    phi = zh = 0.0
-    kin_vr = br.vr(KIN)
-    drive_vr = br.vr(["F_drive", "T_drive"])
-    load_vr = br.vr(["Fx", "Fy", "Fz", "TOB"])
-    held_vr = br.vr(["held_rotation", "held_axial"])
-    f = br.fmu
-    f.setupExperiment(startTime=0.0)
-    f.enterInitializationMode()
-    br.set(**bitrock_params)
-    f.setReal(kin_vr, [x, y, z, th, vx, vy, vz, om])
-    f.exitInitializationMode()
-    n = int(round(duration / h))
-    out = []
-    t = 0.0
-    for i in range(n + 1):
-        fd = w0 - c_a * (vz - v0) - k_a * (z - zh)
-        td = -c_t * (om - om0) - k_t * (th - phi)
-        f.setReal(drive_vr, [fd, td])
-        if i % sample_every == 0:
-            out.append((i * h, z, th, om, om == 0.0))
-        if i == n:
-            break
-        fx, fy, fz, tob = f.getReal(load_vr)
-        held_rot, held_ax = f.getBoolean(held_vr)
-        vz = _advance(vz, (fd - fz) / m, held_ax, h)
-        om = _advance(om, (td - tob) / j, held_rot, h)
-        vx = vx + h * (-c_b * vx - k_b * x - fx) / m
-        vy = vy + h * (-c_b * vy - k_b * y - fy) / m
-        x = x + h * vx
-        y = y + h * vy
-        z = z + h * vz
-        th = th + h * om
-        phi = phi + 0.5 * h * (om0 + om0)
-        zh = zh + 0.5 * h * (v0 + v0)
-        f.setReal(kin_vr, [x, y, z, th, vx, vy, vz, om])
-        f.doStep(currentCommunicationPoint=t, communicationStepSize=h)
-        t += h
-    br.close()
-    return np.array(out)
+def run_coupled(p, h, duration, bitrock_params, sample_every=1, elements=1):
+    """The example's string (examples/python/string_bitrock.py) with BitRock.fmu: samples
+    (t, z, theta, omega, stuck, ...) every `sample_every` steps."""
+    return run_string(BITROCK, p, h, duration, elements, bitrock_params, sample_every)
 
 
 def run_dbtd(slave, h, duration, sample_every=1):
