@@ -30,6 +30,9 @@ fi
 cargo build --release --workspace --all-targets
 cargo run --release -q -p fmu -- --no-run
 cargo test --release --workspace
+# Windows, old-glibc Linux and ARM binaries into the same FMUs, each loaded and run on its
+# platform (Wine, qemu-user); sets up its own toolchains. The Python tests then run on them.
+bash scripts/cross-check.sh
 if ls tests/python/test_*.py >/dev/null 2>&1; then
   "$venv/bin/python" -m pytest -q tests/python
 fi

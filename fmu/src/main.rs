@@ -3,14 +3,21 @@
 //!
 //! ```text
 //! cargo run --release -p fmu [-- --no-run] [--out DIR] [--duration S] [--no-build]
+//! cargo run --release -p fmu -- --all-platforms        # linux64 (glibc 2.17), win64, aarch64-linux
+//! cargo run --release -p fmu -- --install PREFIX       # the C API: lib, include, lib/pkgconfig
 //! cargo run --release -p fmu -- --write-description   # regenerates the root modelDescription.xml
 //! cargo run --release -p fmu -- --native-summary F.json --duration 5 [--set lateral_cutting=0]
 //! ```
-//! The shared object is `$CARGO_TARGET_DIR/release/libdbtd.so` (or `target/release/`),
-//! built first with `cargo build --release --lib -p dbtd` unless `--no-build`.
+//! The native shared object is `$CARGO_TARGET_DIR/release/libdbtd.so` (or `target/release/`),
+//! built first with `cargo build --release --lib -p dbtd` unless `--no-build`. With
+//! `--all-platforms` every binary comes from a `--target` build (`target/TRIPLE/release/`,
+//! linux64 from `target/glibc-2.17/`; see [`platforms`]) and `DIR/dist/` receives one C API
+//! archive per platform.
 
 mod doc;
 mod importer;
+mod install;
+mod platforms;
 
 use dbtd::fmi2::variables::{Causality, FMU_KINDS, FmuKind};
 use dbtd::fmi2::{guid, model_description};
@@ -28,6 +35,8 @@ struct Args {
     write_description: bool,
     native_summary: Option<PathBuf>,
     set: Vec<(String, f64)>,
+    all_platforms: bool,
+    install: Option<PathBuf>,
 }
 
 fn workspace_root() -> PathBuf {
@@ -60,6 +69,8 @@ fn parse_args() -> Result<Args, String> {
         write_description: false,
         native_summary: None,
         set: Vec::new(),
+        all_platforms: false,
+        install: None,
     };
     let mut it = std::env::args().skip(1);
     while let Some(arg) = it.next() {
@@ -67,6 +78,12 @@ fn parse_args() -> Result<Args, String> {
             "--no-run" => a.run = false,
             "--no-build" => a.build = false,
             "--write-description" => a.write_description = true,
+            "--all-platforms" => a.all_platforms = true,
+            "--install" => {
+                a.install = Some(PathBuf::from(
+                    it.next().ok_or("--install needs a prefix directory")?,
+                ))
+            }
             "--native-summary" => {
                 a.native_summary = Some(PathBuf::from(
                     it.next().ok_or("--native-summary needs a file")?,
@@ -92,10 +109,12 @@ fn parse_args() -> Result<Args, String> {
             }
             "-h" | "--help" => {
                 println!(
-                    "usage: fmu [--no-run] [--no-build] [--out DIR] [--duration S] [--write-description]\n\
+                    "usage: fmu [--no-run] [--no-build] [--all-platforms] [--out DIR] [--duration S]\n\
+                     \x20      fmu --install PREFIX | --write-description\n\
                      \x20      fmu --native-summary FILE [--duration S] [--set NAME=VALUE]...\n\
                      builds DBTD.fmu and BitRock.fmu (default DIR: target/fmu), then runs the baseline case \
-                     through DBTD.fmu"
+                     through DBTD.fmu; --all-platforms adds win64 and aarch64-linux binaries, links linux64 \
+                     against glibc 2.17 and writes the C API archives to DIR/dist"
                 );
                 std::process::exit(0);
             }
@@ -119,20 +138,36 @@ fn build_library() -> Result<(), String> {
     }
 }
 
+/// One binary of an archive: its `binaries/` folder, extension and bytes.
+struct Binary {
+    fmi_dir: &'static str,
+    ext: &'static str,
+    bytes: Vec<u8>,
+}
+
 /// Writes one archive.
-fn package(kind: FmuKind, so: &[u8], out: &Path) -> Result<PathBuf, String> {
+fn package(kind: FmuKind, binaries: &[Binary], out: &Path) -> Result<PathBuf, String> {
     use zip::write::SimpleFileOptions;
     let path = out.join(format!("{}.fmu", kind.model_identifier()));
     let file = std::fs::File::create(&path).map_err(|e| format!("{}: {e}", path.display()))?;
     let mut z = zip::ZipWriter::new(file);
     let opts = SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
-    let binary = format!("binaries/linux64/{}.so", kind.model_identifier());
-    let owned: Vec<(String, Vec<u8>)> = vec![
-        (
-            "modelDescription.xml".into(),
-            model_description(kind).into_bytes(),
-        ),
-        (binary, so.to_vec()),
+    let mut owned: Vec<(String, Vec<u8>)> = vec![(
+        "modelDescription.xml".into(),
+        model_description(kind).into_bytes(),
+    )];
+    for b in binaries {
+        owned.push((
+            format!(
+                "binaries/{}/{}.{}",
+                b.fmi_dir,
+                kind.model_identifier(),
+                b.ext
+            ),
+            b.bytes.clone(),
+        ));
+    }
+    owned.extend([
         (
             "documentation/index.html".into(),
             doc::index_html(kind).into_bytes(),
@@ -141,9 +176,9 @@ fn package(kind: FmuKind, so: &[u8], out: &Path) -> Result<PathBuf, String> {
             "documentation/licenses/LICENSE.txt".into(),
             doc::license_text().into_bytes(),
         ),
-    ];
+    ]);
     for (name, bytes) in &owned {
-        let o = if name.ends_with(".so") {
+        let o = if name.starts_with("binaries/") {
             opts.unix_permissions(0o755)
         } else {
             opts.unix_permissions(0o644)
@@ -319,15 +354,46 @@ fn real_main() -> Result<(), String> {
         build_library()?;
     }
     let so_path = target_dir().join("release").join("libdbtd.so");
-    let so = std::fs::read(&so_path).map_err(|e| {
-        format!(
-            "{}: {e} (build it with cargo build --release --lib, or drop --no-build)",
-            so_path.display()
-        )
-    })?;
+    let read_lib = |path: &Path| {
+        std::fs::read(path).map_err(|e| {
+            format!(
+                "{}: {e} (build it with cargo build --release --lib, or drop --no-build)",
+                path.display()
+            )
+        })
+    };
+    if let Some(prefix) = &args.install {
+        return install::install(&workspace_root(), &so_path, prefix);
+    }
     std::fs::create_dir_all(&args.out).map_err(|e| format!("{}: {e}", args.out.display()))?;
+    let binaries = if args.all_platforms {
+        let dist = args.out.join("dist");
+        std::fs::create_dir_all(&dist).map_err(|e| format!("{}: {e}", dist.display()))?;
+        let mut binaries = Vec::new();
+        for p in &platforms::PLATFORMS {
+            let lib = if args.build {
+                platforms::build(&workspace_root(), &target_dir(), p)?
+            } else {
+                p.lib_dir(&target_dir()).join(p.cargo_file)
+            };
+            binaries.push(Binary {
+                fmi_dir: p.fmi_dir,
+                ext: p.ext,
+                bytes: read_lib(&lib)?,
+            });
+            let archive = install::release_archive(&workspace_root(), p, &lib, &dist)?;
+            println!("built {}", archive.display());
+        }
+        binaries
+    } else {
+        vec![Binary {
+            fmi_dir: "linux64",
+            ext: "so",
+            bytes: read_lib(&so_path)?,
+        }]
+    };
     for kind in FMU_KINDS {
-        let path = package(kind, &so, &args.out)?;
+        let path = package(kind, &binaries, &args.out)?;
         let vars = kind.variables();
         let count = |c| vars.iter().filter(|v| v.causality == c).count();
         println!(
