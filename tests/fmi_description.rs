@@ -206,8 +206,10 @@ fn parameter_bounds_are_the_ones_validate_checks() {
             } else {
                 limit + outward
             };
-            let mut p = Params::default();
-            p.n_blades = 1; // every node count is a multiple of one blade
+            let mut p = Params {
+                n_blades: 1, // every node count is a multiple of one blade
+                ..Params::default()
+            };
             let refused = p.set(info.name, beyond).and_then(|_| p.validate());
             assert!(refused.is_err(), "{} = {beyond} accepted", v.name);
             let strict = limit == 0.0
