@@ -102,20 +102,22 @@ class BitRock:
 
 
 def run_string(bitrock_fmu, string=PAPER_STRING, h=1e-3, duration=20.0, elements=1,
-               bitrock_params=None, sample_every=1):
+               bitrock_params=None, sample_every=1, events=None):
     """Runs the N-element string with BitRock.fmu at communication step h for `duration`
     seconds. Returns the samples (columns COLUMNS) every `sample_every` steps, t = 0
     included: the bit's z, theta, omega, the held flags, the rock's Fz and TOB, and the
-    torque of the top spring (what the top drive feels)."""
+    torque of the top spring (what the top drive feels). If `events` is a list, the
+    contact_events output (lateral contact events so far) is appended to it with each
+    sample."""
     bitrock_params = dict(bitrock_params or {})
     br = BitRock(bitrock_fmu)
     try:
-        return _run(br, string, h, duration, elements, bitrock_params, sample_every)
+        return _run(br, string, h, duration, elements, bitrock_params, sample_every, events)
     finally:
         br.close()
 
 
-def _run(br, s, h, duration, N, bitrock_params, sample_every):
+def _run(br, s, h, duration, N, bitrock_params, sample_every, events):
     # The interaction's parameters as BitRock will use them: its defaults, then ours.
     p = {n: br.start(n) for n in ["r", "eps", "sigma", "zeta", "mu", "gamma", "kappa", "l_am", "d_ac",
                                   "k_p", "n_blades", "omega0", "v0"]}
@@ -145,6 +147,7 @@ def _run(br, s, h, duration, N, bitrock_params, sample_every):
     drive_vr = br.vr(["F_drive", "T_drive"])
     load_vr = br.vr(["Fx", "Fy", "Fz", "TOB"])
     held_vr = br.vr(["held_rotation", "held_axial"])
+    events_vr = br.vr(["contact_events"])
     f.setupExperiment(startTime=0.0)
     f.enterInitializationMode()
     for name, value in bitrock_params.items():
@@ -176,6 +179,8 @@ def _run(br, s, h, duration, N, bitrock_params, sample_every):
         if step % sample_every == 0:
             top = ct * (om0 - om[0]) + kt * (phi - th[0])
             out.append((step * h, z[bit], th[bit], om[bit], om[bit] == 0.0, vz[bit] == 0.0, fz, tob, top))
+            if events is not None:
+                events.append(f.getInteger(events_vr)[0])
         if step == n:
             break
         # Explicit step of the string with the loads at t_n; the bit keeps a held speed at 0.

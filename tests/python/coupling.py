@@ -21,16 +21,19 @@ def string_params(dbtd_slave):
     return p
 
 
-def run_coupled(p, h, duration, bitrock_params, sample_every=1, elements=1):
+def run_coupled(p, h, duration, bitrock_params, sample_every=1, elements=1, events=None):
     """The example's string (examples/python/string_bitrock.py) with BitRock.fmu: samples
-    (t, z, theta, omega, stuck, ...) every `sample_every` steps."""
-    return run_string(BITROCK, p, h, duration, elements, bitrock_params, sample_every)
+    (t, z, theta, omega, stuck, ...) every `sample_every` steps. If `events` is a list,
+    BitRock.fmu's contact_events output is appended to it with each sample."""
+    return run_string(BITROCK, p, h, duration, elements, bitrock_params, sample_every, events)
 
 
-def run_dbtd(slave, h, duration, sample_every=1):
-    """DBTD.fmu at communication step h: samples (t, z, theta, omega, stuck)."""
+def run_dbtd(slave, h, duration, sample_every=1, events=None):
+    """DBTD.fmu at communication step h: samples (t, z, theta, omega, stuck), and its
+    contact_events output appended to `events` with each sample if that is a list."""
     vrs = slave.vr(["z", "theta", "omega"])
     stuck_vr = slave.vr(["stuck"])
+    events_vr = slave.vr(["contact_events"])
     n = int(round(duration / h))
     out = []
     for i in range(n + 1):
@@ -39,6 +42,8 @@ def run_dbtd(slave, h, duration, sample_every=1):
         if i % sample_every == 0:
             z, th, om = slave.fmu.getReal(vrs)
             out.append((i * h, z, th, om, bool(slave.fmu.getBoolean(stuck_vr)[0])))
+            if events is not None:
+                events.append(slave.fmu.getInteger(events_vr)[0])
     return np.array(out)
 
 
