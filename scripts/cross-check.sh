@@ -3,6 +3,7 @@
 #
 #   bash scripts/cross-check.sh           # set up, build every platform, check
 #   bash scripts/cross-check.sh --setup   # only install the cross toolchains
+#   bash scripts/cross-check.sh --no-build   # check the FMUs already in target/fmu
 #
 # Setup (idempotent): Debian's MinGW-w64 (Windows linker), Wine (runs the Windows driver),
 # qemu-user and the AArch64 glibc (runs the ARM driver), pkgconf; the Rust std of
@@ -56,9 +57,14 @@ echo "cross-check: setup done in $(( $(date +%s) - started )) s"
 zig=$("$venv/bin/python" -c "import ziglang, os; print(os.path.join(os.path.dirname(ziglang.__file__), 'zig'))")
 wine=$(command -v wine64 || echo /usr/lib/wine/wine64)
 
-cargo build --release --lib -q
-cargo run --release -q -p fmu -- --all-platforms --no-run
-echo "cross-check: builds done at $(( $(date +%s) - started )) s"
+if [ "${1:-}" = "--no-build" ]; then
+  packager=("$root/target/release/fmu")
+else
+  cargo build --release --lib -q
+  cargo run --release -q -p fmu -- --all-platforms --no-run
+  echo "cross-check: builds done at $(( $(date +%s) - started )) s"
+  packager=(cargo run --release -q -p fmu --)
+fi
 
 work="$root/target/cross-check"
 rm -rf "$work"
@@ -188,7 +194,7 @@ for plat in linux64 win64 aarch64-linux; do
     echo "$listing" | grep -q "$f" || fail "$a lacks $f"
   done
 done
-cargo run --release -q -p fmu -- --no-build --install "$work/prefix"
+"${packager[@]}" --no-build --install "$work/prefix"
 export PKG_CONFIG_PATH="$work/prefix/lib/pkgconfig"
 # shellcheck disable=SC2046
 gcc -std=c99 -Wall -Werror examples/c/drill.c -o "$work/drill" $(pkg-config --cflags --libs dbtd) \
