@@ -6,6 +6,7 @@
 //! multi-element string to couple to it.
 
 pub mod bitrock;
+pub mod budget;
 pub mod contact;
 pub mod delay;
 pub mod drill_string;
@@ -15,14 +16,15 @@ pub mod nodes;
 pub mod params;
 pub mod persist;
 pub mod profile;
+pub mod stability;
 pub mod stepper;
 
 pub use bitrock::{BitRock, CommitError, MAX_COMMIT_ROTATION, steady_drilling};
 pub use contact::{Contact, Kinematics, Loads};
 pub use drill_string::{BitLoads, DrillString, DrillStringError, Section, StringConfig};
 pub use params::{
-    M_PER_H, MAX_BLADES, ModelKind, PARAMETERS, ParamError, ParamInfo, ParamKind, Params, RPM,
-    StartMode,
+    Bound, M_PER_H, MAX_BLADES, ModelKind, PARAMETERS, ParamError, ParamInfo, ParamKind, Params,
+    RPM, StartMode,
 };
 pub use persist::SnapshotError;
 pub use stepper::{
