@@ -207,6 +207,9 @@ fn check_sim(sim: &Sim) -> Result<(), String> {
                 ));
             }
         }
+        // A seam model's restore checks its own state (DrillString: the core's snapshot
+        // checked against its configuration).
+        Sim::Seam(_) => {}
     }
     Ok(())
 }
