@@ -309,7 +309,7 @@ pub fn variables() -> Vec<Variable> {
             real,
             d.omega0,
             "rad/s",
-            Some("rpm"),
+            Some(super::variables::RPM_UNIT),
             "top-drive speed",
         ),
         input(
@@ -471,7 +471,7 @@ pub fn variables() -> Vec<Variable> {
             "force of the string on the hook, down",
             vec![V0],
         ),
-        ("rpm", real, "rpm", "bit speed", vec![]),
+        ("rpm", real, super::variables::RPM_UNIT, "bit speed", vec![]),
         (
             "stuck",
             ScalarType::Boolean,
@@ -502,7 +502,7 @@ pub fn variables() -> Vec<Variable> {
             start: None,
             unit: if ty == real { unit_of(unit) } else { None },
             display_unit: match unit {
-                "rad/s" => Some("rpm"),
+                "rad/s" => Some(super::variables::RPM_UNIT),
                 _ => None,
             },
             min: None,

@@ -725,8 +725,11 @@ impl Model {
                 k.x, k.y
             ));
         }
-        if self.clock.extra < 0.0 {
-            return Err(format!("partial steps sum to {} s", self.clock.extra));
+        if !(0.0..p.dt).contains(&self.clock.extra) {
+            return Err(format!(
+                "time past the last whole step {} s is outside [0, dt = {} s)",
+                self.clock.extra, p.dt
+            ));
         }
         if p.n_blades < 32 && self.in_contact >> p.n_blades != 0 {
             return Err(format!(

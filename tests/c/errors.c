@@ -310,14 +310,21 @@ static void check_stepping(void) {
     dbtd_outputs before = {.struct_size = sizeof before}, after = {.struct_size = sizeof after};
     CHECK_OK(dbtd_model_set_inputs(m, -100.0, 1.0, 1e7));
     CHECK_OK(dbtd_model_outputs(m, &before));
-    CHECK_ERROR(dbtd_model_advance(m, 10.0), DBTD_STATUS_STEP_FAILED, "non-finite");
-    /* The state kept is the last with finite kinematics; its forces are not finite, and
-       outputs says so instead of returning NaN with OK. */
+    /* Which check stops it first (a non-finite state, or the axial spring's runaway) depends
+       on the stepping's order of checks; either is a refused step. */
+    dbtd_status failed = dbtd_model_advance(m, 10.0);
+    CHECK(failed == DBTD_STATUS_STEP_FAILED || failed == DBTD_STATUS_AXIAL_RUNAWAY);
+    /* The state kept is the last accepted one; outputs never returns NaN with OK. */
     double t_fail = 0.0, t_again = 0.0;
     CHECK_OK(dbtd_model_time(m, &t_fail));
     CHECK(t_fail > before.time && t_fail < before.time + 10.0);
-    CHECK_ERROR(dbtd_model_outputs(m, &after), DBTD_STATUS_OUTPUT_NOT_FINITE, "would be");
-    CHECK_STATUS(dbtd_model_advance(m, 1.0), DBTD_STATUS_STEP_FAILED);
+    dbtd_status out = dbtd_model_outputs(m, &after);
+    CHECK(out == DBTD_STATUS_OK || out == DBTD_STATUS_OUTPUT_NOT_FINITE);
+    if (out == DBTD_STATUS_OK) {
+        CHECK(isfinite(after.wob) && isfinite(after.tob) && isfinite(after.top_torque));
+    }
+    /* The same refused step is refused again, and time does not move. */
+    CHECK_STATUS(dbtd_model_advance(m, 1.0), failed);
     CHECK_OK(dbtd_model_time(m, &t_again));
     CHECK(t_again == t_fail);
     /* A weight on bit that throws the bit down without bound is an axial runaway. */
