@@ -58,7 +58,7 @@
  * Minor version of the C API: bumped when functions, status codes or struct fields are
  * appended.
  */
-#define DBTD_VERSION_MINOR 2
+#define DBTD_VERSION_MINOR 3
 
 /**
  * Patch version of the C API: bumped for fixes that change no declaration.
@@ -69,7 +69,7 @@
  * The version as one number, `major * 1000000 + minor * 1000 + patch`, as returned by
  * `dbtd_version()`.
  */
-#define DBTD_VERSION 1002000
+#define DBTD_VERSION 1003000
 
 /**
  * Largest top-drive speed `dbtd_model_set_inputs` accepts, rad/s (the bound of the
@@ -721,7 +721,7 @@ uint32_t dbtd_version(void);
 
 /**
  * The C API version and the library's package version as static text, e.g.
- * `"1.2.0 (dbtd 0.1.0)"`. The pointer is valid for the life of the process.
+ * `"1.3.0 (dbtd 0.1.0)"`. The pointer is valid for the life of the process.
  *
  * # Safety
  * Always safe to call; do not free the result.
@@ -846,6 +846,21 @@ enum dbtd_status dbtd_bitrock_depths(const struct dbtd_bitrock *bitrock,
 enum dbtd_status dbtd_bitrock_commit(struct dbtd_bitrock *bitrock,
                                      const struct dbtd_kinematics *from,
                                      const struct dbtd_kinematics *to);
+
+/**
+ * The lateral contact record of the committed steps: writes to `*events` the contact
+ * events so far (a blade out of lateral contact coming into contact at the end of a
+ * committed step, counted as `dbtd_model` and BitRock.fmu count them) and to
+ * `*blades_in_contact` the blades in lateral contact at the last committed position.
+ * Appended in 1.3.
+ *
+ * # Safety
+ * `bitrock` is a live handle; `events` points to a writable `uint64_t` and
+ * `blades_in_contact` to a writable `uint32_t`.
+ */
+enum dbtd_status dbtd_bitrock_contacts(const struct dbtd_bitrock *bitrock,
+                                       uint64_t *events,
+                                       uint32_t *blades_in_contact);
 
 /**
  * Writes the size in bytes of the interaction's state to `*size`.

@@ -26,8 +26,7 @@ fn coupled_steps(
         let loads = contact.resolve(k0.omega, k0.vz, f, t);
         s.step(&loads.into()).expect("string step");
         let k1 = s.bit();
-        bit.commit(&k0, &k1, contact);
-        *contact = bit.evaluate(&k1);
+        *contact = bit.commit(&k0, &k1, contact).expect("commit");
         stuck += (k1.omega == 0.0) as usize;
         each(s);
     }

@@ -251,7 +251,7 @@ fn old_versions_are_read_or_refused_with_the_version_status() {
     ));
     // What this library writes is the current version, and reads back.
     assert_eq!(&m.save_state()[8..12], &FORMAT_VERSION.to_le_bytes());
-    assert_eq!(FORMAT_VERSION, 2);
+    assert_eq!(FORMAT_VERSION, 3);
     // SAFETY: a valid buffer and out-pointer.
     let s = unsafe {
         let bytes = m.save_state();

@@ -332,8 +332,37 @@ pub unsafe extern "C" fn dbtd_bitrock_commit(
         h.with_mut(|b| {
             let acting = b.evaluate(&k0);
             b.commit(&k0, &k1, &acting)
+                .map(|_| ())
                 .map_err(|e| Failure::new(dbtd_status::InvalidArgument, e.to_string()))
         })
+    })
+}
+
+/// The lateral contact record of the committed steps: writes to `*events` the contact
+/// events so far (a blade out of lateral contact coming into contact at the end of a
+/// committed step, counted as `dbtd_model` and BitRock.fmu count them) and to
+/// `*blades_in_contact` the blades in lateral contact at the last committed position.
+/// Appended in 1.3.
+///
+/// # Safety
+/// `bitrock` is a live handle; `events` points to a writable `uint64_t` and
+/// `blades_in_contact` to a writable `uint32_t`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn dbtd_bitrock_contacts(
+    bitrock: *const dbtd_bitrock,
+    events: *mut u64,
+    blades_in_contact: *mut u32,
+) -> dbtd_status {
+    guard("dbtd_bitrock_contacts", || {
+        let b = try_ref!(bitrock).get()?;
+        let out = (try_out!(events), try_out!(blades_in_contact));
+        let record = (b.contact_events(), b.in_contact().count_ones());
+        // SAFETY: both checked non-null; the caller promises they are writable.
+        unsafe {
+            out.0.write(record.0);
+            out.1.write(record.1);
+        }
+        Ok(())
     })
 }
 

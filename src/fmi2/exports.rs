@@ -9,22 +9,13 @@ use super::logging::{Category, LOG_CATEGORIES, Logger};
 use super::state::{FmuState, STATE_COOKIE};
 use super::types::*;
 use super::variables::{FMU_KINDS, ScalarType};
+use crate::capi::boundary::panic_text;
 use std::ffi::{CStr, CString, c_char};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 /// Runs `f`, turning a panic into `on_panic`: nothing unwinds into the importer.
 pub(crate) fn boundary<R>(on_panic: R, f: impl FnOnce() -> R) -> R {
     catch_unwind(AssertUnwindSafe(f)).unwrap_or(on_panic)
-}
-
-fn panic_text(p: &(dyn std::any::Any + Send)) -> String {
-    if let Some(s) = p.downcast_ref::<&str>() {
-        (*s).to_string()
-    } else if let Some(s) = p.downcast_ref::<String>() {
-        s.clone()
-    } else {
-        "unknown panic".to_string()
-    }
 }
 
 /// Checks the handle and the phase, then runs `body` with panics caught; refusals are
@@ -226,7 +217,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     let body = |inst: &mut Instance| {
         // SAFETY: `categories` holds n_categories entries by the contract.
         let names = unsafe { slice(categories, n_categories, "categories")? };
-        let mut enabled = [n_categories == 0; 9];
+        let mut enabled = [n_categories == 0; LOG_CATEGORIES.len()];
         for &p in names {
             // SAFETY: each entry is null or NUL-terminated by the contract.
             let name =

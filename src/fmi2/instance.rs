@@ -8,9 +8,7 @@ use super::variables::{
     Binding, Causality, FmuKind, NO_WALL_DEPTH, ScalarType, Variable, bitrock_in, dbtd_in,
 };
 use crate::model::stepper::{START_TIME_RESOLUTION, time_spacing};
-use crate::model::{
-    BitRock, Contact, Kinematics, MAX_BLADES, Model, PARAMETERS, Params, lateral_contacts,
-};
+use crate::model::{BitRock, Contact, Kinematics, MAX_BLADES, Model, PARAMETERS, Params};
 use serde::{Deserialize, Serialize};
 
 /// The phases of the FMI 2.0 Co-Simulation state machine that these FMUs use (steps are
@@ -193,10 +191,6 @@ pub struct BitRockSim {
     pub anchor: Kinematics,
     /// The interaction at the anchor (acts during the next committed motion); derived.
     anchor_contact: Contact,
-    /// Lateral contact events committed.
-    pub contact_events: u64,
-    /// Blades in lateral contact at the anchor (bit mask).
-    pub in_contact: u32,
     /// Interaction built from the current parameters for initialization mode.
     provisional: Option<BitRock>,
 }
@@ -260,8 +254,6 @@ impl Sim {
                     inputs,
                     anchor: kin_from(&inputs),
                     anchor_contact: Contact::default(),
-                    contact_events: 0,
-                    in_contact: 0,
                     provisional: None,
                 }))
             }
@@ -413,13 +405,13 @@ impl Sim {
                 Ok(())
             }
             Sim::BitRock(s) => {
-                let bit = match s.provisional.take() {
+                let mut bit = match s.provisional.take() {
                     Some(b) => b,
                     None => s.build_bit()?,
                 };
                 s.anchor = kin_from(&s.inputs);
                 s.anchor_contact = bit.evaluate(&s.anchor);
-                s.in_contact = lateral_contacts(&s.anchor_contact, 0);
+                bit.settle_contacts(&s.anchor_contact);
                 s.bit = Some(bit);
                 Ok(())
             }
@@ -499,8 +491,8 @@ impl Sim {
                     l.force_range[0],
                     l.force_range[1],
                 ]);
-                v.push(s.contact_events.min(i32::MAX as u64) as f64);
-                v.push(lateral_contacts(&contact, s.in_contact).count_ones() as f64);
+                v.push(bit.contact_events().min(i32::MAX as u64) as f64);
+                v.push(bit.contacts_at(&contact).count_ones() as f64);
                 Ok(v)
             }
             Sim::Seam(m) => m.outputs(),
@@ -844,25 +836,25 @@ impl Instance {
                 };
                 let held_before = held(&s.anchor_contact, &s.anchor);
                 let to = kin_from(&s.inputs);
-                if let Err(e) = bit.commit(&s.anchor, &to, &s.anchor_contact) {
+                let events_before = bit.contact_events();
+                s.anchor_contact = match bit.commit(&s.anchor, &to, &s.anchor_contact) {
+                    Ok(c) => c,
                     // Nothing was recorded: the instance stays usable at t.
-                    return Err(Refusal::error(format!(
-                        "the motion from t = {t} s to {end} s cannot be committed: {e}"
-                    )));
-                }
+                    Err(e) => {
+                        return Err(Refusal::error(format!(
+                            "the motion from t = {t} s to {end} s cannot be committed: {e}"
+                        )));
+                    }
+                };
                 s.anchor = to;
-                s.anchor_contact = bit.evaluate(&to);
-                let mask = lateral_contacts(&s.anchor_contact, s.in_contact);
-                let new_events = (mask & !s.in_contact).count_ones() as u64;
-                s.in_contact = mask;
-                s.contact_events += new_events;
+                let new_events = bit.contact_events() - events_before;
                 let held_after = held(&s.anchor_contact, &to);
                 StepNotes {
                     stick: stick_note(end, held_before, held_after, "held"),
                     contact: (new_events > 0).then(|| {
                         format!(
                             "t = {end} s: {new_events} lateral contact event(s), {} in all",
-                            s.contact_events
+                            bit.contact_events()
                         )
                     }),
                 }
@@ -945,8 +937,6 @@ pub(crate) struct SavedSim {
     pub rates: [f64; 3],
     pub inputs: Vec<f64>,
     pub anchor: Kinematics,
-    pub contact_events: u64,
-    pub in_contact: u32,
     pub core: Option<Vec<u8>>,
 }
 
@@ -959,8 +949,6 @@ impl Sim {
                 rates: [0.0; 3],
                 inputs: Vec::new(),
                 anchor: Kinematics::default(),
-                contact_events: 0,
-                in_contact: 0,
                 core: Some(m.save()),
             },
             Sim::Dbtd(s) => SavedSim {
@@ -968,8 +956,6 @@ impl Sim {
                 rates: s.rates,
                 inputs: Vec::new(),
                 anchor: Kinematics::default(),
-                contact_events: 0,
-                in_contact: 0,
                 core: s.model.as_ref().map(|m| m.save_state()),
             },
             Sim::BitRock(s) => SavedSim {
@@ -977,8 +963,6 @@ impl Sim {
                 rates: [0.0; 3],
                 inputs: s.inputs.to_vec(),
                 anchor: s.anchor,
-                contact_events: s.contact_events,
-                in_contact: s.in_contact,
                 core: s.bit.as_ref().map(|b| b.save_state()),
             },
         }
@@ -1029,8 +1013,6 @@ impl Sim {
                     inputs,
                     anchor: saved.anchor,
                     anchor_contact,
-                    contact_events: saved.contact_events,
-                    in_contact: saved.in_contact,
                     provisional: None,
                 })))
             }

@@ -7,7 +7,7 @@ use super::types::{Fmi2CallbackFunctions, Fmi2Status};
 use std::ffi::{CStr, CString};
 
 /// The categories, as listed in the descriptions: (name, description).
-pub static LOG_CATEGORIES: &[(&str, &str)] = &[
+pub const LOG_CATEGORIES: [(&str, &str); Category::COUNT] = [
     (
         "logEvents",
         "instance life cycle: instantiation, initialization, termination, reset, FMU states",
@@ -52,6 +52,9 @@ pub enum Category {
 }
 
 impl Category {
+    /// Number of categories (the last one's position plus one).
+    pub const COUNT: usize = Category::Contact as usize + 1;
+
     /// The category a returned status is logged under.
     pub fn for_status(s: Fmi2Status) -> Category {
         match s {
@@ -73,7 +76,7 @@ impl Category {
     }
 
     fn c_name(self) -> &'static CStr {
-        const NAMES: [&CStr; 9] = [
+        const NAMES: [&CStr; Category::COUNT] = [
             c"logEvents",
             c"logStatusWarning",
             c"logStatusDiscard",
@@ -113,7 +116,7 @@ pub struct Logger {
     /// Debug logging on (fmi2SetDebugLogging's loggingOn).
     pub debug: bool,
     /// Per-category switches (effective while `debug`).
-    pub enabled: [bool; 9],
+    pub enabled: [bool; Category::COUNT],
 }
 
 impl Logger {
@@ -123,7 +126,7 @@ impl Logger {
             callbacks,
             name,
             debug,
-            enabled: [true; 9],
+            enabled: [true; Category::COUNT],
         }
     }
 

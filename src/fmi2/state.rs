@@ -14,8 +14,9 @@ use serde::{Deserialize, Serialize};
 
 /// First bytes of a serialized FMU state.
 pub const STATE_MAGIC: &[u8; 8] = b"DBTDFMU2";
-/// Version of the wrapper's serialized layout.
-pub const STATE_VERSION: u32 = 1;
+/// Version of the wrapper's serialized layout (2: BitRock's contact record moved into the
+/// core's snapshot).
+pub const STATE_VERSION: u32 = 2;
 /// Marks a live [`FmuState`].
 pub const STATE_COOKIE: u64 = 0x6462_7464_7374_6174;
 
@@ -171,8 +172,8 @@ impl FmuState {
 }
 
 /// Checks what the wrapper holds beside the core's snapshot (which its own decoder has
-/// checked): the model's parameters equal to the instance's, the BitRock anchor finite
-/// and its contact mask within the blade count.
+/// checked, the BitRock contact mask included): the model's parameters equal to the
+/// instance's, the BitRock anchor finite.
 fn check_sim(sim: &Sim) -> Result<(), String> {
     use crate::model::bitrock::same_params;
     let differ = || "FMU state: the model's parameters differ from the instance's".to_string();
@@ -197,13 +198,6 @@ fn check_sim(sim: &Sim) -> Result<(), String> {
             if anchor.iter().any(|v| !v.is_finite()) {
                 return Err(format!(
                     "FMU state: the committed kinematics {anchor:?} are not finite"
-                ));
-            }
-            let n = s.params.n_blades;
-            if n < 32 && s.in_contact >> n != 0 {
-                return Err(format!(
-                    "FMU state: contact mask {:#x} names blades beyond n_blades = {n}",
-                    s.in_contact
                 ));
             }
         }

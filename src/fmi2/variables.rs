@@ -78,14 +78,6 @@ impl FmuKind {
             .map(|i| &vars[i])
     }
 
-    /// Number of outputs.
-    pub fn output_count(self) -> usize {
-        self.variables()
-            .iter()
-            .filter(|v| v.causality == Causality::Output)
-            .count()
-    }
-
     /// Number of inputs.
     pub fn input_count(self) -> usize {
         self.variables()

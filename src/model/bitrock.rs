@@ -3,11 +3,14 @@
 //!
 //! This is what BitRock.fmu and the C API's bit-rock handle wrap for a drill-string model
 //! that owns the bit's motion; [`crate::model::Model`] composes it with the lumped string.
+//! [`BitRock::commit`] is the one stepping rule of all three: it records the motion, gives
+//! the interaction at the new position and counts the lateral contact events, so that the
+//! model, BitRock.fmu and the C handle count the same events for the same motion.
 
 use super::contact::{AxialBlade, Contact, Kinematics, penalty_damping};
 use super::delay::DelayLine;
 use super::lateral::LateralHistory;
-use super::nodes::AngleGrid;
+use super::nodes::{AngleGrid, MAX_NODE};
 use super::params::{MAX_BLADES, ModelKind, Params, StartMode};
 use super::profile::AxialProfile;
 use serde::{Deserialize, Serialize};
@@ -29,9 +32,26 @@ pub enum AxialHistory {
 /// refused before anything is recorded.
 pub const MAX_COMMIT_ROTATION: f64 = TAU;
 
-/// Largest rotation angle, in angle nodes, that the grid can index (2^50, about 1.6e11
-/// revolutions at 7200 nodes per revolution): far from overflowing node arithmetic.
-const MAX_ANGLE_NODES: f64 = (1u64 << 50) as f64;
+/// Lateral depth above which a blade out of contact comes into contact, m. It stays in
+/// contact until its depth falls to zero or below (hysteresis: grazing does not count).
+pub const CONTACT_THRESHOLD: f64 = 1e-6;
+
+/// Blades in lateral contact (bit i for blade i) at the interaction `c`, given those in
+/// contact before: a blade enters above [`CONTACT_THRESHOLD`] and stays in while its depth
+/// is positive. Applying it twice to the same interaction changes nothing.
+pub fn lateral_contacts(c: &Contact, before: u32) -> u32 {
+    let mut mask = 0;
+    for (i, &d) in c.d_l.iter().enumerate().take(c.n) {
+        let was = before & (1 << i) != 0;
+        if d > CONTACT_THRESHOLD || (was && d > 0.0) {
+            mask |= 1 << i;
+        }
+    }
+    mask
+}
+
+// The contact mask holds one bit per blade.
+const _: () = assert!(MAX_BLADES <= u32::BITS as usize);
 
 /// Why a motion cannot be committed into the history. Nothing was recorded.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -95,6 +115,11 @@ pub struct BitRock {
     params: Params,
     axial: AxialHistory,
     lateral: Option<LateralHistory>,
+    /// Lateral contact events committed so far: a blade out of contact coming into
+    /// contact (see [`lateral_contacts`]).
+    contact_events: u64,
+    /// Blades in lateral contact at the committed position (bit i for blade i).
+    in_contact: u32,
     /// Blade offsets (cos, sin)(theta_i), derived.
     #[serde(skip)]
     offsets: Vec<[f64; 2]>,
@@ -153,6 +178,8 @@ impl BitRock {
             params,
             axial,
             lateral,
+            contact_events: 0,
+            in_contact: 0,
             offsets: Vec::new(),
         };
         b.derive_offsets();
@@ -201,12 +228,8 @@ impl BitRock {
         let n = self.directions(kin.theta, &mut dirs);
         let mut d_a = [0.0; MAX_BLADES];
         let mut d_l = [f64::NEG_INFINITY; MAX_BLADES];
-        match &self.axial {
-            AxialHistory::Profile(u) => u.depths(kin.theta, kin.z, &mut d_a[..n]),
-            AxialHistory::Delay(line) => {
-                let d = kin.z - line.delayed_z(kin.theta);
-                d_a[..n].fill(d);
-            }
+        if let AxialHistory::Profile(u) = &self.axial {
+            u.depths(kin.theta, kin.z, &mut d_a[..n]);
         }
         if let Some(lat) = &self.lateral {
             let c = [kin.x, kin.y];
@@ -287,7 +310,7 @@ impl BitRock {
                 return Err(CommitError::NotFinite { name, value });
             }
         }
-        let max = MAX_ANGLE_NODES * TAU / self.params.angular_nodes as f64;
+        let max = MAX_NODE as f64 * TAU / self.params.angular_nodes as f64;
         if k.theta.abs() > max {
             return Err(CommitError::AngleOutOfRange {
                 theta: k.theta,
@@ -309,16 +332,21 @@ impl BitRock {
         Ok(())
     }
 
-    /// Commits an accepted step from `from` to `to`; `contact` is the interaction that
-    /// acted during the step (its lateral pull-backs are recorded). A motion that
+    /// Commits an accepted step from `from` to `to` and returns the interaction at `to`
+    /// against the history just committed. `acting` is the interaction that acted during
+    /// the step (the one at `from`; its lateral pull-backs are recorded). Blades that come
+    /// into lateral contact at `to` are counted as contact events. A motion that
     /// [`BitRock::check_motion`] refuses records nothing and returns its error.
     pub fn commit(
         &mut self,
         from: &Kinematics,
         to: &Kinematics,
-        contact: &Contact,
-    ) -> Result<(), CommitError> {
+        acting: &Contact,
+    ) -> Result<Contact, CommitError> {
         self.check_motion(from, to)?;
+        // The contacts at `from`: those already recorded there when `acting` is the
+        // interaction a previous commit returned, else those it shows now.
+        let before = lateral_contacts(acting, self.in_contact);
         match &mut self.axial {
             AxialHistory::Profile(u) => {
                 u.commit(from.theta, to.theta, from.z, to.z, self.params.d_ac)
@@ -331,10 +359,41 @@ impl BitRock {
                 to.theta,
                 [from.x, from.y],
                 [to.x, to.y],
-                &contact.pull[..contact.n],
+                &acting.pull[..acting.n],
             );
         }
-        Ok(())
+        let now = self.evaluate(to);
+        let after = lateral_contacts(&now, before);
+        self.contact_events += (after & !before).count_ones() as u64;
+        self.in_contact = after;
+        Ok(now)
+    }
+
+    /// Records the blades in lateral contact at the interaction `c` of the current
+    /// position as the starting contacts (a start before any commit).
+    pub fn settle_contacts(&mut self, c: &Contact) {
+        self.in_contact = lateral_contacts(c, self.in_contact);
+    }
+
+    /// Lateral contact events committed so far.
+    pub fn contact_events(&self) -> u64 {
+        self.contact_events
+    }
+
+    /// Blades in lateral contact at the committed position (bit i for blade i).
+    pub fn in_contact(&self) -> u32 {
+        self.in_contact
+    }
+
+    /// Blades in lateral contact (bit mask) at the interaction `c` of a position reached
+    /// from the committed one, without committing it.
+    pub fn contacts_at(&self, c: &Contact) -> u32 {
+        lateral_contacts(c, self.in_contact)
+    }
+
+    /// Contact events counted if the position of interaction `c` were committed next.
+    pub fn events_at(&self, c: &Contact) -> u64 {
+        self.contact_events + (self.contacts_at(c) & !self.in_contact).count_ones() as u64
     }
 
     /// The axial profile, for DBTD.
@@ -377,6 +436,13 @@ impl BitRock {
                     p.model
                 ));
             }
+        }
+        let n = p.n_blades;
+        if n < u32::BITS && self.in_contact >> n != 0 {
+            return Err(format!(
+                "contact mask {:#x} names blades beyond n_blades = {n}",
+                self.in_contact
+            ));
         }
         let lateral = p.model == ModelKind::Dbtd && p.lateral_cutting;
         match (&self.lateral, lateral) {

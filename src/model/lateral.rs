@@ -33,8 +33,15 @@ use std::f64::consts::{PI, TAU};
 /// Segments filed under one index entry.
 const CHUNK: i64 = 4;
 
-/// One filed chunk: blade `key % 16`'s trajectory over the segments (k, k+1) for k in
-/// `c * CHUNK .. (c + 1) * CHUNK`, `c = key / 16`. A node rewritten after a backward rotation files its segments again; the
+/// Bits of an entry's key that hold the blade: the key is `(c << BLADE_BITS) | blade`.
+const BLADE_BITS: u32 = 4;
+
+// Every blade number fits in the key's blade bits.
+const _: () = assert!(super::params::MAX_BLADES <= 1 << BLADE_BITS);
+
+/// One filed chunk: blade `key & 15`'s trajectory over the segments (k, k+1) for k in
+/// `c * CHUNK .. (c + 1) * CHUNK`, `c = key >> 4` (an arithmetic shift: the floor, also
+/// for the negative chunks of a bit turned back before its start). A node rewritten after a backward rotation files its segments again; the
 /// stale entries stay until purged, which is harmless: a query always tests the current
 /// geometry, and the fresh entry carries the current bound.
 #[derive(Clone, Copy, Debug)]
@@ -47,11 +54,11 @@ struct Entry {
 impl Entry {
     #[inline]
     fn chunk(&self) -> i64 {
-        self.key >> 4
+        self.key >> BLADE_BITS
     }
     #[inline]
     fn blade(&self) -> usize {
-        (self.key & 15) as usize
+        (self.key & ((1 << BLADE_BITS) - 1)) as usize
     }
 }
 
@@ -401,7 +408,7 @@ impl LateralHistory {
             let pad = 1e-9;
             let entry = Entry {
                 hi,
-                key: (c << 4) | j as i64,
+                key: (c << BLADE_BITS) | j as i64,
             };
             self.for_buckets(lo - pad, top + pad, |h, b| h.insert(b, entry));
         }
@@ -654,7 +661,8 @@ impl LateralHistory {
             + self.tip_offset.capacity() * 16
             + self.index.unit.capacity() * 16;
         let filed = self.index.entries.capacity() * std::mem::size_of::<Entry>()
-            + self.index.lens.capacity() * 8;
+            + (self.index.lens.capacity() + self.index.purge_at.capacity())
+                * std::mem::size_of::<u32>();
         nodes + derived + filed
     }
 

@@ -19,7 +19,9 @@ pub mod profile;
 pub mod stability;
 pub mod stepper;
 
-pub use bitrock::{BitRock, CommitError, MAX_COMMIT_ROTATION, steady_drilling};
+pub use bitrock::{
+    BitRock, CONTACT_THRESHOLD, CommitError, MAX_COMMIT_ROTATION, lateral_contacts, steady_drilling,
+};
 pub use contact::{Contact, Kinematics, Loads};
 pub use drill_string::{BitLoads, DrillString, DrillStringError, Section, StringConfig};
 pub use params::{
@@ -27,6 +29,4 @@ pub use params::{
     RPM, StartMode,
 };
 pub use persist::SnapshotError;
-pub use stepper::{
-    BitState, CONTACT_THRESHOLD, Inputs, Model, ModelError, Outputs, lateral_contacts,
-};
+pub use stepper::{BitState, Inputs, Model, ModelError, Outputs};

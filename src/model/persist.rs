@@ -15,9 +15,12 @@
 //! to the model's. Only then are the derived buffers (sized by those checked parameters)
 //! rebuilt.
 //!
-//! Versions: 2 is the current layout; 1 was written by releases up to 1.1, whose layout
-//! is the same as version 2 once the parameters carry `zeta_p` (1.1). A version-1 state
-//! without `zeta_p` (1.0) does not decode as such and is refused as a version mismatch.
+//! Versions: 3 is the current layout, in which a bit-rock interaction carries its record
+//! of lateral contacts (a whole model's layout is the same as in version 2, which had the
+//! record in the model). 1 was written by releases up to 1.1, whose layout is the same as
+//! version 2 once the parameters carry `zeta_p` (1.1). A state of an older version that
+//! does not decode as such (a version-1 state without `zeta_p`, as 1.0 wrote it; a
+//! version-2 bit-rock state) is refused as a version mismatch.
 
 use super::budget::MEMORY_LIMIT;
 use serde::{Serialize, de::DeserializeOwned};
@@ -26,8 +29,8 @@ use std::fmt;
 /// First bytes of every snapshot.
 pub const MAGIC: &[u8; 8] = b"DBTDSNAP";
 /// Version of the snapshot format; bumped whenever the serialized state changes (2: the
-/// parameters carry `zeta_p`).
-pub const FORMAT_VERSION: u32 = 2;
+/// parameters carry `zeta_p`; 3: the bit-rock interaction carries its contact record).
+pub const FORMAT_VERSION: u32 = 3;
 /// The oldest version still read (version 1 with `zeta_p`, as written by 1.1).
 pub const OLDEST_VERSION: u32 = 1;
 const HEADER: usize = 8 + 4 + 4 + 8;

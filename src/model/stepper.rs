@@ -14,6 +14,7 @@
 //! committed: a failed step leaves the model as it was.
 
 use super::bitrock::{BitRock, steady_drilling};
+pub use super::bitrock::{CONTACT_THRESHOLD, lateral_contacts};
 use super::contact::{Contact, Kinematics, Loads};
 use super::params::{MAX_BLADES, ModelKind, ParamError, Params, StartMode};
 use serde::{Deserialize, Serialize};
@@ -233,25 +234,6 @@ pub struct Outputs {
     pub blades_in_contact: u32,
 }
 
-/// Lateral depth above which a blade out of contact comes into contact, m. It stays in
-/// contact until its depth falls to zero or below (hysteresis: grazing does not count).
-pub const CONTACT_THRESHOLD: f64 = 1e-6;
-
-/// Blades in lateral contact (bit i for blade i) at the interaction `c`, given those in
-/// contact before: a blade enters above [`CONTACT_THRESHOLD`] and stays in while its depth
-/// is positive. The one rule for every stepper (the model, BitRock.fmu), so that they
-/// count the same contact events.
-pub fn lateral_contacts(c: &Contact, before: u32) -> u32 {
-    let mut mask = 0;
-    for (i, &d) in c.d_l.iter().enumerate().take(c.n) {
-        let was = before & (1 << i) != 0;
-        if d > CONTACT_THRESHOLD || (was && d > 0.0) {
-            mask |= 1 << i;
-        }
-    }
-    mask
-}
-
 /// The DBTD (or RGD) model: parameters, state, inputs and history.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Model {
@@ -259,10 +241,8 @@ pub struct Model {
     state: BitState,
     inputs: Inputs,
     clock: Clock,
+    /// The interaction, its history and its record of lateral contacts.
     bit: BitRock,
-    contact_events: u64,
-    /// Bit i set: blade i in lateral contact.
-    in_contact: u32,
     /// Interaction at the current state (derived from state and history).
     #[serde(skip)]
     contact: Contact,
@@ -315,13 +295,11 @@ impl Model {
             inputs: Inputs::constant(p.omega0, p.v0, p.w0),
             clock: Clock::default(),
             bit,
-            contact_events: 0,
-            in_contact: 0,
             contact: Contact::default(),
             view: None,
         };
         m.contact = m.bit.evaluate(&m.state.kin);
-        m.in_contact = lateral_contacts(&m.contact, 0);
+        m.bit.settle_contacts(&m.contact);
         Ok(m)
     }
 
@@ -480,19 +458,15 @@ impl Model {
         let t0 = self.grid_elapsed();
         let next = self.trial(self.params.dt)?;
         let k0 = self.state.kin;
-        self.bit
+        // The interaction at the new state sees the history just committed.
+        self.contact = self
+            .bit
             .commit(&k0, &next.kin, &self.contact)
             .map_err(|error| ModelError::Commit {
                 time: self.clock.start + t0,
                 error,
             })?;
-        // The interaction at the new state sees the history just committed.
-        let contact = self.bit.evaluate(&next.kin);
         self.state = next;
-        self.contact = contact;
-        let mask = lateral_contacts(&self.contact, self.in_contact);
-        self.contact_events += (mask & !self.in_contact).count_ones() as u64;
-        self.in_contact = mask;
         self.clock.steps += 1;
         Ok(())
     }
@@ -502,13 +476,11 @@ impl Model {
     fn partial(&self, h: f64) -> Result<View, ModelError> {
         let state = self.trial(h)?;
         let contact = self.bit.evaluate(&state.kin);
-        let in_contact = lateral_contacts(&contact, self.in_contact);
         Ok(View {
             state,
             contact,
-            in_contact,
-            contact_events: self.contact_events
-                + (in_contact & !self.in_contact).count_ones() as u64,
+            in_contact: self.bit.contacts_at(&contact),
+            contact_events: self.bit.events_at(&contact),
         })
     }
 
@@ -645,12 +617,13 @@ impl Model {
         let s = self.state();
         let k = s.kin;
         let contact = self.contact();
-        let (in_contact, contact_events) = self
-            .view
-            .as_ref()
-            .map_or((self.in_contact, self.contact_events), |v| {
-                (v.in_contact, v.contact_events)
-            });
+        let (in_contact, contact_events) = self.view.as_ref().map_or(
+            (
+                self.bit.contacts_at(&self.contact),
+                self.bit.contact_events(),
+            ),
+            |v| (v.in_contact, v.contact_events),
+        );
         let (omega0, v0, _) = self.inputs.at(self.elapsed());
         Outputs {
             time: self.time(),
@@ -729,12 +702,6 @@ impl Model {
             return Err(format!(
                 "time past the last whole step {} s is outside [0, dt = {} s)",
                 self.clock.extra, p.dt
-            ));
-        }
-        if p.n_blades < 32 && self.in_contact >> p.n_blades != 0 {
-            return Err(format!(
-                "contact mask {:#x} names blades beyond n_blades = {}",
-                self.in_contact, p.n_blades
             ));
         }
         Ok(())

@@ -90,6 +90,14 @@ int main(int argc, char **argv) {
         CHECK(fabs(da[b] - ma[b]) <= 1e-9 * fmax(fabs(ma[b]), 1e-6));
         CHECK(dl[b] == ml[b] || fabs(dl[b] - ml[b]) <= 1e-9 * fmax(fabs(ml[b]), 1e-6));
     }
+    /* The committed steps count the model's lateral contact events (bitwise-equal
+       kinematics: the same count; otherwise within a few). */
+    uint64_t events = 0;
+    uint32_t blades = 0;
+    CHECK_OK(dbtd_bitrock_contacts(bit, &events, &blades));
+    printf("contact_events=%llu model_contact_events=%llu\n", (unsigned long long)events,
+           (unsigned long long)o.contact_events);
+    if (first_diff < 0) CHECK(events == o.contact_events && blades == o.blades_in_contact);
     printf("steps=%ld\nstuck_steps=%ld\nmax_relative_difference=%.3g\nfirst_bitwise_difference=%ld\n",
            steps, stuck_steps, max_rel, first_diff);
     CHECK(max_rel < 1e-9);
