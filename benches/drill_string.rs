@@ -68,7 +68,7 @@ fn main() {
             let l = contact.resolve(k0.omega, k0.vz, f, t);
             s.step(&l.into()).expect("step");
             let k1 = s.bit();
-            bit.commit(&k0, &k1, &contact);
+            bit.commit(&k0, &k1, &contact).expect("commit");
             contact = bit.evaluate(&k1);
         }
         let rtf = secs / t0.elapsed().as_secs_f64();

@@ -2,7 +2,7 @@
 //! core's own string, wave travel, static stretch, energy, stick, snapshots, refusals.
 
 use dbtd::model::drill_string::{
-    BitLoads, Build, DrillString, DrillStringError, Section, StringConfig,
+    BitLoads, Build, DrillString, DrillStringError, Section, StaticRanges, StringConfig,
 };
 use dbtd::model::{BitRock, Contact, Kinematics, Model, ModelKind, Params, RPM, StartMode};
 
@@ -26,7 +26,7 @@ fn coupled_steps(
         let loads = contact.resolve(k0.omega, k0.vz, f, t);
         s.step(&loads.into()).expect("string step");
         let k1 = s.bit();
-        bit.commit(&k0, &k1, contact);
+        bit.commit(&k0, &k1, contact).expect("commit");
         *contact = bit.evaluate(&k1);
         stuck += (k1.omega == 0.0) as usize;
         each(s);
@@ -400,4 +400,112 @@ fn realistic_string_on_the_bit_rock_law_stick_slips() {
     let mut contact = bit.evaluate(&s.bit());
     let stuck = coupled_steps(&mut s, &mut bit, &mut contact, |_| {}, 160_000);
     assert!(stuck > 1000, "stuck steps {stuck} of 160000");
+}
+
+/// The appendix-B string at rest (bit stopped, springs relaxed) with the top drive at
+/// `rpm`.
+fn at_rest(rpm: f64) -> DrillString {
+    let p = Params {
+        start: StartMode::Rest,
+        x0: 0.0,
+        ..Params::default()
+    };
+    let mut s = DrillString::new(StringConfig::from_params(&p, 1)).unwrap();
+    s.set_inputs(rpm * RPM, 0.0, 0.0).unwrap();
+    s
+}
+
+/// BitRock's stick contract with the static ranges: a bit at rest whose drive lies within
+/// the range stays held even when the loads handed over are those of a moving bit (a
+/// Jacobi master gives the loads of the previous communication point): the string must
+/// not apply a kinetic torque to a bit at rest and turn it backward.
+#[test]
+fn a_bit_at_rest_within_the_static_range_is_held_whatever_stale_loads_say() {
+    let mut s = at_rest(0.0);
+    let stale = BitLoads {
+        fz: 0.0,
+        tb: 3000.0, // the kinetic torque of the bit before it stopped
+        held_rotation: false,
+        held_axial: true,
+        ranges: Some(StaticRanges {
+            torque: [-500.0, 3000.0],
+            force: [-1e5, 1e5],
+        }),
+        ..BitLoads::default()
+    };
+    s.advance_to(0.01, &stale).unwrap();
+    assert_eq!(
+        s.bit().omega,
+        0.0,
+        "held: the drive (0) is within [-500, 3000]"
+    );
+    assert_eq!(s.bit().theta, 0.0);
+    // Without the ranges the stale kinetic torque turns the bit backward (the old flicker).
+    let mut old = at_rest(0.0);
+    let flags_only = BitLoads {
+        ranges: None,
+        ..stale
+    };
+    old.advance_to(0.01, &flags_only).unwrap();
+    assert!(old.bit().omega < 0.0);
+}
+
+/// Within one communication step the string applies the contract at every internal
+/// step: a held bit is released as soon as its drive leaves the static range (with the
+/// range's bound as the rock's torque), not one communication step later.
+#[test]
+fn a_held_bit_is_released_within_the_call_when_the_drive_leaves_the_range() {
+    let held = BitLoads {
+        held_rotation: true,
+        held_axial: true,
+        ranges: Some(StaticRanges {
+            torque: [-100.0, 100.0],
+            force: [-1e5, 1e5],
+        }),
+        ..BitLoads::default()
+    };
+    // The top drive at 40 r/min winds the spring (690 N m/rad): 100 N m after 0.035 s.
+    let mut s = at_rest(40.0);
+    s.advance_to(0.1, &held).unwrap();
+    let k = s.bit();
+    assert!(
+        k.omega > 0.0 && k.theta > 0.0,
+        "released within the call: {k:?}"
+    );
+    // With the flags alone the bit is held for the whole call.
+    let mut old = at_rest(40.0);
+    old.advance_to(
+        0.1,
+        &BitLoads {
+            ranges: None,
+            ..held
+        },
+    )
+    .unwrap();
+    assert_eq!(old.bit().omega, 0.0);
+}
+
+/// The axial motion follows the same contract: held while the axial drive lies within
+/// the range, released (downward, against the range's upper bound) when it exceeds it.
+#[test]
+fn the_axial_motion_is_held_within_its_range_and_released_beyond_it() {
+    let mut s = at_rest(0.0);
+    let loads = |f_max| BitLoads {
+        fz: 9e9, // a stale load that is not the rock's at rest
+        held_rotation: true,
+        ranges: Some(StaticRanges {
+            torque: [-100.0, 100.0],
+            force: [0.0, f_max],
+        }),
+        ..BitLoads::default()
+    };
+    s.set_inputs(0.0, 0.0, 5e4).unwrap();
+    s.advance_to(0.01, &loads(6e4)).unwrap();
+    assert_eq!(
+        (s.bit().vz, s.bit().z),
+        (0.0, 0.0),
+        "W0 = 50 kN within [0, 60 kN]"
+    );
+    s.advance_to(0.02, &loads(4e4)).unwrap();
+    assert!(s.bit().vz > 0.0, "W0 beyond 40 kN drives the bit down");
 }

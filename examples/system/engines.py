@@ -106,7 +106,8 @@ def run_gauss_seidel(string_params, duration, step, bit_params=None):
     b.exitInitializationMode()
     n = int(round(duration / step))
     out = np.empty((n, 5))
-    loads, held = ["Fx", "Fy", "Fz", "TOB"], ["held_rotation", "held_axial"]
+    loads = ["Fx", "Fy", "Fz", "TOB", "T_static_min", "T_static_max", "F_static_min", "F_static_max"]
+    held = ["held_rotation", "held_axial"]
     t0 = time.perf_counter()
     for i in range(n):
         s.setReal(vr(sv, loads), b.getReal(vr(bv, loads)))

@@ -26,7 +26,8 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 # (string output, bit input) and (bit output, string input).
 STRING_TO_BIT = ["x", "y", "z", "theta", "vx", "vy", "vz", "omega", "F_drive", "T_drive"]
-BIT_TO_STRING = ["Fx", "Fy", "Fz", "TOB", "held_rotation", "held_axial"]
+BIT_TO_STRING = ["Fx", "Fy", "Fz", "TOB", "held_rotation", "held_axial",
+                 "T_static_min", "T_static_max", "F_static_min", "F_static_max"]
 # Values that both FMUs have and must agree on (the bit takes omega0, v0 as the
 # parameters of its start mode).
 SHARED = ["x0", "y0", "omega0", "v0"]

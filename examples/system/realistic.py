@@ -73,6 +73,7 @@ def main():
         runs.append((f"{n} element{'s' if n > 1 else ''}", s))
         print(f"n = {n:4d}: stick fraction {np.mean(s[:, 4]):.3f}, stick-slip period "
               f"{'%.2f s' % period if period else 'none'} ({count} stick onsets), "
+              f"bit speed {s[:, 3].min() / RPM:.1f} to {s[:, 3].max() / RPM:.1f} rpm, "
               f"RTF {a.duration / wall:.1f}", flush=True)
     # The paper's single element (Appendix B) at the same speed, for comparison.
     s, wall = engines.run_gauss_seidel({"n_elements": 1, "build": 0, "omega0": a.rpm * RPM},
@@ -80,7 +81,8 @@ def main():
     period, count = stick_period(s, 0.3 * a.duration, a.rpm * RPM)
     runs.append(("Appendix B single element", s))
     print(f"Appendix B single element: stick fraction {np.mean(s[:, 4]):.3f}, period "
-          f"{'%.2f s' % period if period else 'none'} ({count} onsets)")
+          f"{'%.2f s' % period if period else 'none'} ({count} onsets), bit speed "
+          f"{s[:, 3].min() / RPM:.1f} to {s[:, 3].max() / RPM:.1f} rpm")
     try:
         import matplotlib
         matplotlib.use("Agg")

@@ -15,7 +15,8 @@ use super::variables::{
     Variable,
 };
 use crate::model::drill_string::{
-    AxialDrive, BitLoads, Build, DrillString, Lumped, MAX_ELEMENTS, Section, Start, StringConfig,
+    AxialDrive, BitLoads, Build, DrillString, Lumped, MAX_ELEMENTS, Section, Start, StaticRanges,
+    StringConfig,
 };
 use crate::model::{Params, StartMode, steady_drilling};
 use serde::{Deserialize, Serialize};
@@ -34,8 +35,10 @@ pub mod ds_in {
     pub const HELD_ROTATION: usize = 7;
     /// Axial motion held (Boolean).
     pub const HELD_AXIAL: usize = 8;
+    /// Static ranges T_static_min, T_static_max, F_static_min, F_static_max: inputs 9..13.
+    pub const RANGES: usize = 9;
     /// Number of inputs.
-    pub const COUNT: usize = 9;
+    pub const COUNT: usize = 13;
 }
 
 /// One parameter of DrillString.fmu.
@@ -222,7 +225,7 @@ fn params_table() -> Vec<Param> {
                 "N",
                 fz0,
                 0.0,
-                "rock's axial force on the bit in steady drilling (initial stretch)",
+                "rock's axial force on the bit in steady drilling (initial stretch; used with steady_loads = 1)",
             )
         },
         Param {
@@ -232,7 +235,7 @@ fn params_table() -> Vec<Param> {
                 "N.m",
                 tb0,
                 0.0,
-                "rock's torque on the bit in steady drilling (initial twist)",
+                "rock's torque on the bit in steady drilling (initial twist; used with steady_loads = 1)",
             )
         },
         Param {
@@ -251,6 +254,15 @@ fn params_table() -> Vec<Param> {
             min: 0.0,
             max: 0.0,
             description: "0: the hook moves at v0 (imposed ROP), W0 acts at the bit",
+        },
+        Param {
+            name: "steady_loads",
+            ty: ScalarType::Integer,
+            unit: "1",
+            default: 0.0,
+            min: 0.0,
+            max: 1.0,
+            description: "bit loads of the steady start: 0: the paper's bit-rock law (BitRock.fmu's defaults) at the initial omega0, v0; 1: fz0, tb0",
         },
     ]);
     t
@@ -385,6 +397,34 @@ pub fn variables() -> Vec<Variable> {
             "the rock holds the bit's axial motion (BitRock.fmu held_axial)",
         ),
     ];
+    let r = default_ranges();
+    for (k, (name, unit, desc)) in [
+        (
+            "T_static_min",
+            "N.m",
+            "least torque the rock holds at zero bit speed (BitRock.fmu T_static_min)",
+        ),
+        (
+            "T_static_max",
+            "N.m",
+            "largest torque the rock holds at zero bit speed (BitRock.fmu T_static_max)",
+        ),
+        (
+            "F_static_min",
+            "N",
+            "least axial force the rock holds at zero axial speed (BitRock.fmu F_static_min)",
+        ),
+        (
+            "F_static_max",
+            "N",
+            "largest axial force the rock holds at zero axial speed (BitRock.fmu F_static_max)",
+        ),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        v.push(input(RANGES + k, name, real, r[k], unit, None, desc));
+    }
     for (i, p) in table().iter().enumerate() {
         let integer = p.ty == ScalarType::Integer;
         v.push(Variable {
@@ -515,6 +555,23 @@ pub fn variables() -> Vec<Variable> {
     v
 }
 
+/// BitRock.fmu's static ranges in steady drilling with its defaults (the start values of
+/// the range inputs, as `Fz` and `TOB` start at its steady loads).
+fn default_ranges() -> [f64; 4] {
+    static R: std::sync::OnceLock<[f64; 4]> = std::sync::OnceLock::new();
+    *R.get_or_init(|| {
+        let l = crate::model::Model::new(Params::default())
+            .expect("the default parameters are valid")
+            .loads();
+        [
+            l.torque_range[0],
+            l.torque_range[1],
+            l.force_range[0],
+            l.force_range[1],
+        ]
+    })
+}
+
 /// The string's configuration from parameter values and the nominal inputs.
 fn config(p: &[f64], nominal: [f64; 3]) -> StringConfig {
     let at = |name: &str| p[index(name)];
@@ -554,6 +611,18 @@ fn config(p: &[f64], nominal: [f64; 3]) -> StringConfig {
     } else {
         StartMode::Rest
     };
+    let (fz0, tb0) = if at("steady_loads") == 0.0 {
+        // What DBTD.fmu and BitRock.fmu start from at these inputs.
+        let (_, fz, tb) = steady_drilling(&Params {
+            omega0: nominal[0],
+            v0: nominal[1],
+            w0: nominal[2],
+            ..Params::default()
+        });
+        (fz, tb)
+    } else {
+        (at("fz0"), at("tb0"))
+    };
     StringConfig {
         n_elements: at("n_elements") as u32,
         build,
@@ -569,8 +638,8 @@ fn config(p: &[f64], nominal: [f64; 3]) -> StringConfig {
             omega0: nominal[0],
             v0: nominal[1],
             w0: nominal[2],
-            fz0: at("fz0"),
-            tb0: at("tb0"),
+            fz0,
+            tb0,
             x0: at("x0"),
             y0: at("y0"),
         },
@@ -639,6 +708,10 @@ impl DrillStringSim {
             tb: l[3],
             held_rotation: self.inputs[ds_in::HELD_ROTATION] != 0.0,
             held_axial: self.inputs[ds_in::HELD_AXIAL] != 0.0,
+            ranges: Some(StaticRanges {
+                torque: [l[6], l[7]],
+                force: [l[8], l[9]],
+            }),
         }
     }
 
@@ -826,5 +899,23 @@ mod tests {
         assert_eq!(t[SECTIONS_AT + 10].name, "hwdp_length");
         assert_eq!(t[AFTER_SECTIONS].name, "bit_mass");
         assert_eq!(t[SECTIONS_AT + 25].name, "collars_density");
+    }
+
+    /// The steady start carries the bit loads of the nominal inputs, as DBTD.fmu's does:
+    /// at 20 r/min the depth of cut, and so the initial twist, differ from 40 r/min's.
+    #[test]
+    fn steady_start_follows_the_nominal_inputs() {
+        let p = Params {
+            omega0: 20.0 * crate::model::RPM,
+            ..Params::default()
+        };
+        let (_, fz, tb) = steady_drilling(&p);
+        let defaults: Vec<f64> = table().iter().map(|p| p.default).collect();
+        let c = config(&defaults, [p.omega0, p.v0, p.w0]);
+        assert_eq!((c.start.fz0, c.start.tb0), (fz, tb));
+        let mut given = defaults.clone();
+        given[index("steady_loads")] = 1.0;
+        given[index("tb0")] = 1234.0;
+        assert_eq!(config(&given, [p.omega0, p.v0, p.w0]).start.tb0, 1234.0);
     }
 }

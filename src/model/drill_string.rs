@@ -28,6 +28,7 @@
 //! bit speed that reaches zero within a call is held for the rest of it. The interaction
 //! decides at the next call, from the drive then, whether it stays held.
 
+use super::bit_node::{self, BitNode, LateralSupport, NodeLoads};
 use super::contact::{Kinematics, Loads};
 use super::params::{Params, StartMode};
 use super::persist::{self, SnapshotError, SnapshotKind};
@@ -612,6 +613,16 @@ impl fmt::Display for DrillStringError {
 
 impl std::error::Error for DrillStringError {}
 
+/// The interaction's static ranges at zero speed (BitRock.fmu's `T_static_min/max`,
+/// `F_static_min/max`): the torque and axial force the rock can hold.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct StaticRanges {
+    /// Torque the rock can hold, [min, max], N m.
+    pub torque: [f64; 2],
+    /// Axial force the rock can hold, [min, max], N.
+    pub force: [f64; 2],
+}
+
 /// The bit's loads on the rock and the stick flags, as the interaction gives them.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct BitLoads {
@@ -627,6 +638,11 @@ pub struct BitLoads {
     pub held_rotation: bool,
     /// The axial motion is held.
     pub held_axial: bool,
+    /// The static ranges, if the interaction gives them. With them the string applies the
+    /// stick contract itself at every (sub-)step against its own drive at the bit; without
+    /// them a held flag holds for the whole call and a speed reaching zero within a call is
+    /// held for the rest of it.
+    pub ranges: Option<StaticRanges>,
 }
 
 impl From<Loads> for BitLoads {
@@ -638,8 +654,70 @@ impl From<Loads> for BitLoads {
             tb: l.tb,
             held_rotation: l.held_rotation,
             held_axial: l.held_axial,
+            ranges: Some(StaticRanges {
+                torque: l.torque_range,
+                force: l.force_range,
+            }),
         }
     }
+}
+
+impl BitLoads {
+    /// The rock's loads on the bit node for one (sub-)step, at the bit's axial and angular
+    /// speeds `vz`, `omega` and the string's drive `f_drive` (N), `t_drive` (N m) now;
+    /// `latch` (rotation, axial) holds a motion when there are no static ranges.
+    pub fn resolve(
+        &self,
+        vz: f64,
+        omega: f64,
+        f_drive: f64,
+        t_drive: f64,
+        latch: (bool, bool),
+    ) -> NodeLoads {
+        let (fz, held_axial, tb, held_rotation) = match &self.ranges {
+            None => (self.fz, latch.1, self.tb, latch.0),
+            Some(r) => {
+                let (fz, ha) = stick_contract(vz, f_drive, self.fz, self.held_axial, r.force);
+                let (tb, hr) =
+                    stick_contract(omega, t_drive, self.tb, self.held_rotation, r.torque);
+                (fz, ha, tb, hr)
+            }
+        };
+        NodeLoads {
+            f_drive,
+            t_drive,
+            fx: self.fx,
+            fy: self.fy,
+            fz,
+            tb,
+            held_rotation,
+            held_axial,
+        }
+    }
+}
+
+/// BitRock's stick contract for one motion (rotation or axial) at speed `v` under the
+/// string's drive `drive`, given the interaction's `load`, `held` flag and static `range`
+/// (all from the last communication point): returns the rock's load and whether the
+/// motion is held.
+///
+/// At zero speed with the drive within the range the motion is held and the rock takes the
+/// drive. Otherwise the rock resists with its kinetic load in the direction of the motion
+/// (for a bit at rest, the direction of the drive): the interaction's own load where it is
+/// that one (not held, within the range, nearer the bound of that direction), else the
+/// bound itself (which is what the law gives a moving bit). So a master that hands over
+/// the loads one step late (Jacobi), or a communication step in which the drive leaves the
+/// range, cannot push a bit at rest backward or keep a released bit held.
+#[inline]
+fn stick_contract(v: f64, drive: f64, load: f64, held: bool, range: [f64; 2]) -> (f64, bool) {
+    let [lo, hi] = range;
+    if v == 0.0 && lo <= drive && drive <= hi {
+        return (drive, true);
+    }
+    let forward = if v != 0.0 { v > 0.0 } else { drive > hi };
+    let (near, far) = if forward { (hi, lo) } else { (lo, hi) };
+    let own = !held && lo <= load && load <= hi && (load - near).abs() <= (load - far).abs();
+    (if own { load } else { near }, false)
 }
 
 /// Positions and speeds of every node, the bit's lateral motion and the top end.
@@ -1050,16 +1128,6 @@ fn substeps_for(e: &Elements, dt: f64) -> Result<u32, DrillStringError> {
     Ok(k as u32)
 }
 
-/// A speed after one step: held stays zero; one that would change sign stops at zero.
-#[inline]
-fn advance_speed(v: f64, a: f64, held: bool, h: f64) -> f64 {
-    if held {
-        return 0.0;
-    }
-    let v1 = v + h * a;
-    if v != 0.0 && v1 * v <= 0.0 { 0.0 } else { v1 }
-}
-
 /// One sub-step of length h from time t: velocities from the forces at the start, then
 /// positions from the new velocities (semi-implicit Euler). `acc` is scratch (two values
 /// per node).
@@ -1127,18 +1195,38 @@ fn substep(
         s.vz[i] += h * (a[0] / e.mass[i]);
         s.omega[i] += h * (a[1] / e.inertia[i]);
     }
-    // The bit: the rock's loads, the held motion and the stop at zero speed.
-    s.vz[b] = advance_speed(old_vz, (acc[b][0] - loads.fz) / e.mass[b], held.1, h);
-    s.omega[b] = advance_speed(old_om, (acc[b][1] - loads.tb) / e.inertia[b], held.0, h);
-    held.1 |= s.vz[b] == 0.0 && old_vz != 0.0;
-    held.0 |= s.omega[b] == 0.0 && old_om != 0.0;
-    let m = e.m_lateral;
-    s.vx = old_vx + h * (-c.c_lateral * old_vx - c.k_lateral * s.x - loads.fx) / m;
-    s.vy = old_vy + h * (-c.c_lateral * old_vy - c.k_lateral * s.y - loads.fy) / m;
-    s.x += h * s.vx;
-    s.y += h * s.vy;
+    // The bit: the rock's loads resolved against the stick contract, then the step shared
+    // with the core's single element.
+    let k0 = Kinematics {
+        x: s.x,
+        y: s.y,
+        z: s.z[b],
+        theta: s.theta[b],
+        vx: old_vx,
+        vy: old_vy,
+        vz: old_vz,
+        omega: old_om,
+    };
+    let rock = loads.resolve(old_vz, old_om, acc[b][0], acc[b][1], *held);
+    let node = BitNode {
+        mass: e.mass[b],
+        inertia: e.inertia[b],
+        lateral: Some(LateralSupport {
+            k: c.k_lateral,
+            c: c.c_lateral,
+            mass: e.m_lateral,
+        }),
+    };
+    let k1 = bit_node::step(&k0, &node, &rock, h);
+    (s.x, s.y, s.vx, s.vy) = (k1.x, k1.y, k1.vx, k1.vy);
+    (s.z[b], s.theta[b], s.vz[b], s.omega[b]) = (k1.z, k1.theta, k1.vz, k1.omega);
+    if loads.ranges.is_none() {
+        // Without static ranges a speed that reaches zero stays held for the call.
+        held.1 |= k1.vz == 0.0 && old_vz != 0.0;
+        held.0 |= k1.omega == 0.0 && old_om != 0.0;
+    }
     dissipated += c.c_lateral * (old_vx * old_vx + old_vy * old_vy);
-    for i in 0..n {
+    for i in 0..b {
         s.z[i] += h * s.vz[i];
         s.theta[i] += h * s.omega[i];
     }
@@ -1149,8 +1237,7 @@ fn substep(
     let (vz_mid, om_mid) = (0.5 * (old_vz + s.vz[b]), 0.5 * (old_om + s.omega[b]));
     let (vx_mid, vy_mid) = (0.5 * (old_vx + s.vx), 0.5 * (old_vy + s.vy));
     flows.weight += h * w0 * vz_mid;
-    flows.rock +=
-        h * (loads.fz * vz_mid + loads.tb * om_mid + loads.fx * vx_mid + loads.fy * vy_mid);
+    flows.rock += h * (rock.fz * vz_mid + rock.tb * om_mid + rock.fx * vx_mid + rock.fy * vy_mid);
     flows.dissipated += h * dissipated;
 }
 

@@ -5,6 +5,7 @@
 //! [`BitRock`] is the bit-rock interaction with its history alone; [`DrillString`] a
 //! multi-element string to couple to it.
 
+pub mod bit_node;
 pub mod bitrock;
 pub mod budget;
 pub mod contact;

@@ -13,6 +13,7 @@
 //! linearly within a step). Only after the new state is known to be finite is the history
 //! committed: a failed step leaves the model as it was.
 
+use super::bit_node;
 use super::bitrock::{BitRock, steady_drilling};
 use super::contact::{Contact, Kinematics, Loads};
 use super::params::{MAX_BLADES, ModelKind, ParamError, Params, StartMode};
@@ -522,26 +523,23 @@ impl Model {
         let k0 = self.state.kin;
         let loads = self.contact.resolve(k0.omega, k0.vz, f_drive, t_drive);
 
-        let mut k1 = k0;
-        // Axial and torsional: stuck motion stays stuck; a speed that would change sign is
-        // stopped at zero.
-        let advance = |v: f64, a: f64, held: bool| {
-            if held {
-                return 0.0;
-            }
-            let v1 = v + h * a;
-            if v != 0.0 && v1 * v <= 0.0 { 0.0 } else { v1 }
+        // Stuck motion stays stuck; a speed that would change sign is stopped at zero (the
+        // bit-node step shared with the drill string).
+        let node = bit_node::BitNode {
+            mass: p.m,
+            inertia: p.j,
+            lateral: (p.model == ModelKind::Dbtd).then_some(bit_node::LateralSupport {
+                k: p.k_b,
+                c: p.c_b,
+                mass: p.m,
+            }),
         };
-        k1.vz = advance(k0.vz, (f_drive - loads.fz) / p.m, loads.held_axial);
-        k1.omega = advance(k0.omega, (t_drive - loads.tb) / p.j, loads.held_rotation);
-        if p.model == ModelKind::Dbtd {
-            k1.vx = k0.vx + h * (-p.c_b * k0.vx - p.k_b * k0.x - loads.fx) / p.m;
-            k1.vy = k0.vy + h * (-p.c_b * k0.vy - p.k_b * k0.y - loads.fy) / p.m;
-            k1.x = k0.x + h * k1.vx;
-            k1.y = k0.y + h * k1.vy;
-        }
-        k1.z = k0.z + h * k1.vz;
-        k1.theta = k0.theta + h * k1.omega;
+        let k1 = bit_node::step(
+            &k0,
+            &node,
+            &bit_node::NodeLoads::from_loads(&loads, f_drive, t_drive),
+            h,
+        );
         let (om_a, v_a, _) = self.inputs.at(e0);
         let (om_b, v_b, _) = self.inputs.at(e0 + h);
         let phi = self.state.phi + 0.5 * h * (om_a + om_b);

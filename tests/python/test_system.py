@@ -19,7 +19,7 @@ import make_ssp  # noqa: E402
 
 STRING = FMU_DIR / "DrillString.fmu"
 KIN = ["x", "y", "z", "theta", "vx", "vy", "vz", "omega"]
-LOADS = ["Fx", "Fy", "Fz", "TOB"]
+LOADS = ["Fx", "Fy", "Fz", "TOB", "T_static_min", "T_static_max", "F_static_min", "F_static_max"]
 HELD = ["held_rotation", "held_axial"]
 
 
@@ -50,12 +50,17 @@ def gauss_seidel(h, steps, string_params=None, bit_params=None):
     return np.array(rows), s, b
 
 
-def test_one_element_system_is_dbtd_fmu_bitwise():
+@pytest.mark.parametrize("rpm", [40.0, 20.0])
+def test_one_element_system_is_dbtd_fmu_bitwise(rpm):
+    """At any top-drive speed: the string's steady start carries the bit loads of its
+    inputs (at 20 r/min they differ from the defaults' 40 r/min ones)."""
     h, steps = 2e-4, 10000
-    sys_rows, _, _ = gauss_seidel(h, steps)
+    omega0 = {"omega0": rpm * math.pi / 30}
+    sys_rows, _, _ = gauss_seidel(h, steps, omega0, omega0)
     d = Slave(DBTD, "dbtd")
     d.fmu.setupExperiment(startTime=0.0)
     d.fmu.enterInitializationMode()
+    d.set(**omega0)
     d.fmu.exitInitializationMode()
     vr = d.vr(["z", "theta", "omega"])
     ref = []
@@ -150,3 +155,23 @@ def test_drill_string_state_restores_bitwise():
     bad[len(bad) // 2] ^= 0xFF
     with pytest.raises(FMICallException):
         s.fmu.deSerializeFMUstate(bytes(bad))
+
+
+def test_string_keeps_a_bit_at_rest_held_against_stale_loads():
+    """BitRock's stick contract through the FMU: a bit at rest whose drive lies within the
+    static range stays at rest even when the loads handed over are a moving bit's (what a
+    Jacobi master hands over one step late); beyond the range it is released."""
+    s = Slave(STRING, "stale")
+    s.fmu.setupExperiment(startTime=0.0)
+    s.fmu.enterInitializationMode()
+    s.set(start=1, omega0=0.0, v0=0.0, w0=0.0, x0=0.0)
+    s.fmu.exitInitializationMode()
+    s.set(TOB=3000.0, held_rotation=False, held_axial=True, Fz=0.0,
+          T_static_min=-500.0, T_static_max=3000.0, F_static_min=-1e5, F_static_max=1e5)
+    for i in range(50):
+        s.fmu.doStep(currentCommunicationPoint=i * 2e-4, communicationStepSize=2e-4)
+    assert s.get("omega", "theta") == [0.0, 0.0]
+    # The top drive turns: past T_static_max / k_t the bit is released within the step.
+    s.set(omega0=40 * math.pi / 30, T_static_max=50.0)
+    s.fmu.doStep(currentCommunicationPoint=0.01, communicationStepSize=0.1)
+    assert s.get("omega")[0] > 0.0
