@@ -39,13 +39,35 @@ def dbtd_in_libcosim(duration, step):
     return duration / (time.perf_counter() - t0)
 
 
+def ensemble(duration, window, n):
+    """DBTD.fmu's statistics when the initial lateral offset x0 = 0.1 mm changes by k 1e-9
+    of itself: the spread that no coupling can beat (the motion is chaotic)."""
+    import numpy as np
+
+    rows = []
+    for k in range(n):
+        s, _ = engines.run_dbtd(duration, 2e-4, {"x0": 1e-4 * (1 + k * 1e-9)})
+        r = engines.summary(s, window, OMEGA0)
+        rows.append([r["rop"], r["rpm"], r["stick"], r["ssi"]])
+    a = np.array(rows)
+    for i, name in enumerate(["ROP m/h", "rpm", "stick", "SSI"]):
+        print(f"DBTD.fmu x0 (1 + k 1e-9), k < {n}: {name} mean {a[:, i].mean():.4f}, "
+              f"std {a[:, i].std():.4f} ({100 * a[:, i].std() / a[:, i].mean():.1f} %), "
+              f"range {a[:, i].min():.4f} to {a[:, i].max():.4f}")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=60.0)
     ap.add_argument("--steps", default="2e-4,1e-3,2e-3")
     ap.add_argument("--engines", default="libcosim,fmpy")
+    ap.add_argument("--ensemble", type=int, default=0,
+                    help="also run DBTD.fmu N times with x0 changed by k 1e-9 of itself (k < N): "
+                         "the spread of its own statistics")
     a = ap.parse_args()
     window = min(0.25 * a.duration, 10.0)
+    if a.ensemble:
+        ensemble(a.duration, window, a.ensemble)
     ssp = pathlib.Path(tempfile.mkdtemp()) / "DrillBit.ssp"
     make_ssp.write_ssp(engines.FMU_DIR, ssp, {"n_elements": 1, "build": 0}, a.duration)
     ref_samples, wall = engines.run_dbtd(a.duration, 2e-4)

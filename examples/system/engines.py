@@ -77,6 +77,16 @@ def run_fmpy(ssp, duration, step):
     return np.column_stack([t, z, th, om, om == 0.0]), wall
 
 
+def set_value(slave, v, value):
+    """Sets variable `v` of `slave` with the setter of its type."""
+    if v.type == "Real":
+        slave.setReal([v.valueReference], [float(value)])
+    elif v.type == "Integer":
+        slave.setInteger([v.valueReference], [int(value)])
+    else:
+        slave.setBoolean([v.valueReference], [bool(value)])
+
+
 def run_gauss_seidel(string_params, duration, step, bit_params=None):
     """Our own Gauss-Seidel master with fmpy's FMU2Slave: DrillString.fmu steps first, then
     BitRock.fmu with the string's new outputs (the coupling contract's scheme); returns
@@ -96,8 +106,7 @@ def run_gauss_seidel(string_params, duration, step, bit_params=None):
         f.setupExperiment(startTime=0.0)
         f.enterInitializationMode()
         for n, value in params.items():
-            v = vs[n]
-            {"Real": f.setReal, "Integer": f.setInteger}[v.type]([v.valueReference], [value])
+            set_value(f, vs[n], value)
         slaves.append((f, vs))
     (s, sv), (b, bv) = slaves
     vr = lambda vs, names: [vs[n].valueReference for n in names]  # noqa: E731
@@ -138,8 +147,7 @@ def run_dbtd(duration, step, params=None):
     f.setupExperiment(startTime=0.0)
     f.enterInitializationMode()
     for name, value in (params or {}).items():
-        v = vs[name]
-        (f.setReal if v.type == "Real" else f.setInteger)([v.valueReference], [value])
+        set_value(f, vs[name], value)
     f.exitInitializationMode()
     vrs = [vs[n].valueReference for n in SIGNALS]
     n = int(round(duration / step))
