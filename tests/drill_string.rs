@@ -357,6 +357,9 @@ fn bad_parameters_and_inputs_are_refused_with_messages() {
             .contains("TOB")
     );
     assert!(s.advance_to(-1.0, &BitLoads::default()).is_err());
+    // A target 1e300 s away is refused at once (it looped for ever before).
+    let e = s.advance_to(1e300, &BitLoads::default()).unwrap_err();
+    assert!(matches!(e, DrillStringError::TooManySteps { .. }), "{e}");
     assert_eq!(s.state(), &before);
     assert_eq!(s.time(), 0.0);
 }

@@ -1,4 +1,4 @@
-//! FMI call-sequence fuzzing of both FMUs through the built `libdbtd.so` (loaded as an
+//! FMI call-sequence fuzzing of the three FMUs (DBTD, BitRock, DrillString) through the built `libdbtd.so` (loaded as an
 //! importer does, see `tests/fmi_host`): random sequences of every fmi2 function, in
 //! every phase, with random value references and values (NaN, infinities, huge and tiny
 //! numbers among ordinary ones), random communication points and step sizes, FMU states
@@ -19,7 +19,7 @@
 
 mod fmi_host;
 
-use dbtd::fmi2::variables::{Causality, FmuKind, ScalarType};
+use dbtd::fmi2::variables::{Causality, FMU_KINDS, FmuKind, ScalarType};
 use fmi_host::*;
 use proptest::collection::vec;
 use proptest::prelude::*;
@@ -535,12 +535,7 @@ impl Host<'_> {
     }
 }
 
-fn run_case(api: &Api, bitrock: bool, ops: &[Op]) -> Result<(), TestCaseError> {
-    let kind = if bitrock {
-        FmuKind::BitRock
-    } else {
-        FmuKind::Dbtd
-    };
+fn run_case(api: &Api, kind: FmuKind, ops: &[Op]) -> Result<(), TestCaseError> {
     if let Ok(mut t) = CASE_TEXT.lock() {
         *t = format!("{kind:?}: {ops:#?}");
     }
@@ -599,12 +594,12 @@ proptest! {
     })]
 
     #[test]
-    fn random_call_sequences(bitrock in any::<bool>(), start in any::<bool>(), ops in vec(op(), 1..40)) {
+    fn random_call_sequences(which in 0..FMU_KINDS.len(), start in any::<bool>(), ops in vec(op(), 1..40)) {
         guard_process();
         let api = api();
         let mut all = if start { initialized_prefix() } else { Vec::new() };
         all.extend(ops);
-        run_case(api, bitrock, &all)?;
+        run_case(api, FMU_KINDS[which], &all)?;
     }
 }
 
@@ -619,17 +614,18 @@ fn regression_corpus() {
         v.extend(ops);
         v
     };
-    let corpus: Vec<(bool, Vec<Op>)> = vec![
+    let (dbtd, bitrock, string) = (FmuKind::Dbtd, FmuKind::BitRock, FmuKind::DrillString);
+    let corpus: Vec<(FmuKind, Vec<Op>)> = vec![
         // A rotation jump of 1e7 rad then a 1 ms step: ran for longer than 10 s.
         (
-            true,
+            bitrock,
             with(vec![
                 Op::SetNamed("theta", 1e7),
                 Op::Step(At::Expected, 1e-3),
             ]),
         ),
         (
-            true,
+            bitrock,
             with(vec![
                 Op::SetNamed("theta", -1e9),
                 Op::Step(At::Expected, 1e-3),
@@ -637,7 +633,7 @@ fn regression_corpus() {
         ),
         // Start time 1e300: t + dt == t, the step never returned.
         (
-            false,
+            dbtd,
             vec![
                 Op::Setup(1e300, None),
                 Op::Enter,
@@ -646,7 +642,7 @@ fn regression_corpus() {
             ],
         ),
         (
-            true,
+            bitrock,
             vec![
                 Op::Setup(1e300, None),
                 Op::Enter,
@@ -656,7 +652,7 @@ fn regression_corpus() {
         ),
         // A centred bit at exactly 40 r/min: Fx = inf after an OK step.
         (
-            true,
+            bitrock,
             with(
                 (0..100)
                     .flat_map(|_| [Op::Move(1.0, 1.0, 0.0), Op::Step(At::Expected, 1e-3)])
@@ -664,11 +660,31 @@ fn regression_corpus() {
             ),
         ),
         // Huge step sizes and a tiny dt.
-        (false, with(vec![Op::Step(At::Expected, 1e300)])),
-        (false, with(vec![Op::Step(At::Expected, 1e-300)])),
+        (dbtd, with(vec![Op::Step(At::Expected, 1e300)])),
+        (dbtd, with(vec![Op::Step(At::Expected, 1e-300)])),
+        (string, with(vec![Op::Step(At::Expected, 1e300)])),
+        (string, with(vec![Op::Step(At::Expected, 1e-300)])),
+        // A bit load of 1e300 N m: the step goes non-finite and must be discarded.
+        (
+            string,
+            with(vec![
+                Op::SetNamed("TOB", 1e300),
+                Op::Step(At::Expected, 1e-3),
+                Op::Step(At::Expected, 1e-3),
+            ]),
+        ),
+        // Static ranges upside down and huge.
+        (
+            string,
+            with(vec![
+                Op::SetNamed("T_static_min", 1e300),
+                Op::SetNamed("T_static_max", -1e300),
+                Op::Step(At::Expected, 1e-3),
+            ]),
+        ),
     ];
-    for (bitrock, ops) in corpus {
-        if let Err(e) = run_case(api, bitrock, &ops) {
+    for (kind, ops) in corpus {
+        if let Err(e) = run_case(api, kind, &ops) {
             panic!("{e}\n{ops:?}");
         }
     }
@@ -677,7 +693,7 @@ fn regression_corpus() {
 /// The variables exist for every scalar type used above (a guard on the generator).
 #[test]
 fn the_generator_reaches_every_type() {
-    for kind in [FmuKind::Dbtd, FmuKind::BitRock] {
+    for kind in FMU_KINDS {
         let inputs = kind
             .variables()
             .iter()

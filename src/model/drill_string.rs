@@ -32,7 +32,7 @@ use super::bit_node::{self, BitNode, LateralSupport, NodeLoads};
 use super::contact::{Kinematics, Loads};
 use super::params::{Params, StartMode};
 use super::persist::{self, SnapshotError, SnapshotKind};
-use super::stepper::{Clock, Inputs};
+use super::stepper::{Clock, Inputs, MAX_STEPS_PER_CALL};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 use std::fmt;
@@ -571,6 +571,8 @@ pub enum DrillStringError {
     BadInput { name: &'static str, value: f64 },
     /// A target time is not finite or lies in the past.
     BadTime { value: f64, now: f64 },
+    /// A call would take more internal steps than one call may.
+    TooManySteps { duration: f64, dt: f64 },
     /// The step produced a non-finite state; the string was kept at `time`.
     NonFinite { time: f64, variable: &'static str },
     /// A snapshot was refused.
@@ -601,6 +603,11 @@ impl fmt::Display for DrillStringError {
             DrillStringError::BadTime { value, now } => write!(
                 f,
                 "target time {value} s must be finite and not before the string's time {now} s"
+            ),
+            DrillStringError::TooManySteps { duration, dt } => write!(
+                f,
+                "advancing the drill string {duration} s at dt = {dt} s needs {:e} internal steps, more than the {MAX_STEPS_PER_CALL:e} one call may take",
+                duration / dt
             ),
             DrillStringError::NonFinite { time, variable } => write!(
                 f,
@@ -1023,6 +1030,12 @@ impl DrillString {
         }
         let dt = self.config.dt;
         let tol = 1e-6 * dt;
+        if (t_end - now) / dt > MAX_STEPS_PER_CALL {
+            return Err(DrillStringError::TooManySteps {
+                duration: t_end - now,
+                dt,
+            });
+        }
         let mut held = (loads.held_rotation, loads.held_axial);
         while self.time() + dt <= t_end + tol {
             self.step_by(dt, self.substeps, loads, &mut held)?;

@@ -1,4 +1,4 @@
-"""Both archives pass fmpy's validation and fmutool's checks, and carry what they should."""
+"""The three archives pass fmpy's validation and fmutool's checks, and carry what they should."""
 
 import subprocess
 import sys
@@ -9,15 +9,17 @@ import pytest
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
-from conftest import BITROCK, DBTD, ROOT
+from conftest import BITROCK, DBTD, FMU_DIR, ROOT
+
+STRING = FMU_DIR / "DrillString.fmu"
 
 
-@pytest.mark.parametrize("path", [DBTD, BITROCK], ids=["DBTD", "BitRock"])
+@pytest.mark.parametrize("path", [DBTD, BITROCK, STRING], ids=["DBTD", "BitRock", "DrillString"])
 def test_validate_fmu_reports_no_problem(path):
     assert validate_fmu(str(path)) == []
 
 
-@pytest.mark.parametrize("path", [DBTD, BITROCK], ids=["DBTD", "BitRock"])
+@pytest.mark.parametrize("path", [DBTD, BITROCK, STRING], ids=["DBTD", "BitRock", "DrillString"])
 def test_fmutool_check(path):
     fmutool = pathlib.Path(sys.executable).parent / "fmutool"
     r = subprocess.run([str(fmutool), "-input", str(path), "-check"], capture_output=True, text=True, timeout=120)
@@ -27,7 +29,7 @@ def test_fmutool_check(path):
     assert "ERROR" not in out, out
 
 
-@pytest.mark.parametrize("path", [DBTD, BITROCK], ids=["DBTD", "BitRock"])
+@pytest.mark.parametrize("path", [DBTD, BITROCK, STRING], ids=["DBTD", "BitRock", "DrillString"])
 def test_archive_layout(path):
     md = read_model_description(str(path))
     ident = md.coSimulation.modelIdentifier
