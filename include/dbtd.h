@@ -58,7 +58,7 @@
  * Minor version of the C API: bumped when functions, status codes or struct fields are
  * appended.
  */
-#define DBTD_VERSION_MINOR 1
+#define DBTD_VERSION_MINOR 2
 
 /**
  * Patch version of the C API: bumped for fixes that change no declaration.
@@ -69,7 +69,7 @@
  * The version as one number, `major * 1000000 + minor * 1000 + patch`, as returned by
  * `dbtd_version()`.
  */
-#define DBTD_VERSION 1001000
+#define DBTD_VERSION 1002000
 
 /**
  * Status returned by every function that can fail. The numbers are fixed: new codes are
@@ -240,7 +240,7 @@ typedef enum dbtd_param_kind {
  */
 typedef enum dbtd_whirl_direction {
     /**
-     * Less than one net turn about the hole axis.
+     * Less than one turn of winding, either sense, about the hole axis.
      */
     DBTD_WHIRL_DIRECTION_NONE = 0,
     /**
@@ -251,6 +251,11 @@ typedef enum dbtd_whirl_direction {
      * The centre winds against the rotation.
      */
     DBTD_WHIRL_DIRECTION_BACKWARD = 2,
+    /**
+     * The centre winds both ways, neither sense carrying three quarters of the winding.
+     * Appended in 1.2.
+     */
+    DBTD_WHIRL_DIRECTION_MIXED = 3,
 } dbtd_whirl_direction;
 
 /**
@@ -419,6 +424,16 @@ typedef struct dbtd_params {
      * Damping ratio of the penalty collision (0 = elastic), -. Appended in 1.1.
      */
     double zeta_p;
+    /**
+     * A `dbtd_axial_drive` value: 0 = imposed ROP (hook speed v0, W0 the static weight at
+     * t = 0), 1 = imposed WOB (W0 held on the bit, v0 unused). Appended in 1.2.
+     */
+    uint32_t axial_drive;
+    /**
+     * Start perturbation of the bit speed added to omega0 at a steady start, rad/s.
+     * Appended in 1.2.
+     */
+    double omega_kick;
 } dbtd_params;
 
 /**
@@ -684,7 +699,7 @@ uint32_t dbtd_version(void);
 
 /**
  * The C API version and the library's package version as static text, e.g.
- * `"1.1.0 (dbtd 0.1.0)"`. The pointer is valid for the life of the process.
+ * `"1.2.0 (dbtd 0.1.0)"`. The pointer is valid for the life of the process.
  *
  * # Safety
  * Always safe to call; do not free the result.

@@ -7,8 +7,10 @@
 Same command-line shape, same cases (the cartesian product of the axes, first axis
 slowest), same CSV columns and cell formats, same JSON beside the CSV, same resume rule as
 the native sweep (`src/sweep.rs`). Each case is one Dask task that runs the FMU with fmpy's
-FMU2Slave at communication steps of one sample interval (1 ms = 5 internal steps of
-0.2 ms), records the summary window as `dbtd::run::simulate` does and computes the indices
+FMU2Slave at communication steps of one internal step (0.2 ms), records the summary window
+(the second half of the run) as `dbtd::run::simulate` does, with running statistics over
+every step, 10 ms means for the torsional spectrum and 1 ms samples for the axial and
+lateral spectra, and computes the indices
 with the C API's index functions (`dbtd_dominant_frequency`, `dbtd_stick_slip_indices`,
 `dbtd_lvii`, `dbtd_whirl`) of the library inside the FMU, so that the summary equals the
 native one. Parameters come from the same library: `dbtd_params_default`, then each
@@ -45,7 +47,7 @@ SUMMARY_COLUMNS = [
     "f_lateral_hz", "whirl", "whirl_turns", "max_lateral_mm", "wall_seconds", "steps",
 ]
 INTEGER_COLUMNS = {"contact_events", "steps"}
-WHIRL = {0: "none", 1: "forward", 2: "backward"}
+WHIRL = {0: "none", 1: "forward", 2: "backward", 3: "mixed"}
 # Parameters of the core that the FMU takes as inputs.
 INPUT_PARAMS = ("omega0", "v0", "w0")
 
@@ -359,43 +361,49 @@ def run_case(fmu_data, sets, names, case, duration):
         slave.setReal([vr[n] for n in INPUT_PARAMS], [par[n] for n in INPUT_PARAMS])
         slave.exitInitializationMode()
 
-        # As dbtd::run::simulate with RunConfig::new(duration).
-        window_start = min(0.25 * duration, 10.0)
+        # As dbtd::run::simulate with RunConfig::new(duration): every internal step.
+        window_start = 0.5 * duration
+        tol = 1e-6 * dt
         every = max(int(round(1e-3 / dt)), 1)
+        per_block = max(int(round(0.01 / dt)), 1)
         total = int(round(duration / dt))
         sdt = every * dt
-        h = every * dt
-        obs = [vr[n] for n in ("z", "theta", "omega", "vz", "x", "y", "vx", "d_a[1]")]
+        h = dt
+        obs = [vr[n] for n in ("z", "theta", "omega", "x", "y", "d_a[1]")]
+        obs_s = [vr[n] for n in ("vz", "vx")]
         ev = [vr["contact_events"]]
         getReal, getInteger, doStep = slave.getReal, slave.getInteger, slave.doStep
-        omega_s, vz_s, x_s, y_s, vx_s, da_s = [], [], [], [], [], []
+        omega_w, x_w, y_w, means, vz_s, vx_s = [], [], [], [], [], []
         z0 = theta0 = None
         events0 = None
         t0 = None
         stuck = 0
-        t = 0.0
-        i = 0  # internal steps taken
-        while True:
-            if i * dt + 1e-9 >= window_start:
-                z, th, om, vz, x, y, vx, da = getReal(obs)
+        depth = 0.0
+        r2 = 0.0
+        block_sum, in_block = 0.0, 0
+        for i in range(total + 1):
+            if i > 0:
+                doStep(currentCommunicationPoint=(i - 1) * dt, communicationStepSize=h)
+            if i * dt + tol >= window_start:
+                z, th, om, x, y, da = getReal(obs)
                 if t0 is None:
                     t0, z0, theta0 = i * dt, z, th
                     events0 = getInteger(ev)[0]
-                omega_s.append(om)
-                vz_s.append(vz)
-                x_s.append(x)
-                y_s.append(y)
-                vx_s.append(vx)
-                da_s.append(da)
+                omega_w.append(om)
+                x_w.append(x)
+                y_w.append(y)
                 stuck += om == 0.0
-            if i + every > total:
-                break
-            doStep(currentCommunicationPoint=t, communicationStepSize=h)
-            i += every
-            t = i * dt
-        if i < total:  # the steps after the last sample
-            doStep(currentCommunicationPoint=t, communicationStepSize=(total - i) * dt)
-            i = total
+                depth += max(da, 0.0)
+                r2 = max(r2, x * x + y * y)
+                block_sum += om
+                in_block += 1
+                if in_block == per_block:
+                    means.append(block_sum / in_block)
+                    block_sum, in_block = 0.0, 0
+                if i % every == 0:
+                    vz, vx = getReal(obs_s)
+                    vz_s.append(vz)
+                    vx_s.append(vx)
         z_end, th_end = getReal([vr["z"], vr["theta"]])
         events_end = getInteger(ev)[0]
         t_end = total * dt
@@ -420,27 +428,22 @@ def run_case(fmu_data, sets, names, case, duration):
     def mean(v):
         return v / window if window > 0.0 else 0.0
 
-    f_t = api.dominant_frequency(omega_s, sdt)
-    ss = api.stick_slip(omega_s, sdt, f_t, omega0)
+    f_t = api.dominant_frequency(means, per_block * dt)
+    ss = api.stick_slip(omega_w, dt, f_t, omega0)
     events = events_end - events0
-    whirl, turns = api.whirl(x_s, y_s, omega0)
-    max_lat = 0.0
-    for a, b in zip(x_s, y_s):
-        max_lat = max(max_lat, math.hypot(a, b))
+    whirl, turns = api.whirl(x_w, y_w, omega0)
+    max_lat = math.sqrt(r2)
     nb = par["n_blades"]
     if omega0 <= 0.0:
         steady = 0.0
     else:
         steady = TAU * par["v0"] / (nb * omega0)
-    depth = 0.0
-    for d in da_s:
-        depth += max(d, 0.0)
     summary = {
         "mean_rop_m_per_h": mean(z_end - z0) / M_PER_H,
         "mean_rpm": mean(th_end - theta0) / RPM,
         "steady_depth_mm": steady * 1e3,
-        "mean_depth_mm": depth / max(len(da_s), 1) * 1e3,
-        "stick_fraction": stuck / max(len(omega_s), 1),
+        "mean_depth_mm": depth / max(len(omega_w), 1) * 1e3,
+        "stick_fraction": stuck / max(len(omega_w), 1),
         "ssi": ss.ssi,
         "ssfi": ss.ssfi,
         "ssfi_printed": ss.ssfi_printed,

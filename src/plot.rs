@@ -508,3 +508,20 @@ pub fn plot_sweep(t: &Table, path: &Path) -> Result<(), String> {
         Err("a sweep figure needs several rotary speeds (--rpm), optionally with several weights on bit (--wob)".into())
     }
 }
+
+/// A single line chart of named (x, y) curves, .png or .svg (used by
+/// `examples/drill_off.rs` for the drill-off figure).
+pub fn plot_curves(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    curves: &[(&str, &[f64], &[f64])],
+) -> Result<(), String> {
+    with_backend(
+        path,
+        (900, 560),
+        |r| lines(&r, title, x_label, y_label, curves),
+        |r| lines(&r, title, x_label, y_label, curves),
+    )
+}

@@ -2,7 +2,7 @@
 //! command-line tool, the sweeps and the tests report it.
 
 use crate::model::indices::{self, Cycles, Whirl};
-use crate::model::{M_PER_H, MAX_BLADES, Model, ModelError, Outputs, Params};
+use crate::model::{AxialDrive, M_PER_H, MAX_BLADES, Model, ModelError, Outputs, Params};
 use serde::Serialize;
 use std::io::Write;
 
@@ -15,17 +15,41 @@ pub struct RunConfig {
     pub sample_interval: f64,
     /// Start of the window over which the summary is taken, s.
     pub window_start: f64,
+    /// End of the summary window, s (clipped to the run).
+    pub window_end: f64,
+    /// The window was chosen by the caller rather than by the default rule.
+    pub window_given: bool,
 }
 
+/// Fraction of the run before the default summary window: the window is the second half,
+/// which leaves the start-up transient out as long as the oscillation settles within the
+/// first half (the summary warns when it does not).
+pub const DEFAULT_WINDOW_FRACTION: f64 = 0.5;
+
+/// Length of the blocks whose mean angular speed gives the torsional spectrum, s.
+pub const SPECTRUM_BLOCK: f64 = 0.01;
+
+/// Most blocks kept per running series: longer runs use longer blocks.
+const MAX_BLOCKS: u64 = 1 << 20;
+
 impl RunConfig {
-    /// Sampling at 1 kHz and the window after the start-up transient: the first quarter
-    /// of the run, at most 10 s.
+    /// Sampling at 1 kHz and the default window: the second half of the run.
     pub fn new(duration: f64) -> RunConfig {
         RunConfig {
             duration,
             sample_interval: 1e-3,
-            window_start: (0.25 * duration).min(10.0),
+            window_start: DEFAULT_WINDOW_FRACTION * duration,
+            window_end: duration,
+            window_given: false,
         }
+    }
+
+    /// The same with the summary window `start..end` (s).
+    pub fn with_window(mut self, start: f64, end: f64) -> RunConfig {
+        self.window_start = start;
+        self.window_end = end;
+        self.window_given = true;
+        self
     }
 }
 
@@ -54,30 +78,54 @@ pub struct Series {
     pub rpm: Vec<f64>,
 }
 
-/// The summary of a run (the keys of `dbtd simulate --summary`).
+/// The summary of a run (the keys of `dbtd simulate --summary`). Every index except the
+/// axial and lateral frequencies is a running statistic over every internal step of the
+/// window, so it does not depend on the output sampling.
 #[derive(Clone, Debug, Serialize)]
 pub struct Summary {
     /// "dbtd" or "rgd".
     pub model: String,
+    /// "rop" (imposed hook speed, Eq. 1) or "wob" (imposed weight on bit).
+    pub axial_drive: String,
     /// Top-drive speed, r/min.
     pub rpm_input: f64,
-    /// Hook speed, m/h.
+    /// Hook speed v0, m/h (not used by the imposed-WOB drive).
     pub rop_input_m_per_h: f64,
-    /// Weight on bit W0, N.
+    /// Weight on bit W0, N: the static weight at t = 0 (imposed ROP) or the weight held on
+    /// the bit (imposed WOB).
     pub wob_input_n: f64,
     /// Simulated duration, s.
     pub duration_s: f64,
     /// Start of the summary window, s.
     pub window_start_s: f64,
+    /// End of the summary window, s.
+    pub window_end_s: f64,
+    /// How the window was chosen: "second half of the run" or "given".
+    pub window_rule: String,
+    /// The stick-slip amplitude is the same in both halves of the window (SSI within 10 %
+    /// plus 0.01), and the window holds at least six torsional cycles.
+    pub window_settled: bool,
+    /// Time of the first stuck step of the run, s (none if it never sticks).
+    pub first_stick_s: Option<f64>,
     /// Mean bit axial speed over the window, m/h.
     pub mean_rop_m_per_h: f64,
     /// Mean bit speed over the window, r/min.
     pub mean_rpm: f64,
-    /// Non-vibrating depth of cut 2 pi v0 / (N omega0), mm.
+    /// Mean weight on bit taken by the rock (F_z) over the window, kN.
+    pub mean_wob_kn: f64,
+    /// Mean torque on bit (T_b) over the window, kN m.
+    pub mean_tob_knm: f64,
+    /// Teale's mechanical specific energy from the window means, MPa:
+    /// WOB / A + T omega / (A ROP), A = pi r^2 (none if the bit does not advance).
+    pub mse_mpa: Option<f64>,
+    /// Mean penetration per revolution of the bit over the window, mm.
+    pub mean_doc_mm_per_rev: Option<f64>,
+    /// Non-vibrating depth of cut per blade at the nominal inputs, mm: 2 pi v0 / (N
+    /// omega0) with the imposed ROP, the depth that carries W0 with the imposed WOB.
     pub steady_depth_mm: f64,
     /// Mean axial depth of cut of blade 1 over the window, mm.
     pub mean_depth_mm: f64,
-    /// Fraction of the window with the rotation stuck.
+    /// Fraction of the window's steps with the rotation stuck.
     pub stick_fraction: f64,
     /// Stick-slip index (Eq. 17).
     pub ssi: f64,
@@ -95,12 +143,17 @@ pub struct Summary {
     pub f_axial_hz: f64,
     /// Dominant lateral frequency, Hz.
     pub f_lateral_hz: f64,
-    /// Whirl direction: forward, backward or none.
+    /// Whirl: forward, backward, mixed or none (see [`indices::Winding::classify`]).
     pub whirl: Whirl,
+    /// Net winding rate of the bit centre about the hole axis over the window, turns per
+    /// second (positive counter-clockwise, the direction of rotation).
+    pub whirl_rate_turns_per_s: f64,
     /// Net turns of the bit centre about the hole axis in the window.
     pub whirl_turns: f64,
     /// Largest distance of the bit centre from the hole axis in the window, mm.
     pub max_lateral_mm: f64,
+    /// What the reader should know about the window (not settled, too short).
+    pub warnings: Vec<String>,
     /// Wall-clock time of the run, s.
     pub wall_seconds: f64,
     /// Internal steps taken.
@@ -168,6 +221,101 @@ pub fn csv_row(o: &Outputs, n_blades: usize) -> String {
     s
 }
 
+/// Running statistics over the window, fed at every internal step.
+struct WindowStats {
+    /// Steps per block of running extremes.
+    extreme_steps: u64,
+    /// Steps per block of the torsional spectrum.
+    spectrum_steps: u64,
+    /// Block maxima and minima of the angular speed, rad/s.
+    max: Vec<f64>,
+    min: Vec<f64>,
+    /// Block means of the angular speed, rad/s.
+    mean: Vec<f64>,
+    block: (f64, f64, u64),
+    spectrum: (f64, u64),
+    points: u64,
+    stuck: u64,
+    depth: f64,
+    r2_max: f64,
+    winding: indices::Winding,
+    load_steps: u64,
+    fz: f64,
+    tb: f64,
+    /// Time, z, theta and contact events at the window's first point.
+    first: Option<(f64, f64, f64, u64)>,
+    /// The same at its latest point.
+    last: Option<(f64, f64, f64, u64)>,
+}
+
+impl WindowStats {
+    fn new(window_points: u64, dt: f64) -> WindowStats {
+        let cap = |steps: u64| (window_points / steps + 2).min(MAX_BLOCKS + 2) as usize;
+        let extreme_steps = window_points.div_ceil(MAX_BLOCKS).max(1);
+        let spectrum_steps = ((SPECTRUM_BLOCK / dt).round() as u64)
+            .max(window_points.div_ceil(MAX_BLOCKS))
+            .max(1);
+        WindowStats {
+            extreme_steps,
+            spectrum_steps,
+            max: Vec::with_capacity(cap(extreme_steps)),
+            min: Vec::with_capacity(cap(extreme_steps)),
+            mean: Vec::with_capacity(cap(spectrum_steps)),
+            block: (f64::NEG_INFINITY, f64::INFINITY, 0),
+            spectrum: (0.0, 0),
+            points: 0,
+            stuck: 0,
+            depth: 0.0,
+            r2_max: 0.0,
+            winding: indices::Winding::default(),
+            load_steps: 0,
+            fz: 0.0,
+            tb: 0.0,
+            first: None,
+            last: None,
+        }
+    }
+
+    /// Adds the model's state after a step (or at the start); `stepped` when the step that
+    /// led to it began inside the window.
+    #[inline]
+    fn push(&mut self, model: &Model, stepped: bool) {
+        let k = &model.state().kin;
+        let point = Some((model.time(), k.z, k.theta, model.contact_events()));
+        if self.first.is_none() {
+            self.first = point;
+        }
+        self.last = point;
+        if stepped {
+            let l = model.applied_loads();
+            self.fz += l.fz;
+            self.tb += l.tb;
+            self.load_steps += 1;
+        }
+        self.points += 1;
+        self.stuck += (k.omega == 0.0) as u64;
+        self.depth += model.contact().d_a[0].max(0.0);
+        self.r2_max = self.r2_max.max(k.x * k.x + k.y * k.y);
+        self.winding.push(k.x, k.y);
+        let b = &mut self.block;
+        b.0 = b.0.max(k.omega);
+        b.1 = b.1.min(k.omega);
+        b.2 += 1;
+        if b.2 == self.extreme_steps {
+            self.max.push(b.0);
+            self.min.push(b.1);
+            *b = (f64::NEG_INFINITY, f64::INFINITY, 0);
+        }
+        let s = &mut self.spectrum;
+        s.0 += k.omega;
+        s.1 += 1;
+        if s.1 == self.spectrum_steps {
+            self.mean.push(s.0 / s.1 as f64);
+            *s = (0.0, 0);
+        }
+    }
+}
+
 /// Runs `params` for `cfg.duration` seconds at the nominal inputs, writing every sample to
 /// `csv` if given and calling `progress(fraction)` now and then.
 pub fn simulate(
@@ -184,6 +332,14 @@ pub fn simulate(
             value: cfg.duration,
         }));
     }
+    let (w_start, w_end) = (cfg.window_start, cfg.window_end.min(cfg.duration));
+    if !(w_start.is_finite() && w_end.is_finite() && w_start >= 0.0 && w_start < w_end) {
+        return Err(RunError::Window {
+            start: cfg.window_start,
+            end: cfg.window_end,
+            duration: cfg.duration,
+        });
+    }
     let every = ((cfg.sample_interval / dt).round() as u64).max(1);
     let total = (cfg.duration / dt).round() as u64;
     let n = params.n_blades as usize;
@@ -191,84 +347,163 @@ pub fn simulate(
         dt: every as f64 * dt,
         ..Default::default()
     };
-    let mut events_at_window = None;
-    let mut stuck = 0u64;
-    let mut samples = 0u64;
     if let Some(w) = csv.as_deref_mut() {
         writeln!(w, "{}", csv_header(n))?;
     }
-    let mut window_z0 = None;
-    let mut window_theta0 = 0.0;
+    let tol = 1e-6 * dt;
+    let in_window = |t: f64| t + tol >= w_start && t <= w_end + tol;
+    let window_points = ((w_end - w_start) / dt).round() as u64 + 1;
+    let mut stats = WindowStats::new(window_points, dt);
+    let mut first_stick = None;
+    let mut was_in = false;
     for i in 0..=total {
         if i > 0 {
             model.step()?;
         }
-        if i % every != 0 {
-            continue;
+        let t = model.time();
+        let k = model.state().kin;
+        if first_stick.is_none() && k.omega == 0.0 {
+            first_stick = Some(t);
         }
-        let o = model.outputs();
-        if let Some(w) = csv.as_deref_mut() {
-            writeln!(w, "{}", csv_row(&o, n))?;
+        let now_in = in_window(t);
+        if now_in {
+            stats.push(&model, was_in);
         }
-        if o.time + 1e-9 >= cfg.window_start {
-            if window_z0.is_none() {
-                window_z0 = Some((o.time, o.kin.z));
-                window_theta0 = o.kin.theta;
-                events_at_window = Some(o.contact_events);
+        was_in = now_in;
+        if i % every == 0 {
+            let o = model.outputs();
+            if let Some(w) = csv.as_deref_mut() {
+                writeln!(w, "{}", csv_row(&o, n))?;
             }
-            series.t.push(o.time);
-            series.omega.push(o.kin.omega);
-            series.vz.push(o.kin.vz);
-            series.x.push(o.kin.x);
-            series.y.push(o.kin.y);
-            series.vx.push(o.kin.vx);
-            series.d_a.push(o.d_a[0]);
-            series.d_l.push(if o.d_l[0].is_finite() {
-                o.d_l[0]
-            } else {
-                f64::NAN
-            });
-            series.rpm.push(o.rpm);
-            stuck += o.stuck as u64;
-            samples += 1;
+            if now_in {
+                series.t.push(o.time);
+                series.omega.push(o.kin.omega);
+                series.vz.push(o.kin.vz);
+                series.x.push(o.kin.x);
+                series.y.push(o.kin.y);
+                series.vx.push(o.kin.vx);
+                series.d_a.push(o.d_a[0]);
+                series.d_l.push(if o.d_l[0].is_finite() {
+                    o.d_l[0]
+                } else {
+                    f64::NAN
+                });
+                series.rpm.push(o.rpm);
+            }
         }
         if i % 100_000 == 0 {
             progress(i as f64 / total.max(1) as f64);
         }
     }
     progress(1.0);
-    let end = model.outputs();
-    let (t0, z0) = window_z0.unwrap_or((end.time, end.kin.z));
-    let window = end.time - t0;
+    let summary = summarise(
+        &params,
+        &cfg,
+        &model,
+        stats,
+        &series,
+        first_stick,
+        total,
+        started,
+    );
+    Ok(Run {
+        model,
+        series,
+        summary,
+    })
+}
+
+/// The summary from the window's running statistics and sampled series.
+#[allow(clippy::too_many_arguments)]
+fn summarise(
+    params: &Params,
+    cfg: &RunConfig,
+    model: &Model,
+    mut st: WindowStats,
+    series: &Series,
+    first_stick_s: Option<f64>,
+    steps: u64,
+    started: std::time::Instant,
+) -> Summary {
+    let dt = params.dt;
+    if st.block.2 > 0 {
+        st.max.push(st.block.0);
+        st.min.push(st.block.1);
+    }
+    let end_k = model.state().kin;
+    let end_t = model.time();
+    let at_end = (end_t, end_k.z, end_k.theta, model.contact_events());
+    let (t0, z0, theta0, events0) = st.first.unwrap_or(at_end);
+    let (t1, z1, theta1, events1) = st.last.unwrap_or(at_end);
+    let window = t1 - t0;
     let mean = |v: f64| if window > 0.0 { v / window } else { 0.0 };
-    let f_t = indices::dominant_frequency(&series.omega, series.dt);
-    let cycles = Cycles::new(&series.omega, series.dt, f_t);
-    let events = end.contact_events - events_at_window.unwrap_or(end.contact_events);
-    let (whirl, whirl_turns) = indices::whirl(&series.x, &series.y, params.omega0);
-    let max_lateral = series
-        .x
-        .iter()
-        .zip(&series.y)
-        .map(|(x, y)| x.hypot(*y))
-        .fold(0.0, f64::max);
-    let summary = Summary {
+    let f_t = indices::dominant_frequency(&st.mean, st.spectrum_steps as f64 * dt);
+    let cycles = Cycles::from_extremes(&st.max, &st.min, st.extreme_steps as f64 * dt, f_t);
+    let events = events1 - events0;
+    let rop = mean(z1 - z0);
+    let omega = mean(theta1 - theta0);
+    let loads = st.load_steps.max(1) as f64;
+    let (wob, tob) = (st.fz / loads, st.tb / loads);
+    let area = std::f64::consts::PI * params.r * params.r;
+    let mse = (rop > 0.0).then(|| (wob / area + tob * omega / (area * rop)) * 1e-6);
+    let doc =
+        (theta1 > theta0).then(|| (z1 - z0) / ((theta1 - theta0) / std::f64::consts::TAU) * 1e3);
+    let omega0 = params.omega0;
+    let (settled, mut warnings) = (true, Vec::new());
+    let settled = if f_t <= 0.0 {
+        settled
+    } else if cycles.n < 6 {
+        warnings.push(format!(
+            "the summary window {t0:.1}..{t1:.1} s holds only {} torsional cycles: too short for settled indices; run longer",
+            cycles.n
+        ));
+        false
+    } else {
+        let half = cycles.n / 2;
+        let (a, b) = (
+            cycles.ssi_of(0..half, omega0),
+            cycles.ssi_of(half..cycles.n, omega0),
+        );
+        let ok = (a - b).abs() <= 0.1 * a.max(b) + 0.01;
+        if !ok {
+            warnings.push(format!(
+                "the stick-slip has not settled in the summary window {t0:.1}..{t1:.1} s (SSI {a:.3} in its first half, {b:.3} in its second): run longer or choose a later --window"
+            ));
+        }
+        ok
+    };
+    Summary {
         model: match params.model {
             crate::model::ModelKind::Dbtd => "dbtd".into(),
             crate::model::ModelKind::Rgd => "rgd".into(),
         },
-        rpm_input: params.omega0 / crate::model::RPM,
+        axial_drive: match params.axial_drive {
+            AxialDrive::Rop => "rop".into(),
+            AxialDrive::Wob => "wob".into(),
+        },
+        rpm_input: omega0 / crate::model::RPM,
         rop_input_m_per_h: params.v0 / M_PER_H,
         wob_input_n: params.w0,
-        duration_s: end.time,
+        duration_s: end_t,
         window_start_s: t0,
-        mean_rop_m_per_h: mean(end.kin.z - z0) / M_PER_H,
-        mean_rpm: mean(end.kin.theta - window_theta0) / crate::model::RPM,
-        steady_depth_mm: crate::model::steady_drilling(&params).0 * 1e3,
-        mean_depth_mm: series.d_a.iter().map(|d| d.max(0.0)).sum::<f64>()
-            / series.d_a.len().max(1) as f64
-            * 1e3,
-        stick_fraction: stuck as f64 / samples.max(1) as f64,
-        ssi: cycles.ssi(params.omega0),
+        window_end_s: t1,
+        window_rule: if cfg.window_given {
+            "given".into()
+        } else {
+            "second half of the run".into()
+        },
+        window_settled: settled,
+        first_stick_s,
+        mean_rop_m_per_h: rop / M_PER_H,
+        mean_rpm: omega / crate::model::RPM,
+        mean_wob_kn: wob * 1e-3,
+        mean_tob_knm: tob * 1e-3,
+        mse_mpa: mse,
+        mean_doc_mm_per_rev: doc,
+        steady_depth_mm: crate::model::steady_drilling(params).0 * 1e3,
+        mean_depth_mm: st.depth / st.points.max(1) as f64 * 1e3,
+        stick_fraction: st.stuck as f64 / st.points.max(1) as f64,
+        ssi: cycles.ssi(omega0),
         ssfi: cycles.ssfi(),
         ssfi_printed: cycles.ssfi_printed(),
         lvii: indices::lvii(events, window, f_t),
@@ -276,17 +511,14 @@ pub fn simulate(
         f_torsional_hz: f_t,
         f_axial_hz: indices::dominant_frequency(&series.vz, series.dt),
         f_lateral_hz: indices::dominant_frequency(&series.vx, series.dt),
-        whirl,
-        whirl_turns,
-        max_lateral_mm: max_lateral * 1e3,
+        whirl: st.winding.classify(omega0),
+        whirl_rate_turns_per_s: mean(st.winding.turns()),
+        whirl_turns: st.winding.turns(),
+        max_lateral_mm: st.r2_max.sqrt() * 1e3,
+        warnings,
         wall_seconds: started.elapsed().as_secs_f64(),
-        steps: total,
-    };
-    Ok(Run {
-        model,
-        series,
-        summary,
-    })
+        steps,
+    }
 }
 
 /// Why a run failed.
@@ -296,6 +528,8 @@ pub enum RunError {
     Model(ModelError),
     /// Writing the time series failed.
     Io(std::io::Error),
+    /// The summary window is empty or lies outside the run.
+    Window { start: f64, end: f64, duration: f64 },
 }
 
 impl std::fmt::Display for RunError {
@@ -303,6 +537,14 @@ impl std::fmt::Display for RunError {
         match self {
             RunError::Model(e) => e.fmt(f),
             RunError::Io(e) => write!(f, "writing the time series: {e}"),
+            RunError::Window {
+                start,
+                end,
+                duration,
+            } => write!(
+                f,
+                "the summary window {start}..{end} s must be a non-empty part of the run 0..{duration} s"
+            ),
         }
     }
 }

@@ -214,7 +214,8 @@ fn run_baseline(so: &Path, duration: f64) -> Result<(), String> {
     let vrs = [vr(k, "z"), vr(k, "theta")];
     let stuck_vr = vr(k, "stuck");
     let n = (duration / h).round() as u64;
-    let window_start = (0.25 * duration).min(10.0);
+    // The summary window of dbtd::run::simulate (the second half of the run).
+    let window_start = dbtd::run::RunConfig::new(duration).window_start;
     let mut at_window = None;
     let (mut stuck, mut samples) = (0u64, 0u64);
     let mut zt = [0.0; 2];

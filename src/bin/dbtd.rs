@@ -5,7 +5,7 @@
 //! and the summary (JSON). `dbtd params` lists every parameter with its unit and default.
 
 use clap::{Parser, Subcommand, ValueEnum};
-use dbtd::model::{M_PER_H, ModelKind, PARAMETERS, Params, RPM};
+use dbtd::model::{AxialDrive, M_PER_H, ModelKind, PARAMETERS, Params, RPM};
 use dbtd::run::{RunConfig, Summary, simulate};
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -91,6 +91,15 @@ enum ModelArg {
     Rgd,
 }
 
+/// `--axial`: what the hook imposes.
+#[derive(Clone, Copy, ValueEnum)]
+enum AxialArg {
+    /// Hook speed --rop imposed (the paper's Eq. 1); --wob is the static weight at t = 0.
+    Rop,
+    /// Weight on bit --wob held on the bit; the ROP follows from the rock, --rop unused.
+    Wob,
+}
+
 #[derive(clap::Args)]
 #[command(allow_negative_numbers = true)]
 struct SimulateArgs {
@@ -100,15 +109,25 @@ struct SimulateArgs {
     /// Top-drive speed, r/min [default: 40].
     #[arg(long)]
     rpm: Option<f64>,
-    /// Hook speed (nominal rate of penetration), m/h [default: 18].
+    /// Hook speed (nominal rate of penetration), m/h [default: 18]; not used with
+    /// --axial wob.
     #[arg(long)]
     rop: Option<f64>,
-    /// Weight on bit W0, N [default: 50000].
+    /// Weight on bit W0, N [default: 50000]: with --axial rop the static weight the
+    /// string carries at t = 0 (the rock's mean WOB follows from the hook speed); with
+    /// --axial wob the weight held on the bit.
     #[arg(long)]
     wob: Option<f64>,
+    /// Axial drive: imposed hook speed (rop, the paper's Eq. 1) or imposed weight on bit
+    /// (wob) [default: rop].
+    #[arg(long, value_enum)]
+    axial: Option<AxialArg>,
     /// Simulated time, s.
     #[arg(long, default_value_t = 60.0)]
     duration: f64,
+    /// Summary window A:B, s [default: the second half of the run].
+    #[arg(long, value_name = "A:B")]
+    window: Option<String>,
     /// Internal time step, s [default: 0.0002].
     #[arg(long)]
     dt: Option<f64>,
@@ -218,6 +237,12 @@ fn build_params(args: &SimulateArgs) -> Result<Params, String> {
             ModelArg::Rgd => ModelKind::Rgd,
         };
     }
+    if let Some(a) = args.axial {
+        p.axial_drive = match a {
+            AxialArg::Rop => AxialDrive::Rop,
+            AxialArg::Wob => AxialDrive::Wob,
+        };
+    }
     let named = [
         ("--rpm", args.rpm, RPM, "omega0"),
         ("--rop", args.rop, M_PER_H, "v0"),
@@ -257,6 +282,10 @@ fn run_simulate(args: SimulateArgs) -> Result<(), String> {
     }
     let mut cfg = RunConfig::new(args.duration);
     cfg.sample_interval = args.sample;
+    if let Some(w) = &args.window {
+        let (a, b) = parse_window(w, args.duration)?;
+        cfg = cfg.with_window(a, b);
+    }
     let mut csv = match &args.out {
         Some(path) => Some(BufWriter::new(
             std::fs::File::create(path)
@@ -300,6 +329,10 @@ fn run_simulate(args: SimulateArgs) -> Result<(), String> {
             run.summary.wob_input_n / 1e3
         );
         dbtd::plot::plot_run(&run.series, &title, path)?;
+    }
+    // Warnings about the window go to stderr, also with -q.
+    for w in &run.summary.warnings {
+        eprintln!("dbtd: warning: {w}");
     }
     if !args.quiet {
         print_summary(&run.summary, &params);
@@ -440,6 +473,20 @@ fn progress_bar(quiet: bool, p: &Params, duration: f64) -> Option<indicatif::Pro
     Some(bar)
 }
 
+/// Parses `--window A:B` (s) for a run of `duration` seconds.
+fn parse_window(text: &str, duration: f64) -> Result<(f64, f64), String> {
+    let bad = || format!("--window {text:?}: expected A:B in seconds, 0 <= A < B <= {duration}");
+    let (a, b) = text.split_once(':').ok_or_else(bad)?;
+    let (a, b): (f64, f64) = (
+        a.trim().parse().map_err(|_| bad())?,
+        b.trim().parse().map_err(|_| bad())?,
+    );
+    if !(a.is_finite() && b.is_finite() && 0.0 <= a && a < b && b <= duration) {
+        return Err(bad());
+    }
+    Ok((a, b))
+}
+
 fn print_summary(s: &Summary, p: &Params) {
     println!(
         "dbtd simulate: {} model, {} r/min, {} m/h, {} kN, {} s",
@@ -458,12 +505,35 @@ fn print_summary(s: &Summary, p: &Params) {
         println!("  literal equations (elastic penalty collision, no contact damping)");
     }
     println!(
-        "  summary window        {:.1} .. {:.1} s",
-        s.window_start_s, s.duration_s
+        "  summary window        {:.1} .. {:.1} s ({}{})",
+        s.window_start_s,
+        s.window_end_s,
+        s.window_rule,
+        if s.window_settled {
+            ""
+        } else {
+            ", not settled"
+        }
     );
+    if s.axial_drive == "wob" {
+        println!(
+            "  mean ROP              {:.3} m/h   (imposed WOB {} kN)",
+            s.mean_rop_m_per_h,
+            s.wob_input_n / 1e3
+        );
+    } else {
+        println!(
+            "  mean ROP              {:.3} m/h   (hook speed {} m/h)",
+            s.mean_rop_m_per_h, s.rop_input_m_per_h
+        );
+    }
+    let opt = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.3}"));
     println!(
-        "  mean ROP              {:.3} m/h   (hook speed {} m/h)",
-        s.mean_rop_m_per_h, s.rop_input_m_per_h
+        "  mean WOB / TOB        {:.3} kN / {:.3} kN.m, MSE {} MPa, {} mm/rev",
+        s.mean_wob_kn,
+        s.mean_tob_knm,
+        opt(s.mse_mpa),
+        opt(s.mean_doc_mm_per_rev)
     );
     println!("  mean bit speed        {:.3} r/min", s.mean_rpm);
     println!(
@@ -484,8 +554,8 @@ fn print_summary(s: &Summary, p: &Params) {
         s.f_torsional_hz, s.f_axial_hz, s.f_lateral_hz
     );
     println!(
-        "  whirl                 {:?} ({:.1} turns), max offset {:.3} mm",
-        s.whirl, s.whirl_turns, s.max_lateral_mm
+        "  whirl                 {:?} ({:.3} turns/s, {:.1} turns), max offset {:.3} mm",
+        s.whirl, s.whirl_rate_turns_per_s, s.whirl_turns, s.max_lateral_mm
     );
     println!(
         "  {} steps in {:.2} s ({:.0} x real time)",

@@ -143,12 +143,15 @@ pub unsafe extern "C" fn dbtd_lvii(
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum dbtd_whirl_direction {
-    /// Less than one net turn about the hole axis.
+    /// Less than one turn of winding, either sense, about the hole axis.
     None = 0,
     /// The centre winds in the direction of rotation.
     Forward = 1,
     /// The centre winds against the rotation.
     Backward = 2,
+    /// The centre winds both ways, neither sense carrying three quarters of the winding.
+    /// Appended in 1.2.
+    Mixed = 3,
 }
 
 /// Classifies the whirl of the recorded centre trajectory (`x`, `y`, `n` samples each, m)
@@ -179,6 +182,7 @@ pub unsafe extern "C" fn dbtd_whirl(
             Whirl::None => dbtd_whirl_direction::None,
             Whirl::Forward => dbtd_whirl_direction::Forward,
             Whirl::Backward => dbtd_whirl_direction::Backward,
+            Whirl::Mixed => dbtd_whirl_direction::Mixed,
         };
         // SAFETY: both checked non-null; the caller promises they are writable.
         unsafe {

@@ -5,7 +5,7 @@ use super::boundary::{
     CResult, Failure, SizedStruct, guard, read_sized, try_out, try_str, write_sized,
 };
 use super::dbtd_status;
-use crate::model::{ModelKind, PARAMETERS, ParamKind, Params, StartMode};
+use crate::model::{AxialDrive, ModelKind, PARAMETERS, ParamKind, Params, StartMode};
 use std::ffi::{CString, c_char};
 use std::sync::OnceLock;
 
@@ -29,6 +29,19 @@ pub enum dbtd_start_mode {
     Steady = 0,
     /// From rest on a flat bottom.
     Rest = 1,
+}
+
+/// What the hook imposes on the axial motion (`dbtd_params.axial_drive`).
+#[allow(non_camel_case_types)]
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum dbtd_axial_drive {
+    /// The hook moves at the speed v0 (the paper's Eq. 1); W0 is the static weight the
+    /// string carries at t = 0 and the weight on bit follows from the rock.
+    Rop = 0,
+    /// The hook load is held so that the bit carries W0; the rate of penetration follows
+    /// from the rock and v0 is not used.
+    Wob = 1,
 }
 
 /// The kind of value a parameter holds (`dbtd_param_info.kind`).
@@ -124,6 +137,12 @@ pub struct dbtd_params {
     pub w0: f64,
     /// Damping ratio of the penalty collision (0 = elastic), -. Appended in 1.1.
     pub zeta_p: f64,
+    /// A `dbtd_axial_drive` value: 0 = imposed ROP (hook speed v0, W0 the static weight at
+    /// t = 0), 1 = imposed WOB (W0 held on the bit, v0 unused). Appended in 1.2.
+    pub axial_drive: u32,
+    /// Start perturbation of the bit speed added to omega0 at a steady start, rad/s.
+    /// Appended in 1.2.
+    pub omega_kick: f64,
 }
 
 // SAFETY: repr(C), first field usize struct_size, only f64 and u32 fields.
@@ -181,6 +200,11 @@ impl dbtd_params {
             v0: p.v0,
             w0: p.w0,
             zeta_p: p.zeta_p,
+            axial_drive: match p.axial_drive {
+                AxialDrive::Rop => dbtd_axial_drive::Rop as u32,
+                AxialDrive::Wob => dbtd_axial_drive::Wob as u32,
+            },
+            omega_kick: p.omega_kick,
         }
     }
 
@@ -221,9 +245,11 @@ impl dbtd_params {
             v0: c.v0,
             w0: c.w0,
             zeta_p: c.zeta_p,
+            omega_kick: c.omega_kick,
             ..Params::default()
         };
         p.set("model", c.model as f64)?;
+        p.set("axial_drive", c.axial_drive as f64)?;
         p.set("lateral_cutting", c.lateral_cutting as f64)?;
         p.set("start", c.start as f64)?;
         Ok(p)
@@ -443,7 +469,9 @@ mod tests {
             let old = (info.get)(&base);
             let new = match info.kind {
                 ParamKind::Real => old * 1.5 + 1.0 + i as f64,
-                ParamKind::Integer if matches!(info.name, "model" | "start") => 1.0 - old,
+                ParamKind::Integer if matches!(info.name, "model" | "start" | "axial_drive") => {
+                    1.0 - old
+                }
                 ParamKind::Integer => old + 2.0 + i as f64,
                 ParamKind::Boolean => 1.0 - old,
             };
@@ -478,6 +506,8 @@ mod tests {
             model: ModelKind::Rgd,
             start: StartMode::Rest,
             lateral_cutting: false,
+            axial_drive: AxialDrive::Wob,
+            omega_kick: -0.25,
             ..Params::default()
         };
         assert_eq!(dbtd_params::from_core(&p).to_core().unwrap(), p);

@@ -499,14 +499,21 @@ fn dbtd_variables() -> Vec<Variable> {
             Some("rpm"),
             "top-drive speed",
         ),
-        input(V0, "v0", d.v0, "m/s", Some("m/h"), "hook speed (down)"),
+        input(
+            V0,
+            "v0",
+            d.v0,
+            "m/s",
+            Some("m/h"),
+            "hook speed (down), imposed when axial_drive = 0; not used when axial_drive = 1",
+        ),
         input(
             W0,
             "w0",
             d.w0,
             "N",
             Some("kN"),
-            "weight on bit applied at the hook, W0",
+            "weight W0: the string's static weight at the start when axial_drive = 0 (imposed ROP), the weight held on the bit when axial_drive = 1 (imposed WOB)",
         ),
     ];
     vars.extend(parameters(|n| !DBTD_INPUT_PARAMS.contains(&n)));
@@ -605,8 +612,21 @@ pub mod bitrock_in {
 }
 
 /// The parameters of the string, which BitRock.fmu does not have.
-pub const STRING_PARAMS: [&str; 12] = [
-    "m", "j", "k_a", "k_b", "k_t", "c_a", "c_b", "c_t", "dt", "x0", "y0", "w0",
+pub const STRING_PARAMS: [&str; 14] = [
+    "m",
+    "j",
+    "k_a",
+    "k_b",
+    "k_t",
+    "c_a",
+    "c_b",
+    "c_t",
+    "dt",
+    "x0",
+    "y0",
+    "w0",
+    "axial_drive",
+    "omega_kick",
 ];
 
 fn bitrock_variables() -> Vec<Variable> {

@@ -8,7 +8,7 @@ use super::contact::{Contact, Kinematics};
 use super::delay::DelayLine;
 use super::lateral::LateralHistory;
 use super::nodes::AngleGrid;
-use super::params::{MAX_BLADES, ModelKind, Params, StartMode};
+use super::params::{AxialDrive, MAX_BLADES, ModelKind, Params, StartMode};
 use super::profile::AxialProfile;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
@@ -33,19 +33,65 @@ pub struct BitRock {
     offsets: Vec<[f64; 2]>,
 }
 
+/// Rock's axial force (N) and torque (N m) of steady drilling at depth of cut `d` (m) per
+/// blade: Eq. 2 and Eq. 8 without vibration, the penalty of Eq. 9 beyond `d_ac`.
+fn steady_loads(p: &Params, d: f64) -> (f64, f64) {
+    let n = p.n_blades as f64;
+    let cut = d.min(p.d_ac);
+    let la = (p.kappa * d).min(p.l_am);
+    let fz = n * (p.zeta * p.eps * p.r * cut + p.r * la * p.sigma + p.k_p * (d - p.d_ac).max(0.0));
+    let tb = n * (0.5 * p.eps * p.r * p.r * cut + 0.5 * p.gamma * p.mu * p.sigma * la * p.r * p.r);
+    (fz, tb)
+}
+
+/// Depth of cut per blade (m) at which steady drilling carries the axial force `w` (N): the
+/// smallest d with F_z(d) >= w, found by bisection (F_z is continuous and non-decreasing).
+fn depth_for_weight(p: &Params, w: f64) -> f64 {
+    if w <= 0.0 {
+        return 0.0;
+    }
+    let mut hi = p.d_ac + w / (p.n_blades as f64 * p.k_p);
+    while steady_loads(p, hi).0 < w {
+        hi *= 2.0;
+    }
+    let mut lo = 0.0;
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        if steady_loads(p, mid).0 < w {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    hi
+}
+
 /// Steady (non-vibrating) drilling at the nominal inputs: depth of cut per blade (m), the
-/// rock's axial force (N) and torque (N m).
+/// rock's axial force (N) and torque (N m). With the imposed-ROP drive the depth follows
+/// from v0, with the imposed-WOB drive from W0 (the rock then carries W0).
 pub fn steady_drilling(p: &Params) -> (f64, f64, f64) {
     if p.omega0 <= 0.0 {
         return (0.0, 0.0, 0.0);
     }
     let n = p.n_blades as f64;
-    let d = TAU * p.v0 / (n * p.omega0);
-    let cut = d.min(p.d_ac);
-    let la = (p.kappa * d).min(p.l_am);
-    let fz = n * (p.zeta * p.eps * p.r * cut + p.r * la * p.sigma + p.k_p * (d - p.d_ac).max(0.0));
-    let tb = n * (0.5 * p.eps * p.r * p.r * cut + 0.5 * p.gamma * p.mu * p.sigma * la * p.r * p.r);
+    let d = match p.axial_drive {
+        AxialDrive::Rop => TAU * p.v0 / (n * p.omega0),
+        AxialDrive::Wob => depth_for_weight(p, p.w0),
+    };
+    let (fz, tb) = steady_loads(p, d);
     (d, fz, tb)
+}
+
+/// Axial speed of steady drilling at the nominal inputs, m/s: v0 with the imposed-ROP
+/// drive, N d omega0 / (2 pi) for the depth that carries W0 with the imposed-WOB drive.
+pub fn steady_rop(p: &Params) -> f64 {
+    match p.axial_drive {
+        AxialDrive::Rop => p.v0,
+        AxialDrive::Wob => p.n_blades as f64 * steady_drilling(p).0 * p.omega0 / TAU,
+    }
 }
 
 impl BitRock {
@@ -56,10 +102,11 @@ impl BitRock {
         let p = params;
         let grid = AngleGrid::new(p.angular_nodes, p.n_blades);
         let steady = p.start == StartMode::Steady && p.omega0 > 0.0;
+        let v_steady = steady_rop(&p);
         // Axial position at which the bit stood when it was at rotation angle theta.
         let z_at = |theta: f64| {
             if steady {
-                z0 - p.v0 * (theta0 - theta) / p.omega0
+                z0 - v_steady * (theta0 - theta) / p.omega0
             } else {
                 z0
             }

@@ -70,8 +70,17 @@ pub struct Cycles {
 impl Cycles {
     /// Cuts `omega` (sampled every `dt` s) into floor(T f) cycles of length 1/f.
     pub fn new(omega: &[f64], dt: f64, f: f64) -> Cycles {
-        let t = omega.len() as f64 * dt;
-        if f.is_nan() || f <= 0.0 || omega.is_empty() {
+        Cycles::from_extremes(omega, omega, dt, f)
+    }
+
+    /// The same from the largest (`max`) and smallest (`min`) angular speed of each of
+    /// consecutive blocks of `dt` seconds (running extremes over every internal step):
+    /// cycle boundaries fall on block boundaries. With one sample per block this is
+    /// [`Cycles::new`].
+    pub fn from_extremes(max: &[f64], min: &[f64], dt: f64, f: f64) -> Cycles {
+        let len = max.len().min(min.len());
+        let t = len as f64 * dt;
+        if f.is_nan() || f <= 0.0 || len == 0 {
             return Cycles::default();
         }
         let n = (t * f).floor() as usize;
@@ -83,14 +92,29 @@ impl Cycles {
         };
         for i in 0..n {
             let a = (i as f64 * per).round() as usize;
-            let b = (((i + 1) as f64 * per).round() as usize).min(omega.len());
-            let seg = &omega[a..b.max(a + 1).min(omega.len())];
-            c.max
-                .push(seg.iter().copied().fold(f64::NEG_INFINITY, f64::max));
+            let b = (((i + 1) as f64 * per).round() as usize).min(len);
+            let range = a..b.max(a + 1).min(len);
+            c.max.push(
+                max[range.clone()]
+                    .iter()
+                    .copied()
+                    .fold(f64::NEG_INFINITY, f64::max),
+            );
             c.min
-                .push(seg.iter().copied().fold(f64::INFINITY, f64::min));
+                .push(min[range].iter().copied().fold(f64::INFINITY, f64::min));
         }
         c
+    }
+
+    /// SSI of the cycles in `range` alone (Eq. 17 over part of the window).
+    pub fn ssi_of(&self, range: std::ops::Range<usize>, omega0: f64) -> f64 {
+        let range = range.start.min(self.n)..range.end.min(self.n);
+        if range.is_empty() || omega0 == 0.0 {
+            return 0.0;
+        }
+        let k = range.len() as f64;
+        let sum: f64 = range.map(|i| self.max[i] - self.min[i]).sum();
+        sum / (2.0 * k * omega0)
     }
 
     /// Stick-slip index (Eq. 17) for the top-drive speed `omega0` (rad/s).
@@ -143,40 +167,78 @@ pub enum Whirl {
     Forward,
     /// The centre winds against the rotation.
     Backward,
-    /// Less than one net turn in the window.
+    /// Less than one turn of winding, either sense, in the window.
     None,
+    /// Winding in both senses, neither dominating (see [`WHIRL_DOMINANCE`]).
+    Mixed,
 }
 
-/// Net winding of the centre trajectory (x, y) about the hole axis, in turns (positive
-/// counter-clockwise), and the whirl it means for a bit turning with sign `rotation`.
-pub fn whirl(x: &[f64], y: &[f64], rotation: f64) -> (Whirl, f64) {
-    let mut turns = 0.0;
-    let mut prev: Option<f64> = None;
-    for (&a, &b) in x.iter().zip(y) {
-        if a == 0.0 && b == 0.0 {
-            continue;
+/// Dead band of the whirl classification: one sense dominates when the net winding is at
+/// least this fraction of the gross winding (forward plus backward turns), that is when it
+/// carries at least three quarters of the motion; otherwise the whirl is mixed.
+pub const WHIRL_DOMINANCE: f64 = 0.5;
+
+/// Winding of the bit centre about the hole axis, accumulated point by point.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Winding {
+    /// Net angle wound, rad (positive counter-clockwise).
+    pub net: f64,
+    /// Gross angle wound, either sense, rad.
+    pub gross: f64,
+    prev: Option<f64>,
+}
+
+impl Winding {
+    /// Adds the centre position (x, y), m; a point on the axis is skipped.
+    #[inline]
+    pub fn push(&mut self, x: f64, y: f64) {
+        if x == 0.0 && y == 0.0 {
+            return;
         }
-        let ang = b.atan2(a);
-        if let Some(p) = prev {
+        let ang = y.atan2(x);
+        if let Some(p) = self.prev {
             let mut d = ang - p;
             if d > std::f64::consts::PI {
                 d -= std::f64::consts::TAU;
             } else if d < -std::f64::consts::PI {
                 d += std::f64::consts::TAU;
             }
-            turns += d;
+            self.net += d;
+            self.gross += d.abs();
         }
-        prev = Some(ang);
+        self.prev = Some(ang);
     }
-    turns /= std::f64::consts::TAU;
-    let w = if turns.abs() < 1.0 || rotation == 0.0 {
-        Whirl::None
-    } else if turns * rotation > 0.0 {
-        Whirl::Forward
-    } else {
-        Whirl::Backward
-    };
-    (w, turns)
+
+    /// Net turns, positive counter-clockwise.
+    pub fn turns(&self) -> f64 {
+        self.net / std::f64::consts::TAU
+    }
+
+    /// The whirl for a bit turning with sign `rotation`: none below one gross turn, mixed
+    /// when the net winding is less than [`WHIRL_DOMINANCE`] of the gross winding.
+    pub fn classify(&self, rotation: f64) -> Whirl {
+        let gross = self.gross / std::f64::consts::TAU;
+        if gross < 1.0 || rotation == 0.0 {
+            Whirl::None
+        } else if self.net.abs() < WHIRL_DOMINANCE * self.gross {
+            Whirl::Mixed
+        } else if self.net * rotation > 0.0 {
+            Whirl::Forward
+        } else {
+            Whirl::Backward
+        }
+    }
+}
+
+/// Net winding of the centre trajectory (x, y) about the hole axis, in turns (positive
+/// counter-clockwise), and the whirl it means for a bit turning with sign `rotation`
+/// ([`Winding::classify`]).
+pub fn whirl(x: &[f64], y: &[f64], rotation: f64) -> (Whirl, f64) {
+    let mut w = Winding::default();
+    for (&a, &b) in x.iter().zip(y) {
+        w.push(a, b);
+    }
+    (w.classify(rotation), w.turns())
 }
 
 #[cfg(test)]
@@ -230,5 +292,37 @@ mod tests {
         assert_eq!(whirl(&x, &y, -1.0).0, Whirl::Forward);
         assert_eq!(whirl(&x[..100], &y[..100], 1.0).0, Whirl::None);
         assert!((lvii(30, 10.0, 0.3) - 10.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn whirl_in_both_senses_is_mixed() {
+        // Three turns forward, then two back: net one turn of five, below the dead band.
+        let a: Vec<f64> = (0..=3000)
+            .map(|i| i as f64 * 0.01)
+            .chain((1..=2000).map(|i| 30.0 - i as f64 * 0.01))
+            .map(|k| k * std::f64::consts::TAU / 10.0)
+            .collect();
+        let x: Vec<f64> = a.iter().map(|a| a.cos()).collect();
+        let y: Vec<f64> = a.iter().map(|a| a.sin()).collect();
+        let (w, turns) = whirl(&x, &y, 1.0);
+        assert_eq!(w, Whirl::Mixed);
+        assert!((turns - 1.0).abs() < 1e-9, "{turns}");
+        // Three forward, one back: net two of four, at the dead band: forward.
+        let n = 3000 + 1000 + 1;
+        let (w, turns) = whirl(&x[..n], &y[..n], 1.0);
+        assert_eq!(w, Whirl::Forward);
+        assert!((turns - 2.0).abs() < 1e-9, "{turns}");
+    }
+
+    #[test]
+    fn cycles_from_block_extremes_match_the_series() {
+        let dt = 0.001;
+        let s: Vec<f64> = (0..20000)
+            .map(|i| 2.0 + (std::f64::consts::TAU * 0.5 * i as f64 * dt).sin())
+            .collect();
+        let a = Cycles::new(&s, dt, 0.5);
+        let b = Cycles::from_extremes(&s, &s, dt, 0.5);
+        assert_eq!((a.n, &a.max, &a.min), (b.n, &b.max, &b.min));
+        assert!((a.ssi_of(0..a.n, 2.0) - a.ssi(2.0)).abs() < 1e-15);
     }
 }

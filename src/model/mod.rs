@@ -15,11 +15,11 @@ pub mod persist;
 pub mod profile;
 pub mod stepper;
 
-pub use bitrock::{BitRock, steady_drilling};
+pub use bitrock::{BitRock, steady_drilling, steady_rop};
 pub use contact::{Contact, Kinematics, Loads};
 pub use params::{
-    M_PER_H, MAX_BLADES, ModelKind, PARAMETERS, ParamError, ParamInfo, ParamKind, Params, RPM,
-    StartMode,
+    AxialDrive, M_PER_H, MAX_BLADES, ModelKind, PARAMETERS, ParamError, ParamInfo, ParamKind,
+    Params, RPM, StartMode,
 };
 pub use persist::SnapshotError;
 pub use stepper::{BitState, CONTACT_THRESHOLD, Inputs, Model, ModelError, Outputs};

@@ -30,6 +30,21 @@ pub enum StartMode {
     Rest,
 }
 
+/// What the hook imposes on the string's axial motion.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum AxialDrive {
+    /// The paper's Eq. 1: the hook moves at the speed v0 and W0 is the static weight
+    /// carried by the string's spring at t = 0; the weight on the bit follows from the
+    /// rock.
+    #[default]
+    Rop,
+    /// The hook load is regulated so that the string delivers the constant weight W0 to
+    /// the bit (hook released at the bit's speed, spring and damper held at their static
+    /// stretch); the rate of penetration follows from the rock. v0 is not used.
+    Wob,
+}
+
 /// All parameters of one model instance, SI units throughout.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -111,12 +126,21 @@ pub struct Params {
     /// `2 zeta_p sqrt(k_p m)` times the velocity into the rock, so that a collision is
     /// inelastic (the paper's rigid body) rather than a bounce on a spring. 0 = elastic.
     pub zeta_p: f64,
+    /// Axial drive: imposed hook speed (Eq. 1, default) or imposed weight on bit.
+    pub axial_drive: AxialDrive,
+    /// Start perturbation of the bit speed, rad/s, added to omega0 at a steady start so
+    /// that the onset of stick-slip is set by the physics, not by round-off.
+    pub omega_kick: f64,
 }
 
 /// Revolutions per minute to rad/s.
 pub const RPM: f64 = std::f64::consts::PI / 30.0;
 /// Metres per hour to m/s.
 pub const M_PER_H: f64 = 1.0 / 3600.0;
+/// Default start perturbation of the bit speed, rad/s (about 0.5 r/min).
+pub const OMEGA_KICK: f64 = 0.05;
+/// Largest start perturbation of the bit speed accepted, rad/s.
+pub const MAX_OMEGA_KICK: f64 = 1.0;
 
 impl Default for Params {
     fn default() -> Self {
@@ -156,6 +180,8 @@ impl Default for Params {
             v0: 18.0 * M_PER_H,
             w0: 50e3,
             zeta_p: 1.0,
+            axial_drive: AxialDrive::Rop,
+            omega_kick: OMEGA_KICK,
         }
     }
 }
@@ -364,11 +390,37 @@ pub static PARAMETERS: &[ParamInfo] = &[
     real!(y0, "m", "initial lateral offset of the bit centre, y"),
     real!(omega0, "rad/s", "nominal top-drive speed (initial input)"),
     real!(v0, "m/s", "nominal hook speed (initial input)"),
-    real!(w0, "N", "nominal weight on bit W0 (initial input)"),
+    real!(
+        w0,
+        "N",
+        "weight on bit W0 (initial input): the static weight of the string at t = 0 with axial_drive = 0 (imposed ROP), the weight held on the bit with axial_drive = 1 (imposed WOB)"
+    ),
     real!(
         zeta_p,
         "1",
         "damping ratio of the penalty collision, an added assumption (0 = elastic, literal)"
+    ),
+    ParamInfo {
+        name: "axial_drive",
+        unit: "1",
+        description: "0 = imposed ROP (hook speed v0, Eq. 1), 1 = imposed WOB (weight W0 held on the bit, v0 unused)",
+        kind: ParamKind::Integer,
+        get: |p| match p.axial_drive {
+            AxialDrive::Rop => 0.0,
+            AxialDrive::Wob => 1.0,
+        },
+        set: |p, v| {
+            p.axial_drive = if v == 1.0 {
+                AxialDrive::Wob
+            } else {
+                AxialDrive::Rop
+            }
+        },
+    },
+    real!(
+        omega_kick,
+        "rad/s",
+        "start perturbation of the bit speed, added to omega0 at a steady start"
     ),
 ];
 
@@ -389,7 +441,7 @@ impl ParamInfo {
             ParamKind::Integer
                 if value.fract() == 0.0 && (0.0..=u32::MAX as f64).contains(&value) =>
             {
-                if matches!(self.name, "model" | "start") && value > 1.0 {
+                if matches!(self.name, "model" | "start" | "axial_drive") && value > 1.0 {
                     return Err(ParamError::OutOfRange {
                         name: self.name,
                         value,
@@ -535,6 +587,14 @@ impl Params {
                     max,
                 });
             }
+        }
+        if self.omega_kick.abs() > MAX_OMEGA_KICK {
+            return Err(ParamError::OutOfRange {
+                name: "omega_kick",
+                value: self.omega_kick,
+                min: -MAX_OMEGA_KICK,
+                max: MAX_OMEGA_KICK,
+            });
         }
         if self.omega0.abs() > 100.0 {
             return Err(ParamError::OutOfRange {

@@ -11,7 +11,7 @@ use std::fmt;
 /// First bytes of every snapshot.
 pub const MAGIC: &[u8; 8] = b"DBTDSNAP";
 /// Version of the snapshot format; bumped whenever the serialized state changes.
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 const HEADER: usize = 8 + 4 + 4 + 8;
 
 /// What a snapshot holds.

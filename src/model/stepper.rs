@@ -13,9 +13,9 @@
 //! linearly within a step). Only after the new state is known to be finite is the history
 //! committed: a failed step leaves the model as it was.
 
-use super::bitrock::{BitRock, steady_drilling};
+use super::bitrock::{BitRock, steady_drilling, steady_rop};
 use super::contact::{Contact, Kinematics, Loads};
-use super::params::{MAX_BLADES, ModelKind, ParamError, Params, StartMode};
+use super::params::{AxialDrive, MAX_BLADES, ModelKind, ParamError, Params, StartMode};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -205,6 +205,10 @@ pub struct Model {
     /// Interaction at the current state (derived from state and history).
     #[serde(skip)]
     contact: Contact,
+    /// Loads the last step applied (zero before the first step after creation or a
+    /// restore); for running statistics.
+    #[serde(skip)]
+    applied: Loads,
 }
 
 impl Model {
@@ -226,10 +230,16 @@ impl Model {
         }
         if p.start == StartMode::Steady && p.omega0 > 0.0 {
             let (_, fz, tb) = steady_drilling(&p);
-            state.kin.z = (p.w0 - fz) / p.k_a;
+            // With the imposed WOB the spring and damper stay at their static stretch,
+            // counted as zero; with the imposed ROP the spring carries W0 - F_z.
+            state.kin.z = match p.axial_drive {
+                AxialDrive::Rop => (p.w0 - fz) / p.k_a,
+                AxialDrive::Wob => 0.0,
+            };
             state.kin.theta = -tb / p.k_t;
-            state.kin.vz = p.v0;
-            state.kin.omega = p.omega0;
+            state.kin.vz = steady_rop(&p);
+            // The start perturbation: the bit turns omega_kick faster than steady.
+            state.kin.omega = p.omega0 + p.omega_kick;
         }
         let bit = BitRock::new(p, state.kin.theta, state.kin.z);
         let mut m = Model {
@@ -241,6 +251,7 @@ impl Model {
             contact_events: 0,
             in_contact: 0,
             contact: Contact::default(),
+            applied: Loads::default(),
         };
         m.contact = m.bit.evaluate(&m.state.kin);
         m.in_contact = m.contact_mask(0);
@@ -344,12 +355,16 @@ impl Model {
     }
 
     /// Axial force (down) and torque the string applies to the bit at time t, N and N m.
+    /// Imposed ROP (Eq. 1): `W0 - c_a (z_dot - v0) - k_a (z - z_hook)`; imposed WOB: `W0`.
     #[inline]
     fn drive(&self, t: f64) -> (f64, f64) {
         let p = &self.params;
         let (omega0, v0, w0) = self.inputs.at(t);
         let k = &self.state.kin;
-        let f = w0 - p.c_a * (k.vz - v0) - p.k_a * (k.z - self.state.z_hook);
+        let f = match p.axial_drive {
+            AxialDrive::Rop => w0 - p.c_a * (k.vz - v0) - p.k_a * (k.z - self.state.z_hook),
+            AxialDrive::Wob => w0,
+        };
         let t = -p.c_t * (k.omega - omega0) - p.k_t * (k.theta - self.state.phi);
         (f, t)
     }
@@ -399,7 +414,11 @@ impl Model {
         let (om_a, v_a, _) = self.inputs.at(t0);
         let (om_b, v_b, _) = self.inputs.at(t0 + h);
         let phi = self.state.phi + 0.5 * h * (om_a + om_b);
-        let z_hook = self.state.z_hook + 0.5 * h * (v_a + v_b);
+        // Imposed WOB: the hook is released at the bit's speed, the stretch stays as it was.
+        let z_hook = match p.axial_drive {
+            AxialDrive::Rop => self.state.z_hook + 0.5 * h * (v_a + v_b),
+            AxialDrive::Wob => self.state.z_hook + (k1.z - k0.z),
+        };
 
         let checks = [
             ("x", k1.x),
@@ -432,6 +451,7 @@ impl Model {
             z_hook,
         };
         self.contact = contact;
+        self.applied = loads;
         let mask = self.contact_mask(self.in_contact);
         self.contact_events += (mask & !self.in_contact).count_ones() as u64;
         self.in_contact = mask;
@@ -480,7 +500,10 @@ impl Model {
             wob: loads.fz,
             tob: loads.tb,
             top_torque: p.k_t * (self.state.phi - k.theta) + p.c_t * (omega0 - k.omega),
-            string_force: p.k_a * (self.state.z_hook - k.z) + p.c_a * (v0 - k.vz),
+            string_force: match p.axial_drive {
+                AxialDrive::Rop => p.k_a * (self.state.z_hook - k.z) + p.c_a * (v0 - k.vz),
+                AxialDrive::Wob => 0.0,
+            },
             d_a: self.contact.d_a,
             d_l: self.contact.d_l,
             stuck: k.omega == 0.0,
@@ -488,6 +511,17 @@ impl Model {
             contact_events: self.contact_events,
             blades_in_contact: self.in_contact.count_ones(),
         }
+    }
+
+    /// Loads the last internal step applied to the bit (those of the state it started
+    /// from); zero before the first step of a new or restored model.
+    pub fn applied_loads(&self) -> &Loads {
+        &self.applied
+    }
+
+    /// Lateral contact events so far (as [`Outputs::contact_events`]).
+    pub fn contact_events(&self) -> u64 {
+        self.contact_events
     }
 
     /// The interaction at the current state.

@@ -1,5 +1,6 @@
 /* Baseline run through the C API: 40 r/min, 18 m/h, 50 kN (the default parameters, DBTD
- * with lateral cutting), sampled every 1 ms like the Rust core's run summary. Prints the
+ * with lateral cutting), read after every internal step like the Rust core's run summary
+ * (second half of the run, torsional spectrum from 10 ms means). Prints the
  * summary as key=value lines for the Rust test to compare with the core.
  * Usage: baseline [duration_s [name=value ...]] (parameter overrides, by name) */
 #include <math.h>
@@ -29,11 +30,15 @@ int main(int argc, char **argv) {
     CHECK_OK(dbtd_model_create(&p, &m));
     CHECK(m != NULL);
 
-    const double sample = 1e-3;
+    const double sample = p.dt;
     const long n_samples = lround(duration / sample);
-    const double window_start = fmin(0.25 * duration, 10.0);
+    const double window_start = 0.5 * duration;
+    const long per_block = lround(0.01 / sample);
     double *omega = malloc(sizeof(double) * (size_t)(n_samples + 1));
-    CHECK(omega != NULL);
+    double *means = malloc(sizeof(double) * (size_t)(n_samples / per_block + 1));
+    CHECK(omega != NULL && means != NULL);
+    long n_means = 0, in_block = 0;
+    double block_sum = 0.0;
     long in_window = 0, stuck = 0;
     double t0 = 0.0, z0 = 0.0, theta0 = 0.0;
     uint64_t events0 = 0;
@@ -50,6 +55,12 @@ int main(int argc, char **argv) {
             }
             omega[in_window++] = o.omega;
             stuck += o.stuck != 0;
+            block_sum += o.omega;
+            if (++in_block == per_block) {
+                means[n_means++] = block_sum / (double)in_block;
+                block_sum = 0.0;
+                in_block = 0;
+            }
         }
     }
     double window = o.time - t0;
@@ -58,7 +69,7 @@ int main(int argc, char **argv) {
     double stick_fraction = (double)stuck / (double)in_window;
 
     double f = 0.0;
-    CHECK_OK(dbtd_dominant_frequency(omega, (size_t)in_window, sample, &f));
+    CHECK_OK(dbtd_dominant_frequency(means, (size_t)n_means, (double)per_block * sample, &f));
     dbtd_stick_slip ss = {.struct_size = sizeof ss};
     double lvii = 0.0;
     if (f > 0.0) {
@@ -83,6 +94,7 @@ int main(int argc, char **argv) {
         CHECK(fabs(mean_rpm - 40.0) / 40.0 < 0.05);
     }
     free(omega);
+    free(means);
     dbtd_model_free(m);
     printf("baseline: %lu checks passed\n", checks_passed);
     return 0;

@@ -100,10 +100,15 @@ int main(int argc, char **argv) try {
     }
 
     dbtd::Model model(p);
-    const double sample = 1e-3;
+    // Read after every internal step, as the core's run summary: second half of the run,
+    // torsional spectrum from 10 ms means.
+    const double sample = p.dt;
     const long n = std::lround(duration / sample);
-    const double window_start = std::fmin(0.25 * duration, 10.0);
-    std::vector<double> omega;
+    const double window_start = 0.5 * duration;
+    const long per_block = std::lround(0.01 / sample);
+    std::vector<double> omega, means;
+    double block_sum = 0.0;
+    long in_block = 0;
     long stuck = 0;
     double t0 = 0, z0 = 0, theta0 = 0;
     uint64_t events0 = 0;
@@ -126,6 +131,12 @@ int main(int argc, char **argv) try {
             }
             omega.push_back(o.omega);
             stuck += o.stuck != 0;
+            block_sum += o.omega;
+            if (++in_block == per_block) {
+                means.push_back(block_sum / double(in_block));
+                block_sum = 0.0;
+                in_block = 0;
+            }
         }
     }
     // Copy, move and restore keep the state: the copy replays the second half bitwise.
@@ -140,7 +151,7 @@ int main(int argc, char **argv) try {
 
     const double window = o.time - t0;
     double f = 0, lvii = 0;
-    dbtd::check(dbtd_dominant_frequency(omega.data(), omega.size(), sample, &f));
+    dbtd::check(dbtd_dominant_frequency(means.data(), means.size(), double(per_block) * sample, &f));
     dbtd_stick_slip ss{};
     ss.struct_size = sizeof ss;
     if (f > 0) {

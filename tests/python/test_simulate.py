@@ -40,8 +40,9 @@ def test_one_and_two_millisecond_steps_are_bitwise_equal():
 
 
 def test_matches_the_native_core_run(tmp_path, slave_factory):
-    """The same case through DBTD.fmu and natively (dbtd::run::simulate, via the packager's
-    --native-summary): same mean ROP, bit speed and stick fraction."""
+    """The same case through DBTD.fmu, read at every internal step, and natively
+    (dbtd::run::simulate, via the packager's --native-summary): same mean ROP, bit speed
+    and stick fraction."""
     T = 8.0
     settings = {"lateral_cutting": 0}
     out = tmp_path / "native.json"
@@ -50,7 +51,9 @@ def test_matches_the_native_core_run(tmp_path, slave_factory):
     native = json.loads(out.read_text())
     d = slave_factory(DBTD)
     d.init(**settings)
-    s = summary(run_dbtd(d, 1e-3, T), native["window_start_s"], float(d.vars["omega0"].start))
+    # The native stuck fraction counts every internal step: read the FMU at dt.
+    h = float(d.vars["dt"].start)
+    s = summary(run_dbtd(d, h, T), native["window_start_s"], float(d.vars["omega0"].start))
     assert native["steps"] == round(T / float(d.vars["dt"].start))
     assert abs(s["rop"] - native["mean_rop_m_per_h"]) <= 1e-9 * abs(native["mean_rop_m_per_h"])
     assert abs(s["rpm"] - native["mean_rpm"]) <= 1e-9 * abs(native["mean_rpm"])
