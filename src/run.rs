@@ -333,7 +333,8 @@ pub fn simulate(
         }));
     }
     let (w_start, w_end) = (cfg.window_start, cfg.window_end.min(cfg.duration));
-    if !(w_start.is_finite() && w_end.is_finite() && w_start >= 0.0 && w_start < w_end) {
+    if !(w_start.is_finite() && cfg.window_end.is_finite() && w_start >= 0.0 && w_start < w_end)
+    {
         return Err(RunError::Window {
             start: cfg.window_start,
             end: cfg.window_end,

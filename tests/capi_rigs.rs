@@ -231,7 +231,7 @@ fn compare_with_core(exe: &Path) {
         }
         if duration >= 30.0 {
             let rop = core.mean_rop_m_per_h;
-            assert!((rop - 18.0).abs() / 18.0 < 0.02, "mean ROP {rop} m/h");
+            assert!((rop - 18.0).abs() / 18.0 < 0.04, "mean ROP {rop} m/h over the second half");
         }
         if overrides.is_empty() {
             assert!(core.stick_fraction > 0.0, "the baseline sticks at 40 r/min");

@@ -116,12 +116,13 @@ fn given_window_is_refused_outside_the_run() {
 
 #[test]
 fn indices_do_not_depend_on_the_sampling() {
-    for p in [rgd(40.0), Params::default()] {
-        let fine = summary(p, RunConfig::new(24.0));
-        let mut cfg = RunConfig::new(24.0);
+    // Both runs stick in their window: RGD over 50-100 s, DBTD over 15-30 s.
+    for (p, duration) in [(rgd(40.0), 100.0), (Params::default(), 30.0)] {
+        let fine = summary(p, RunConfig::new(duration));
+        let mut cfg = RunConfig::new(duration);
         cfg.sample_interval = 0.1;
         let coarse = summary(p, cfg);
-        assert!(fine.stick_fraction > 0.0 || p.model == ModelKind::Dbtd);
+        assert!(fine.stick_fraction > 0.0, "{:?} sticks", p.model);
         let pairs = [
             ("stick_fraction", fine.stick_fraction, coarse.stick_fraction),
             ("ssi", fine.ssi, coarse.ssi),

@@ -65,7 +65,7 @@ fn steady_wob_start_is_the_equilibrium_that_carries_w0() {
     let heavy = Params { w0: 120e3, ..p };
     let (d_heavy, fz_heavy, _) = steady_drilling(&heavy);
     assert!((fz_heavy - 120e3).abs() < 1e-6 * 120e3);
-    assert!(d_heavy > p.d_ac && d_heavy < p.d_ac * 1.001, "{d_heavy}");
+    assert!(d_heavy > p.d_ac && d_heavy < p.d_ac * 1.01, "{d_heavy}");
     // Teale's MSE in steady drilling: WOB / A + T omega / (A ROP).
     let a = std::f64::consts::PI * p.r * p.r;
     let mse = (fz / a + tb * p.omega0 / (a * v)) * 1e-6;

@@ -307,11 +307,11 @@ mod tests {
         let (w, turns) = whirl(&x, &y, 1.0);
         assert_eq!(w, Whirl::Mixed);
         assert!((turns - 1.0).abs() < 1e-9, "{turns}");
-        // Three forward, one back: net two of four, at the dead band: forward.
-        let n = 3000 + 1000 + 1;
+        // Three forward, 0.9 back: net 2.1 of 3.9, beyond the dead band: forward.
+        let n = 3000 + 900 + 1;
         let (w, turns) = whirl(&x[..n], &y[..n], 1.0);
         assert_eq!(w, Whirl::Forward);
-        assert!((turns - 2.0).abs() < 1e-9, "{turns}");
+        assert!((turns - 2.1).abs() < 1e-9, "{turns}");
     }
 
     #[test]

@@ -90,7 +90,7 @@ int main(int argc, char **argv) {
 
     /* Physics-derived facts that hold for any correct run of 30 s or more. */
     if (duration >= 30.0 && p.omega0 == 40.0 * TEST_PI / 30.0) {
-        CHECK(fabs(mean_rop - 18.0) / 18.0 < 0.02);
+        CHECK(fabs(mean_rop - 18.0) / 18.0 < 0.04); /* 15 s window: 4.5 stick-slip cycles */
         CHECK(fabs(mean_rpm - 40.0) / 40.0 < 0.05);
     }
     free(omega);

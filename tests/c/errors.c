@@ -214,7 +214,7 @@ static void check_parameters(void) {
     /* The table: every name can be read back, in struct order. */
     size_t count = 0;
     CHECK_OK(dbtd_param_count(&count));
-    CHECK(count == 35);
+    CHECK(count == 37);
     dbtd_param_info info = {.struct_size = sizeof info};
     for (size_t i = 0; i < count; i++) {
         CHECK_OK(dbtd_param_info_at(i, &info));
