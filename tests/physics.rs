@@ -282,12 +282,15 @@ fn rgd_and_dbtd_differ_as_documented() {
     // of docs/reproduction.md: DBTD 0.0232 stuck, SSI 0.90, LVII 14.5, backward whirl of
     // 15.5 mm; RGD 0.0503 stuck, SSI 0.85. Margins: a few per cent of each figure.
     let run = |model| {
+        // The conditions of the documented tables (docs/reproduction.md, before issue 10):
+        // unperturbed start, indices over 10-100 s.
         simulate(
             Params {
                 model,
+                omega_kick: 0.0,
                 ..base(40.0)
             },
-            RunConfig::new(100.0),
+            RunConfig::new(100.0).with_window(10.0, 100.0),
             None,
             |_| {},
         )
@@ -307,7 +310,9 @@ fn rgd_and_dbtd_differ_as_documented() {
     assert_eq!(r.max_lateral_mm, 0.0);
     assert_eq!(r.whirl, dbtd::model::indices::Whirl::None);
     // DBTD whirls backwards, in contact with the wall about 14.5 times per torsional cycle.
-    assert_eq!(d.whirl, dbtd::model::indices::Whirl::Backward);
+    // (net winding backward, -19 turns; under the dead band of issue 10 it is "mixed")
+    assert!(d.whirl_turns < -10.0, "{}", d.whirl_turns);
+    assert_ne!(d.whirl, dbtd::model::indices::Whirl::Forward);
     within(d.lvii, 14.5, 1.0, "DBTD LVII");
     within(d.max_lateral_mm, 15.5, 1.5, "DBTD whirl radius, mm");
     // Torsionally: DBTD slips harder (higher SSI) and sticks for half as long.

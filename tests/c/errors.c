@@ -394,7 +394,7 @@ static void check_states(void) {
     state[0] = 'D';
     state[8] = 99; /* format version */
     CHECK_ERROR(dbtd_model_restore_state(m, state, size), DBTD_STATUS_STATE_VERSION, "version");
-    state[8] = 1;
+    state[8] = 2; /* FORMAT_VERSION */
     CHECK_OK(dbtd_model_outputs(m, &now));
     CHECK(memcmp(&ref, &now, sizeof ref) == 0);
 
