@@ -23,10 +23,12 @@ worker process, so workers need fmpy but no shared file system.
 """
 
 import argparse
+import atexit
 import ctypes
 import hashlib
 import math
 import os
+import shutil
 import sys
 import tempfile
 import threading
@@ -47,6 +49,10 @@ SUMMARY_COLUMNS = [
     "f_lateral_hz", "whirl", "whirl_turns", "max_lateral_mm", "wall_seconds", "steps",
 ]
 INTEGER_COLUMNS = {"contact_events", "steps"}
+# Columns written as JSON integers (src/sweep.rs `integer_column`): the counts and the
+# integer and switch parameters.
+JSON_INTEGER_COLUMNS = INTEGER_COLUMNS | {"n_blades", "regen_order", "angular_nodes", "model",
+                                          "lateral_cutting", "start", "axial_drive"}
 WHIRL = {0: "none", 1: "forward", 2: "backward", 3: "mixed"}
 # Parameters of the core that the FMU takes as inputs.
 INPUT_PARAMS = ("omega0", "v0", "w0")
@@ -256,6 +262,7 @@ class CApi:
 # One FMU per process, extracted once.
 
 _FMU_CACHE = {}
+FMU_TMP_ENV = "DBTD_FMU_TMPDIR"
 _LOCK = threading.Lock()
 
 
@@ -263,7 +270,11 @@ class Fmu:
     def __init__(self, data):
         from fmpy import extract, read_model_description
         digest = hashlib.sha256(data).hexdigest()[:16]
-        d = tempfile.mkdtemp(prefix=f"dbtd-fmu-{digest}-")
+        # Under the driver's folder when it made one (removed at its end), and removed at
+        # this process's exit either way.
+        d = tempfile.mkdtemp(prefix=f"dbtd-fmu-{digest}-",
+                             dir=os.environ.get(FMU_TMP_ENV) or None)
+        atexit.register(shutil.rmtree, d, True)
         archive = os.path.join(d, "DBTD.fmu")
         with open(archive, "wb") as f:
             f.write(data)
@@ -478,6 +489,30 @@ def format_row(names, case, summary, error):
     return f'{inputs},{empty},"{error.replace(chr(34), chr(39))}"'
 
 
+def sort_table(csv_path, inputs):
+    """Sorts the rows by their first `inputs` cells, as src/sweep.rs does when a sweep ends
+    (numbers by value, models by name, the first column slowest)."""
+    with open(csv_path) as f:
+        lines = f.read().splitlines()
+    if not lines:
+        return
+
+    def key(line):
+        out = []
+        for c in line.split(",")[:inputs]:
+            try:
+                out.append((0, float(c), c))
+            except ValueError:
+                out.append((1, 0.0, c))
+        return out
+
+    rows = sorted((l for l in lines[1:] if l.strip()), key=key)
+    tmp = csv_path + ".tmp"
+    with open(tmp, "w") as f:
+        f.write("\n".join([lines[0], *rows]) + "\n")
+    os.replace(tmp, csv_path)
+
+
 def write_json(csv_path, json_path):
     """The CSV's rows as a JSON array of objects, as src/sweep.rs writes it (keys sorted,
     numbers as numbers, empty cells null)."""
@@ -505,7 +540,9 @@ def write_json(csv_path, json_path):
                 x = float(c) if c.strip() == c and "_" not in c else float("nan")
             except ValueError:
                 x = float("nan")
-            if math.isfinite(x):
+            if math.isfinite(x) and h in JSON_INTEGER_COLUMNS and c.lstrip("-").isdigit():
+                obj[h] = c.lstrip("+")
+            elif math.isfinite(x):
                 obj[h] = json_number(x)
             elif c == "":
                 obj[h] = "null"
@@ -553,6 +590,17 @@ def parse_args(argv):
 
 
 def main(argv=None):
+    """Runs the sweep with the FMUs extracted under one temporary folder (the driver's and
+    the local workers'), removed at the end."""
+    parent = tempfile.mkdtemp(prefix="dbtd-fmu-sweep-")
+    os.environ[FMU_TMP_ENV] = parent
+    try:
+        _main(argv)
+    finally:
+        shutil.rmtree(parent, ignore_errors=True)
+
+
+def _main(argv=None):
     argv = sys.argv[1:] if argv is None else argv
     args, axes_text = parse_args(argv)
     if not axes_text:
@@ -636,6 +684,7 @@ def main(argv=None):
                         what = " ".join(f"{k}={cell(k, v)}" for k, v in zip(names, case))
                         state = "failed: " + error if error else "ok"
                         print(f"[{n}/{len(todo)}] {what}: {state}", file=sys.stderr, flush=True)
+        sort_table(out, len(names))
         write_json(out, json_path)
         nw = len(client.scheduler_info().get("workers", {}))
     finally:

@@ -340,6 +340,12 @@ pub fn simulate(
             duration: cfg.duration,
         });
     }
+    if cfg.duration / dt > crate::model::stepper::MAX_STEPS_PER_CALL {
+        return Err(RunError::Model(ModelError::TooManySteps {
+            duration: cfg.duration,
+            dt,
+        }));
+    }
     let every = ((cfg.sample_interval / dt).round() as u64).max(1);
     let total = (cfg.duration / dt).round() as u64;
     let n = params.n_blades as usize;
@@ -437,7 +443,10 @@ fn summarise(
     let (t1, z1, theta1, events1) = st.last.unwrap_or(at_end);
     let window = t1 - t0;
     let mean = |v: f64| if window > 0.0 { v / window } else { 0.0 };
-    let f_t = indices::dominant_frequency(&st.mean, st.spectrum_steps as f64 * dt);
+    // One FFT planner for the three spectra (its plans and twiddles are reused).
+    let mut planner = rustfft::FftPlanner::new();
+    let f_t =
+        indices::dominant_frequency_with(&mut planner, &st.mean, st.spectrum_steps as f64 * dt);
     let cycles = Cycles::from_extremes(&st.max, &st.min, st.extreme_steps as f64 * dt, f_t);
     let events = events1 - events0;
     let rop = mean(z1 - z0);
@@ -509,8 +518,8 @@ fn summarise(
         lvii: indices::lvii(events, window, f_t),
         contact_events: events,
         f_torsional_hz: f_t,
-        f_axial_hz: indices::dominant_frequency(&series.vz, series.dt),
-        f_lateral_hz: indices::dominant_frequency(&series.vx, series.dt),
+        f_axial_hz: indices::dominant_frequency_with(&mut planner, &series.vz, series.dt),
+        f_lateral_hz: indices::dominant_frequency_with(&mut planner, &series.vx, series.dt),
         whirl: st.winding.classify(omega0),
         whirl_rate_turns_per_s: mean(st.winding.turns()),
         whirl_turns: st.winding.turns(),

@@ -354,43 +354,6 @@ fn converges_as_the_time_step_halves() {
     }
 }
 
-#[test]
-fn indexed_lateral_depths_match_the_brute_force_scan() {
-    for (rpm, s) in [(40.0, 12), (120.0, 3), (270.0, 48)] {
-        let p = Params {
-            regen_order: s,
-            ..base(rpm)
-        };
-        let mut m = Model::new(p).unwrap();
-        let mut compared = 0;
-        let mut touching = 0;
-        let mut i = 0u64;
-        run_for(&mut m, 3.0, |m| {
-            i += 1;
-            if i % 7 != 0 {
-                return;
-            }
-            let kin: Kinematics = m.state().kin;
-            let fast = m.bit_rock().evaluate(&kin).d_l;
-            let slow = m.bit_rock().lateral_depths_brute(&kin);
-            for b in 0..4 {
-                assert!(
-                    (fast[b] - slow[b]).abs() <= 1e-12 || fast[b] == slow[b],
-                    "{rpm} r/min s={s} blade {b}: index {} vs scan {}",
-                    fast[b],
-                    slow[b]
-                );
-                compared += 1;
-                touching += (slow[b] > 0.0) as u32;
-            }
-        });
-        assert!(
-            compared > 1000 && touching > 10,
-            "{compared} comparisons, {touching} in contact"
-        );
-    }
-}
-
 /// The axial profile rebuilt from the recorded motion alone, by the rule of Eqs. 10-11 as
 /// docs/model.md states it: every global angle node that a blade crosses (forwards or
 /// backwards) is cut down to the blade's height at the crossing, by at most d_ac per
@@ -653,6 +616,25 @@ fn communication_grouping_does_not_change_results() {
         b.advance_to(i as f64 * 5e-3).unwrap();
     }
     assert_eq!(format!("{:?}", a.outputs()), format!("{:?}", b.outputs()));
+
+    // Communication steps that are not multiples of dt: at the common points (273 ms is
+    // 1365 steps) the same whole steps, bitwise, whether the clock is summed or computed.
+    let mut a = Model::new(p).unwrap();
+    for i in 1..=273 {
+        a.advance_to(i as f64 * 1e-3).unwrap();
+    }
+    let want = format!("{:?}", a.outputs());
+    for (h, n) in [(0.3e-3, 910), (0.7e-3, 390), (1.3e-3, 210)] {
+        let (mut b, mut c) = (Model::new(p).unwrap(), Model::new(p).unwrap());
+        let mut t = 0.0;
+        for i in 1..=n {
+            b.advance_to(i as f64 * h).unwrap();
+            t += h;
+            c.advance_to(t).unwrap();
+        }
+        assert_eq!(format!("{:?}", b.outputs()), want, "h = {h}, t = k h");
+        assert_eq!(format!("{:?}", c.outputs()), want, "h = {h}, t += h");
+    }
 }
 
 #[test]

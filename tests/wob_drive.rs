@@ -86,3 +86,51 @@ fn steady_wob_start_is_the_equilibrium_that_carries_w0() {
     assert!((s.mean_rop_m_per_h - v * 3600.0).abs() < 1e-3 * v * 3600.0);
     assert!((s.mean_doc_mm_per_rev.unwrap() - 4.0 * d * 1e3).abs() < 1e-3 * 4.0 * d * 1e3);
 }
+
+#[test]
+fn the_drill_string_holds_the_hook_load_like_the_core() {
+    use dbtd::model::drill_string::{DrillString, StringConfig};
+    use dbtd::model::{BitRock, Model};
+    // One element under the held hook load follows the core's imposed-WOB model: the top
+    // spring keeps its stretch, so the string delivers W0 to the bit at every step.
+    let p = Params {
+        axial_drive: AxialDrive::Wob,
+        omega0: 60.0 * RPM,
+        w0: 50e3,
+        ..Params::default()
+    };
+    let mut model = Model::new(p).unwrap();
+    let mut s = DrillString::new(StringConfig::from_params(&p, 1)).unwrap();
+    assert_eq!(s.bit(), model.state().kin, "the same steady start");
+    let mut bit = BitRock::new(p, s.bit().theta, s.bit().z);
+    let mut contact = bit.evaluate(&s.bit());
+    let mut worst = 0.0f64;
+    for _ in 0..(3.0 / p.dt) as usize {
+        let (f, t) = s.bit_drive();
+        worst = worst.max((f - p.w0).abs());
+        let k0 = s.bit();
+        let loads = contact.resolve(k0.omega, k0.vz, f, t);
+        s.step(&loads.into()).unwrap();
+        let k1 = s.bit();
+        bit.commit(&k0, &k1, &contact).unwrap();
+        contact = bit.evaluate(&k1);
+        model.step().unwrap();
+    }
+    assert!(
+        worst < 1e-6,
+        "the string's axial drive left W0 by {worst} N"
+    );
+    let (a, b) = (s.bit(), model.state().kin);
+    assert!(
+        (a.z - b.z).abs() < 1e-9 && (a.theta - b.theta).abs() < 1e-9,
+        "{a:?} {b:?}"
+    );
+    let steady = 3.0 * steady_rop(&p);
+    assert!(
+        a.z > 0.5 * steady,
+        "the bit drills: {} m in 3 s, steady {steady} m",
+        a.z
+    );
+    // The hook follows the bit and carries the constant hook load (zero stretch here).
+    assert!(s.hook_force().abs() < 1e-6, "{}", s.hook_force());
+}

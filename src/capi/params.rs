@@ -136,19 +136,26 @@ pub struct dbtd_params {
     pub v0: f64,
     /// Nominal weight on bit W0 (initial input), N.
     pub w0: f64,
-    /// Damping ratio of the penalty collision (0 = elastic), -. Appended in 1.1.
+    /// Damping ratio of the penalty collision (0 = elastic), -. Appended in 1.1: a caller
+    /// built against 1.0 passes `struct_size = offsetof(dbtd_params, zeta_p)` and gets the
+    /// default 1.
     pub zeta_p: f64,
     /// A `dbtd_axial_drive` value: 0 = imposed ROP (hook speed v0, W0 the static weight at
-    /// t = 0), 1 = imposed WOB (W0 held on the bit, v0 unused). Appended in 1.2.
+    /// t = 0), 1 = imposed WOB (W0 held on the bit, v0 unused). Appended in 1.3: a caller
+    /// built against 1.1 or 1.2 passes `struct_size = offsetof(dbtd_params, axial_drive)`
+    /// and gets the default 0.
     pub axial_drive: u32,
     /// Start perturbation of the bit speed added to omega0 at a steady start, rad/s.
-    /// Appended in 1.2.
+    /// Appended in 1.3 (default 0.05); a struct of an earlier layout reads as 0, the
+    /// unperturbed start that version had.
     pub omega_kick: f64,
 }
 
 // SAFETY: repr(C), first field usize struct_size, only f64 and u32 fields.
 unsafe impl SizedStruct for dbtd_params {
-    const MIN_SIZE: usize = std::mem::size_of::<dbtd_params>();
+    /// The 1.0 layout ended before `zeta_p`: a caller built against it passes this size
+    /// and gets the default for the fields it lacks.
+    const MIN_SIZE: usize = std::mem::offset_of!(dbtd_params, zeta_p);
     const NAME: &'static str = "dbtd_params";
     fn set_size(&mut self, size: usize) {
         self.struct_size = size;
@@ -263,7 +270,12 @@ impl dbtd_params {
     pub(crate) unsafe fn read(ptr: *const dbtd_params, what: &str) -> Result<Params, Failure> {
         let defaults = dbtd_params::from_core(&Params::default());
         // SAFETY: forwarded from the caller.
-        unsafe { read_sized(ptr, what, defaults) }?.to_core()
+        let mut c = unsafe { read_sized(ptr, what, defaults) }?;
+        if c.struct_size <= std::mem::offset_of!(dbtd_params, axial_drive) {
+            // A program built before 1.3 keeps the start it had: no kick.
+            c.omega_kick = 0.0;
+        }
+        c.to_core()
     }
 
     /// Reads a caller's struct and validates it.
@@ -320,7 +332,9 @@ pub unsafe extern "C" fn dbtd_params_validate(params: *const dbtd_params) -> dbt
 /// Sets the parameter called `name` (as in the parameter table, e.g. `"k_t"`) to `value`.
 /// Integer and switch parameters take whole numbers (switches 0 or 1). Only the value's
 /// kind is checked here; `dbtd_params_validate` and `dbtd_model_create` check the rest.
-/// On error `*params` is unchanged.
+/// A parameter whose field lies beyond the caller's `struct_size` (a program built against
+/// an earlier version) is refused with `DBTD_STATUS_WRONG_STRUCT_SIZE` unless the value is
+/// the one such a struct reads as. On error `*params` is unchanged.
 ///
 /// # Safety
 /// `params` points to a readable and writable `dbtd_params` whose `struct_size` is set;
@@ -337,7 +351,24 @@ pub unsafe extern "C" fn dbtd_params_set(
         let mut p = unsafe { dbtd_params::read(params, "params") }?;
         p.set(name, value)?;
         // SAFETY: forwarded from the caller.
-        unsafe { write_params(params, "params", &p) }
+        unsafe { write_params(params, "params", &p) }?;
+        // A caller built before the field was appended has no room for it: the write left
+        // its struct as it was, and the value must not be dropped silently.
+        // SAFETY: forwarded from the caller.
+        let back = unsafe { dbtd_params::read(params, "params") }?;
+        if back.get(name)?.to_bits() != p.get(name)?.to_bits() {
+            // SAFETY: non-null (the reads above succeeded) and its first field, the size,
+            // is readable (the caller's promise); read unaligned as the boundary does.
+            let size = unsafe { params.cast::<usize>().read_unaligned() };
+            return Err(Failure::new(
+                dbtd_status::WrongStructSize,
+                format!(
+                    "params: a dbtd_params of struct_size {} has no field {name} (it was appended in a later version; build against this header to set it)",
+                    size
+                ),
+            ));
+        }
+        Ok(())
     })
 }
 

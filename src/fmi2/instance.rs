@@ -2,10 +2,12 @@
 //! two models behind it. Safe Rust throughout; [`super::exports`] is the C boundary.
 
 use super::logging::{Category, Logger};
+use super::seam::{FmuModel, StepNotes, constructor};
 use super::types::Fmi2Status;
 use super::variables::{
     Binding, Causality, FmuKind, NO_WALL_DEPTH, ScalarType, Variable, bitrock_in, dbtd_in,
 };
+use crate::model::stepper::{START_TIME_RESOLUTION, time_spacing};
 use crate::model::{
     BitRock, Contact, Kinematics, MAX_BLADES, Model, PARAMETERS, Params, lateral_contacts,
 };
@@ -206,6 +208,8 @@ pub enum Sim {
     Dbtd(Box<DbtdSim>),
     /// BitRock.fmu.
     BitRock(Box<BitRockSim>),
+    /// An FMU built on the seam (DrillString.fmu).
+    Seam(Box<dyn FmuModel>),
 }
 
 fn kin_from(v: &[f64]) -> Kinematics {
@@ -228,6 +232,9 @@ fn lateral_depth(d: f64) -> f64 {
 impl Sim {
     /// A fresh model of `kind` with the default parameters and start values.
     pub fn new(kind: FmuKind) -> Sim {
+        if let Some(c) = constructor(kind) {
+            return Sim::Seam((c.new)());
+        }
         let params = Params::default();
         match kind {
             FmuKind::Dbtd => Sim::Dbtd(Box::new(DbtdSim {
@@ -258,6 +265,7 @@ impl Sim {
                     provisional: None,
                 }))
             }
+            FmuKind::DrillString => unreachable!("DrillString.fmu is built on the seam"),
         }
     }
 
@@ -266,27 +274,38 @@ impl Sim {
         match self {
             Sim::Dbtd(_) => FmuKind::Dbtd,
             Sim::BitRock(_) => FmuKind::BitRock,
+            Sim::Seam(m) => m.kind(),
         }
     }
 
-    /// The parameters.
-    pub fn params(&self) -> &Params {
+    /// The core parameters (None for an FMU on the seam, which has its own table).
+    pub fn params(&self) -> Option<&Params> {
         match self {
-            Sim::Dbtd(s) => &s.params,
-            Sim::BitRock(s) => &s.params,
+            Sim::Dbtd(s) => Some(&s.params),
+            Sim::BitRock(s) => Some(&s.params),
+            Sim::Seam(_) => None,
         }
     }
 
-    fn params_mut(&mut self) -> &mut Params {
+    fn params_mut(&mut self) -> Option<&mut Params> {
         match self {
             Sim::Dbtd(s) => {
                 s.provisional = None;
-                &mut s.params
+                Some(&mut s.params)
             }
             Sim::BitRock(s) => {
                 s.provisional = None;
-                &mut s.params
+                Some(&mut s.params)
             }
+            Sim::Seam(_) => None,
+        }
+    }
+
+    /// Value of the parameter bound at index `i`.
+    pub fn param(&self, i: usize) -> f64 {
+        match self {
+            Sim::Seam(m) => m.parameter(i),
+            _ => (PARAMETERS[i].get)(self.params().expect("core parameters")),
         }
     }
 
@@ -295,6 +314,7 @@ impl Sim {
         match self {
             Sim::Dbtd(s) => s.model.is_some(),
             Sim::BitRock(s) => s.bit.is_some(),
+            Sim::Seam(m) => m.initialized(),
         }
     }
 
@@ -309,6 +329,7 @@ impl Sim {
                 None => [s.params.omega0, s.params.v0, s.params.w0][i],
             },
             Sim::BitRock(s) => s.inputs[i],
+            Sim::Seam(m) => m.input(i),
         }
     }
 
@@ -350,6 +371,7 @@ impl Sim {
                 }
                 Ok(())
             }
+            Sim::Seam(m) => m.set_inputs(values),
         }
     }
 
@@ -370,6 +392,7 @@ impl Sim {
             Sim::BitRock(_) => Err(Refusal::error(
                 "BitRock.fmu cannot interpolate inputs (canInterpolateInputs=false)",
             )),
+            Sim::Seam(m) => m.set_input_rates(values),
         }
     }
 
@@ -400,6 +423,7 @@ impl Sim {
                 s.bit = Some(bit);
                 Ok(())
             }
+            Sim::Seam(m) => m.initialize(start_time),
         }
     }
 
@@ -479,14 +503,7 @@ impl Sim {
                 v.push(lateral_contacts(&contact, s.in_contact).count_ones() as f64);
                 Ok(v)
             }
-        }
-    }
-
-    /// The internal step, for the communication-point tolerance.
-    pub fn internal_step(&self) -> f64 {
-        match self {
-            Sim::Dbtd(s) => s.params.dt,
-            Sim::BitRock(_) => 0.0,
+            Sim::Seam(m) => m.outputs(),
         }
     }
 }
@@ -502,12 +519,6 @@ impl BitRockSim {
             self.inputs[bitrock_in::KIN + 2],
         ))
     }
-}
-
-/// What a step reports for the logs.
-struct StepNotes {
-    stick: Option<String>,
-    contact: Option<String>,
 }
 
 /// Marks a live instance (checked on every call, to catch foreign or freed pointers early).
@@ -644,7 +655,7 @@ impl Instance {
         for (k, var) in vars.iter().enumerate() {
             let value = match var.binding {
                 Binding::Input(i) => self.sim.input(i),
-                Binding::Param(i) => (PARAMETERS[i].get)(self.sim.params()),
+                Binding::Param(i) => self.sim.param(i),
                 Binding::Output(i) => {
                     if self.cache.is_none() {
                         self.cache = Some(self.sim.outputs()?);
@@ -667,7 +678,8 @@ impl Instance {
 
     /// Writes variables of type `ty`; all values are checked before any is stored.
     pub fn set(&mut self, vrs: &[u32], ty: ScalarType, values: &[f64]) -> Outcome {
-        let mut params = *self.sim.params();
+        let mut params = self.sim.params().copied();
+        let mut seam_params = Vec::new();
         let mut param_changed = false;
         let mut inputs = Vec::new();
         for (&vr, &value) in vrs.iter().zip(values) {
@@ -691,16 +703,23 @@ impl Instance {
                             self.phase.name()
                         )));
                     }
-                    params
-                        .set(PARAMETERS[i].name, value)
-                        .map_err(|e| Refusal::error(e.to_string()))?;
+                    match &mut params {
+                        Some(p) => p
+                            .set(PARAMETERS[i].name, value)
+                            .map_err(|e| Refusal::error(e.to_string()))?,
+                        None => seam_params.push((i, value)),
+                    }
                     param_changed = true;
                 }
                 Binding::Input(i) => inputs.push((i, value)),
             }
         }
         if param_changed {
-            *self.sim.params_mut() = params;
+            match (params, &mut self.sim) {
+                (_, Sim::Seam(m)) => m.set_parameters(&seam_params)?,
+                (Some(p), sim) => *sim.params_mut().expect("core parameters") = p,
+                (None, _) => unreachable!("only seam models lack core parameters"),
+            }
         }
         if !inputs.is_empty() {
             self.sim.set_inputs(&inputs)?;
@@ -744,7 +763,8 @@ impl Instance {
         Ok(Fmi2Status::Ok)
     }
 
-    /// fmi2DoStep: checks the communication point and the step, then advances.
+    /// fmi2DoStep: checks the communication point and the step, then advances. A step
+    /// that fails, or after which an output would not be finite, returns fmi2Discard.
     pub fn do_step(&mut self, t: f64, h: f64) -> Outcome {
         if !t.is_finite() {
             return Err(Refusal::error(format!(
@@ -757,15 +777,22 @@ impl Instance {
             )));
         }
         let expected = self.timing.next_time;
-        let tol = 1e-9 * expected.abs().max(1.0) + 1e-3 * self.sim.internal_step();
+        let tol = point_tolerance(expected, h);
         if (t - expected).abs() > tol {
             return Err(Refusal::error(format!(
-                "currentCommunicationPoint = {t} is not where the last step ended ({expected})"
+                "currentCommunicationPoint = {t} is not where the last step ended ({expected}; \
+                 tolerance {tol:e} s)"
+            )));
+        }
+        if time_spacing(t) > START_TIME_RESOLUTION * h {
+            return Err(Refusal::error(format!(
+                "communicationStepSize = {h} s cannot be resolved at t = {t} s, where doubles are {} s apart",
+                time_spacing(t)
             )));
         }
         let end = t + h;
         if let Some(stop) = self.timing.stop_time {
-            if end > stop + 1e-9 * stop.abs().max(1.0) {
+            if end > stop + point_tolerance(stop, h) {
                 return Err(Refusal::error(format!(
                     "step to {end} goes past stopTime = {stop}"
                 )));
@@ -776,7 +803,11 @@ impl Instance {
             Sim::Dbtd(s) => {
                 let m = s.model.as_mut().expect("initialized in step complete");
                 let before = m.outputs();
-                if let Err(e) = m.advance_to(end) {
+                // The model counts its own time from the start time (whole steps and a
+                // lead): the target is one step on from there, whatever the rounding of
+                // the importer's clock (checked against the tolerance above).
+                let target = m.elapsed() + h;
+                if let Err(e) = m.advance_to_elapsed(target) {
                     self.timing.last_ok = m.time();
                     self.phase = Phase::StepFailed;
                     return Err(Refusal {
@@ -788,55 +819,92 @@ impl Instance {
                     });
                 }
                 let after = m.outputs();
-                let stick = (before.stuck != after.stuck).then(|| {
-                    format!(
-                        "t = {end} s: rotation {}",
-                        if after.stuck { "stuck" } else { "released" }
-                    )
-                });
-                let new_events = after.contact_events - before.contact_events;
-                let contact = (new_events > 0).then(|| {
-                    format!(
-                        "t = {end} s: {new_events} lateral contact event(s), {} blade(s) in contact, {} in all",
-                        after.blades_in_contact, after.contact_events
-                    )
-                });
-                StepNotes { stick, contact }
+                let events = after.contact_events - before.contact_events;
+                StepNotes {
+                    stick: stick_note(
+                        end,
+                        [before.stuck, before.stuck_axial],
+                        [after.stuck, after.stuck_axial],
+                        "stuck",
+                    ),
+                    contact: (events > 0).then(|| {
+                        format!(
+                            "t = {end} s: {events} lateral contact event(s), {} blade(s) in contact, {} in all",
+                            after.blades_in_contact, after.contact_events
+                        )
+                    }),
+                }
             }
             Sim::BitRock(s) => {
                 let bit = s.bit.as_mut().expect("initialized in step complete");
                 let (f, tq) = (s.inputs[bitrock_in::F_DRIVE], s.inputs[bitrock_in::T_DRIVE]);
-                let held_before = s
-                    .anchor_contact
-                    .resolve(s.anchor.omega, s.anchor.vz, f, tq)
-                    .held_rotation;
+                let held = |c: &Contact, k: &Kinematics| {
+                    let l = c.resolve(k.omega, k.vz, f, tq);
+                    [l.held_rotation, l.held_axial]
+                };
+                let held_before = held(&s.anchor_contact, &s.anchor);
                 let to = kin_from(&s.inputs);
-                bit.commit(&s.anchor, &to, &s.anchor_contact);
+                if let Err(e) = bit.commit(&s.anchor, &to, &s.anchor_contact) {
+                    // Nothing was recorded: the instance stays usable at t.
+                    return Err(Refusal::error(format!(
+                        "the motion from t = {t} s to {end} s cannot be committed: {e}"
+                    )));
+                }
                 s.anchor = to;
                 s.anchor_contact = bit.evaluate(&to);
                 let mask = lateral_contacts(&s.anchor_contact, s.in_contact);
                 let new_events = (mask & !s.in_contact).count_ones() as u64;
                 s.in_contact = mask;
                 s.contact_events += new_events;
-                let held = s
-                    .anchor_contact
-                    .resolve(to.omega, to.vz, f, tq)
-                    .held_rotation;
-                let stick = (held != held_before).then(|| {
-                    format!(
-                        "t = {end} s: rotation {}",
-                        if held { "held" } else { "released" }
-                    )
-                });
-                let contact = (new_events > 0).then(|| {
-                    format!(
-                        "t = {end} s: {new_events} lateral contact event(s), {} in all",
-                        s.contact_events
-                    )
-                });
-                StepNotes { stick, contact }
+                let held_after = held(&s.anchor_contact, &to);
+                StepNotes {
+                    stick: stick_note(end, held_before, held_after, "held"),
+                    contact: (new_events > 0).then(|| {
+                        format!(
+                            "t = {end} s: {new_events} lateral contact event(s), {} in all",
+                            s.contact_events
+                        )
+                    }),
+                }
             }
+            Sim::Seam(m) => match m.do_step(end) {
+                Ok(notes) => notes,
+                Err(failure) => {
+                    self.timing.last_ok = failure.time;
+                    self.phase = Phase::StepFailed;
+                    return Err(Refusal {
+                        status: Fmi2Status::Discard,
+                        message: format!(
+                            "step from {t} to {end} failed at t = {} s: {}",
+                            failure.time, failure.message
+                        ),
+                    });
+                }
+            },
         };
+        // An output that is not finite after the step: the step is discarded here, not
+        // reported by a later getter.
+        let outputs = self.sim.outputs()?;
+        let vars = self.kind().variables();
+        if let Some(bad) = vars.iter().find(|v| match v.binding {
+            Binding::Output(i) => !outputs[i].is_finite(),
+            _ => false,
+        }) {
+            let value = match bad.binding {
+                Binding::Output(i) => outputs[i],
+                _ => f64::NAN,
+            };
+            self.phase = Phase::StepFailed;
+            self.timing.last_ok = t;
+            return Err(Refusal {
+                status: Fmi2Status::Discard,
+                message: format!(
+                    "the step from {t} to {end} made output {} = {value}, not finite",
+                    bad.name
+                ),
+            });
+        }
+        self.cache = Some(outputs);
         self.timing.next_time = end;
         self.timing.last_ok = end;
         if let Some(m) = notes.stick {
@@ -847,6 +915,27 @@ impl Instance {
         }
         Ok(Fmi2Status::Ok)
     }
+}
+
+/// Tolerance on a communication point, s: a millionth of the step plus four spacings of
+/// doubles at `t` (the importer's own rounding of its clock, however it counts it).
+pub fn point_tolerance(t: f64, h: f64) -> f64 {
+    1e-6 * h + 4.0 * time_spacing(t)
+}
+
+/// The stick message of a step, if the rotation or the axial motion changed: `was` and
+/// `now` are (rotation, axial) flags, `word` what a set flag is called.
+fn stick_note(end: f64, was: [bool; 2], now: [bool; 2], word: &str) -> Option<String> {
+    let mut parts = Vec::new();
+    for (what, (a, b)) in ["rotation", "axial motion"]
+        .iter()
+        .zip(was.into_iter().zip(now))
+    {
+        if a != b {
+            parts.push(format!("{what} {}", if b { word } else { "released" }));
+        }
+    }
+    (!parts.is_empty()).then(|| format!("t = {end} s: {}", parts.join(", ")))
 }
 
 /// Wrapper state for serialization (the core's snapshot rides inside).
@@ -865,6 +954,15 @@ impl Sim {
     /// The serializable form.
     pub(crate) fn to_saved(&self) -> SavedSim {
         match self {
+            Sim::Seam(m) => SavedSim {
+                params: Params::default(),
+                rates: [0.0; 3],
+                inputs: Vec::new(),
+                anchor: Kinematics::default(),
+                contact_events: 0,
+                in_contact: 0,
+                core: Some(m.save()),
+            },
             Sim::Dbtd(s) => SavedSim {
                 params: s.params,
                 rates: s.rates,
@@ -893,7 +991,12 @@ impl Sim {
         if !finite(&saved.rates) || !finite(&saved.inputs) {
             return Err("non-finite input in state".into());
         }
+        if let Some(c) = constructor(kind) {
+            let bytes = saved.core.ok_or("state holds no model")?;
+            return Ok(Sim::Seam((c.restore)(&bytes)?));
+        }
         match kind {
+            FmuKind::DrillString => unreachable!("DrillString.fmu is built on the seam"),
             FmuKind::Dbtd => {
                 let model = match saved.core {
                     Some(bytes) => Some(Model::load_state(&bytes).map_err(|e| e.to_string())?),

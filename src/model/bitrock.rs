@@ -4,7 +4,7 @@
 //! This is what BitRock.fmu and the C API's bit-rock handle wrap for a drill-string model
 //! that owns the bit's motion; [`crate::model::Model`] composes it with the lumped string.
 
-use super::contact::{Contact, Kinematics};
+use super::contact::{AxialBlade, Contact, Kinematics, penalty_damping};
 use super::delay::DelayLine;
 use super::lateral::LateralHistory;
 use super::nodes::AngleGrid;
@@ -21,6 +21,73 @@ pub enum AxialHistory {
     /// RGD: the single delay line.
     Delay(DelayLine),
 }
+
+/// Largest rotation one commit may record, rad: one revolution. A commit walks every
+/// angle node the bit crosses, so its cost grows with the rotation; a drill-string
+/// model turns the bit by a small fraction of a blade spacing per step (at 300 r/min and
+/// 10 ms, 0.3 rad), and a jump of more than a revolution is a broken or unstable input,
+/// refused before anything is recorded.
+pub const MAX_COMMIT_ROTATION: f64 = TAU;
+
+/// Largest rotation angle, in angle nodes, that the grid can index (2^50, about 1.6e11
+/// revolutions at 7200 nodes per revolution): far from overflowing node arithmetic.
+const MAX_ANGLE_NODES: f64 = (1u64 << 50) as f64;
+
+/// Why a motion cannot be committed into the history. Nothing was recorded.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum CommitError {
+    /// A kinematic value is not finite.
+    NotFinite {
+        /// Which value.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// The rotation angle lies beyond the range of the angle grid, rad.
+    AngleOutOfRange {
+        /// The angle, rad.
+        theta: f64,
+        /// The largest magnitude accepted, rad.
+        max: f64,
+    },
+    /// The rotation of one commit exceeds [`MAX_COMMIT_ROTATION`].
+    JumpTooLarge {
+        /// Rotation from the committed angle to the new one, rad.
+        rotation: f64,
+    },
+    /// The bit centre lies more than half the bit radius off the hole axis.
+    OffCentre {
+        /// Offset of the new centre, m.
+        offset: f64,
+        /// Half the bit radius, m.
+        max: f64,
+    },
+}
+
+impl std::fmt::Display for CommitError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            CommitError::NotFinite { name, value } => {
+                write!(f, "{name} = {value} is not a finite number")
+            }
+            CommitError::AngleOutOfRange { theta, max } => write!(
+                f,
+                "rotation angle theta = {theta} rad is beyond the {max:e} rad the history can index"
+            ),
+            CommitError::JumpTooLarge { rotation } => write!(
+                f,
+                "a rotation of {rotation} rad in one step is too large to commit: the largest \
+                 is one revolution ({MAX_COMMIT_ROTATION} rad); take smaller steps"
+            ),
+            CommitError::OffCentre { offset, max } => write!(
+                f,
+                "the bit centre is {offset} m off the hole axis, more than half the bit radius ({max} m)"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for CommitError {}
 
 /// Bit-rock interaction state: parameters and every history buffer.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -182,11 +249,7 @@ impl BitRock {
         let mut d_a = [0.0; MAX_BLADES];
         let mut d_l = [f64::NEG_INFINITY; MAX_BLADES];
         match &self.axial {
-            AxialHistory::Profile(u) => {
-                for (i, d) in d_a.iter_mut().enumerate().take(n) {
-                    *d = u.depth(kin.theta, kin.z, i);
-                }
-            }
+            AxialHistory::Profile(u) => u.depths(kin.theta, kin.z, &mut d_a[..n]),
             AxialHistory::Delay(line) => {
                 let d = kin.z - line.delayed_z(kin.theta);
                 d_a[..n].fill(d);
@@ -202,32 +265,39 @@ impl BitRock {
         Contact::evaluate(&self.params, kin, &dirs[..n], &d_a, &d_l)
     }
 
+    /// [`Self::evaluate`] written into `out` (no copy of the result on the RGD path).
+    #[inline]
+    pub fn evaluate_into(&self, kin: &Kinematics, out: &mut Contact) {
+        match &self.axial {
+            AxialHistory::Delay(line) => self.rgd_into(kin, kin.z - line.delayed_z(kin.theta), out),
+            AxialHistory::Profile(_) => *out = self.evaluate(kin),
+        }
+    }
+
     /// RGD: every blade has the depth `d` and the bit does not move sideways, so the law is
     /// that of one blade times N, without lateral forces.
     fn evaluate_rgd(&self, kin: &Kinematics, d: f64) -> Contact {
+        let mut c = Contact::default();
+        self.rgd_into(kin, d, &mut c);
+        c
+    }
+
+    fn rgd_into(&self, kin: &Kinematics, d: f64, c: &mut Contact) {
         let n = self.offsets.len();
-        let mut d_a = [0.0; MAX_BLADES];
-        d_a[..n].fill(d);
-        let one = Contact::evaluate(
-            &self.params,
-            kin,
-            &[[1.0, 0.0]],
-            &d_a,
-            &[f64::NEG_INFINITY; MAX_BLADES],
-        );
-        let k = n as f64;
-        Contact {
+        *c = Contact {
             n,
-            d_a,
-            fz_cut: k * one.fz_cut,
-            fz_pen: k * one.fz_pen,
-            fz_fric: k * one.fz_fric,
-            t_cut: k * one.t_cut,
-            t_fric: k * one.t_fric,
-            ..Contact {
-                d_l: [f64::NEG_INFINITY; MAX_BLADES],
-                ..Contact::default()
-            }
+            d_l: [f64::NEG_INFINITY; MAX_BLADES],
+            ..Contact::default()
+        };
+        c.d_a[..n].fill(d);
+        let p = &self.params;
+        if let Some(a) = AxialBlade::new(p, d, kin.vz, penalty_damping(p)) {
+            let k = n as f64;
+            c.fz_cut = k * a.fz_cut;
+            c.fz_pen = k * a.fz_pen;
+            c.fz_fric = k * a.fz_fric;
+            c.t_cut = k * a.t_cut;
+            c.t_fric = k * a.t_fric;
         }
     }
 
@@ -245,9 +315,57 @@ impl BitRock {
         d_l
     }
 
+    /// Checks that the motion from `from` (the committed kinematics) to `to` can be
+    /// committed: finite, within the angle grid's range, turning by at most
+    /// [`MAX_COMMIT_ROTATION`], the centre within half the bit radius. Its cost is fixed.
+    pub fn check_motion(&self, from: &Kinematics, to: &Kinematics) -> Result<(), CommitError> {
+        let k = to;
+        for (name, value) in [
+            ("x", k.x),
+            ("y", k.y),
+            ("z", k.z),
+            ("theta", k.theta),
+            ("vx", k.vx),
+            ("vy", k.vy),
+            ("vz", k.vz),
+            ("omega", k.omega),
+        ] {
+            if !value.is_finite() {
+                return Err(CommitError::NotFinite { name, value });
+            }
+        }
+        let max = MAX_ANGLE_NODES * TAU / self.params.angular_nodes as f64;
+        if k.theta.abs() > max {
+            return Err(CommitError::AngleOutOfRange {
+                theta: k.theta,
+                max,
+            });
+        }
+        let rotation = k.theta - from.theta;
+        // (finite here: both angles are)
+        if rotation.abs() > MAX_COMMIT_ROTATION {
+            return Err(CommitError::JumpTooLarge { rotation });
+        }
+        let half = 0.5 * self.params.r;
+        if self.lateral.is_some() && k.x * k.x + k.y * k.y > half * half {
+            return Err(CommitError::OffCentre {
+                offset: k.x.hypot(k.y),
+                max: half,
+            });
+        }
+        Ok(())
+    }
+
     /// Commits an accepted step from `from` to `to`; `contact` is the interaction that
-    /// acted during the step (its lateral pull-backs are recorded).
-    pub fn commit(&mut self, from: &Kinematics, to: &Kinematics, contact: &Contact) {
+    /// acted during the step (its lateral pull-backs are recorded). A motion that
+    /// [`BitRock::check_motion`] refuses records nothing and returns its error.
+    pub fn commit(
+        &mut self,
+        from: &Kinematics,
+        to: &Kinematics,
+        contact: &Contact,
+    ) -> Result<(), CommitError> {
+        self.check_motion(from, to)?;
         match &mut self.axial {
             AxialHistory::Profile(u) => {
                 u.commit(from.theta, to.theta, from.z, to.z, self.params.d_ac)
@@ -263,6 +381,7 @@ impl BitRock {
                 &contact.pull[..contact.n],
             );
         }
+        Ok(())
     }
 
     /// The axial profile, for DBTD.
@@ -286,6 +405,49 @@ impl BitRock {
         };
         axial + self.lateral.as_ref().map_or(0, |l| l.memory_bytes())
     }
+
+    /// Checks a restored interaction against the (validated) parameters `p` of its owner
+    /// before anything is derived from it: its own copy of the parameters equal to `p`,
+    /// the history kinds the model and the lateral switch call for, and each history.
+    pub(crate) fn check(&self, p: &Params) -> Result<(), String> {
+        if !same_params(&self.params, p) {
+            return Err(
+                "the bit-rock interaction's copy of the parameters differs from the model's".into(),
+            );
+        }
+        match (&self.axial, p.model) {
+            (AxialHistory::Profile(u), ModelKind::Dbtd) => u.check(p)?,
+            (AxialHistory::Delay(d), ModelKind::Rgd) => d.check(p)?,
+            _ => {
+                return Err(format!(
+                    "axial history does not belong to the {:?} model",
+                    p.model
+                ));
+            }
+        }
+        let lateral = p.model == ModelKind::Dbtd && p.lateral_cutting;
+        match (&self.lateral, lateral) {
+            (Some(l), true) => l.check(p),
+            (None, false) => Ok(()),
+            _ => Err(format!(
+                "lateral history is {} while lateral_cutting = {} for the {:?} model",
+                if self.lateral.is_some() {
+                    "present"
+                } else {
+                    "missing"
+                },
+                p.lateral_cutting as u8,
+                p.model
+            )),
+        }
+    }
+}
+
+/// Bitwise equality of two parameter sets (so that -0.0 and 0.0 differ and no NaN hides).
+pub(crate) fn same_params(a: &Params, b: &Params) -> bool {
+    super::params::PARAMETERS
+        .iter()
+        .all(|i| (i.get)(a).to_bits() == (i.get)(b).to_bits())
 }
 
 impl From<AxialProfile> for AxialHistory {

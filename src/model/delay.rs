@@ -40,7 +40,7 @@ impl DelayLine {
         if k + 1 > self.ring.k_hi() {
             return *self.ring.get(self.ring.k_hi());
         }
-        let (z0, z1) = (*self.ring.get(k), *self.ring.get(k + 1));
+        let (&z0, &z1) = self.ring.pair(k);
         z0 + frac * (z1 - z0)
     }
 
@@ -54,5 +54,15 @@ impl DelayLine {
     /// Bytes held.
     pub fn memory_bytes(&self) -> usize {
         self.ring.capacity() * std::mem::size_of::<f64>()
+    }
+
+    /// Checks a restored delay line against the parameters: grid, ring size, finite
+    /// positions.
+    pub(crate) fn check(&self, p: &super::params::Params) -> Result<(), String> {
+        self.grid.check(p.angular_nodes, p.n_blades)?;
+        let cap = (2 * self.grid.per_blade + 8) as usize;
+        self.ring
+            .check(cap.max(2), |z| z.is_finite())
+            .map_err(|e| format!("delay line: {e}"))
     }
 }

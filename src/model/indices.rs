@@ -19,6 +19,11 @@ use serde::Serialize;
 /// Dominant frequency of `signal` sampled every `dt` seconds, Hz (0 if it is constant or
 /// shorter than 4 samples).
 pub fn dominant_frequency(signal: &[f64], dt: f64) -> f64 {
+    dominant_frequency_with(&mut FftPlanner::new(), signal, dt)
+}
+
+/// [`dominant_frequency`] with a planner shared between calls (its plans are reused).
+pub fn dominant_frequency_with(planner: &mut FftPlanner<f64>, signal: &[f64], dt: f64) -> f64 {
     let n = signal.len();
     if n < 4 || dt.is_nan() || dt <= 0.0 {
         return 0.0;
@@ -33,7 +38,7 @@ pub fn dominant_frequency(signal: &[f64], dt: f64) -> f64 {
         .iter()
         .map(|&v| Complex::new(v - mean, 0.0))
         .collect();
-    FftPlanner::new().plan_fft_forward(n).process(&mut buf);
+    planner.plan_fft_forward(n).process(&mut buf);
     let half = n / 2;
     let mag: Vec<f64> = buf[..=half].iter().map(|c| c.norm()).collect();
     let (k, &peak) = mag
@@ -68,7 +73,8 @@ pub struct Cycles {
 }
 
 impl Cycles {
-    /// Cuts `omega` (sampled every `dt` s) into floor(T f) cycles of length 1/f.
+    /// Cuts `omega` (sampled every `dt` s) into floor(T f) cycles of length 1/f, at most
+    /// one per sample (so that the memory is bounded by the signal's, whatever f is).
     pub fn new(omega: &[f64], dt: f64, f: f64) -> Cycles {
         Cycles::from_extremes(omega, omega, dt, f)
     }
@@ -80,10 +86,10 @@ impl Cycles {
     pub fn from_extremes(max: &[f64], min: &[f64], dt: f64, f: f64) -> Cycles {
         let len = max.len().min(min.len());
         let t = len as f64 * dt;
-        if f.is_nan() || f <= 0.0 || len == 0 {
+        if !(f.is_finite() && f > 0.0 && dt.is_finite() && dt > 0.0) || len == 0 {
             return Cycles::default();
         }
-        let n = (t * f).floor() as usize;
+        let n = ((t * f).floor() as usize).min(len);
         let per = 1.0 / (f * dt);
         let mut c = Cycles {
             n,
@@ -91,7 +97,9 @@ impl Cycles {
             min: Vec::with_capacity(n),
         };
         for i in 0..n {
-            let a = (i as f64 * per).round() as usize;
+            // Clamped into the signal, so that every cycle holds at least one sample
+            // whatever rounding the cycle length suffered.
+            let a = ((i as f64 * per).round() as usize).min(len - 1);
             let b = (((i + 1) as f64 * per).round() as usize).min(len);
             let range = a..b.max(a + 1).min(len);
             c.max.push(
@@ -268,6 +276,14 @@ mod tests {
         assert!((c.ssi(w0) - 1.0).abs() < 1e-3, "{}", c.ssi(w0));
         assert!(c.ssfi() < 1e-6);
         assert!(Cycles::new(&vec![w0; 20000], dt, f).ssi(w0) == 0.0);
+    }
+
+    #[test]
+    fn cycles_are_bounded_by_the_samples() {
+        let s = vec![1.0; 256];
+        let c = Cycles::new(&s, 1e-3, 4e9);
+        assert!(c.n <= 256 && c.max.len() <= 256, "{}", c.n);
+        assert_eq!(Cycles::new(&s, f64::NAN, 1.0).n, 0);
     }
 
     #[test]

@@ -15,6 +15,11 @@ pub fn floor_i64(x: f64) -> i64 {
     if (t as f64) > x { t - 1 } else { t }
 }
 
+/// Largest node index (in magnitude) a saved history may hold: far beyond any run
+/// (2^50 nodes of 7200 per revolution is 1.6e11 revolutions) and far from overflowing i64
+/// arithmetic on node indices.
+pub const MAX_NODE: i64 = 1 << 50;
+
 /// The rotation-angle grid.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct AngleGrid {
@@ -66,6 +71,22 @@ impl AngleGrid {
             (k, ((k as f64 * delta - from) / span).clamp(0.0, 1.0))
         })
     }
+
+    /// Checks a restored grid against the one the parameters make.
+    pub(crate) fn check(&self, per_rev: u32, n_blades: u32) -> Result<(), String> {
+        let want = AngleGrid::new(per_rev, n_blades);
+        if self.per_rev != want.per_rev
+            || self.per_blade != want.per_blade
+            || self.delta.to_bits() != want.delta.to_bits()
+        {
+            return Err(format!(
+                "angle grid ({} nodes per revolution, {} per blade) does not match \
+                 angular_nodes = {per_rev} and n_blades = {n_blades}",
+                self.per_rev, self.per_blade
+            ));
+        }
+        Ok(())
+    }
 }
 
 /// A ring of per-node records that keeps the `cap` most recent node indices.
@@ -116,6 +137,15 @@ impl<T: Clone> NodeRing<T> {
         &self.slots[k.rem_euclid(self.cap) as usize]
     }
 
+    /// The records of nodes `k` and `k + 1` (both held), with one ring-index division.
+    #[inline]
+    pub fn pair(&self, k: i64) -> (&T, &T) {
+        debug_assert!(self.holds(k) && self.holds(k + 1));
+        let s = k.rem_euclid(self.cap) as usize;
+        let s1 = if s + 1 == self.slots.len() { 0 } else { s + 1 };
+        (&self.slots[s], &self.slots[s1])
+    }
+
     /// Writes node `k`. Writing above `k_hi` advances the ring (nodes skipped on the way
     /// are filled by the caller beforehand: crossings come one node at a time).
     #[inline]
@@ -126,5 +156,24 @@ impl<T: Clone> NodeRing<T> {
             return;
         }
         self.slots[k.rem_euclid(self.cap) as usize] = value;
+    }
+
+    /// Checks a restored ring: `cap` nodes held, a newest node within [`MAX_NODE`], and
+    /// every record accepted by `ok`.
+    pub(crate) fn check(&self, cap: usize, ok: impl Fn(&T) -> bool) -> Result<(), String> {
+        if self.cap != cap as i64 || self.slots.len() != cap {
+            return Err(format!(
+                "node ring holds {} slots of {} (expected {cap})",
+                self.slots.len(),
+                self.cap
+            ));
+        }
+        if self.k_hi.abs() > MAX_NODE {
+            return Err(format!("node index {} is out of range", self.k_hi));
+        }
+        if let Some(i) = self.slots.iter().position(|v| !ok(v)) {
+            return Err(format!("node ring slot {i} holds an invalid value"));
+        }
+        Ok(())
     }
 }
