@@ -13,7 +13,7 @@ mod params_io;
 mod recorder;
 
 use clap::{Parser, Subcommand, ValueEnum};
-use dbtd::model::{M_PER_H, ModelKind, Params, RPM};
+use dbtd::model::{AxialDrive, M_PER_H, ModelKind, Params, RPM};
 use dbtd::plot::{RunFigure, SweepFigure};
 use dbtd::provenance::{Provenance, short};
 use dbtd::run::{RunConfig, Summary, simulate};
@@ -83,6 +83,10 @@ struct CaseArgs {
     /// lateral contact damping (c_contact = 0).
     #[arg(long)]
     literal: bool,
+    /// Axial drive: imposed hook speed (rop, the paper's Eq. 1) or imposed weight on bit
+    /// (wob) [default: rop].
+    #[arg(long, value_enum)]
+    axial: Option<AxialArg>,
     /// Output sample interval for the CSV and the indices, s.
     #[arg(long, default_value_t = 1e-3)]
     sample: f64,
@@ -103,7 +107,7 @@ struct SweepArgs {
     /// Hook speeds, m/h.
     #[arg(long)]
     rop: Option<String>,
-    /// Weights on bit W0, N.
+    /// Weights on bit W0, N (held on the bit with --axial wob).
     #[arg(long)]
     wob: Option<String>,
     /// Sweep any parameter: NAME=A:B:STEP or NAME=a,b,c (repeatable).
@@ -132,6 +136,15 @@ enum ModelArg {
     Rgd,
 }
 
+/// `--axial`: what the hook imposes.
+#[derive(Clone, Copy, ValueEnum)]
+enum AxialArg {
+    /// Hook speed --rop imposed (the paper's Eq. 1); --wob is the static weight at t = 0.
+    Rop,
+    /// Weight on bit --wob held on the bit; the ROP follows from the rock, --rop unused.
+    Wob,
+}
+
 #[derive(clap::Args)]
 #[command(allow_negative_numbers = true)]
 struct SimulateArgs {
@@ -141,13 +154,18 @@ struct SimulateArgs {
     /// Top-drive speed, r/min, 0 or more [default: 40].
     #[arg(long)]
     rpm: Option<f64>,
-    /// Hook speed (imposed rate of penetration), m/h [default: 18].
+    /// Hook speed (imposed rate of penetration), m/h [default: 18]; not used with
+    /// --axial wob.
     #[arg(long)]
     rop: Option<f64>,
-    /// Weight on bit W0, N [default: 50000]: with the hook speed imposed it sets the static
-    /// stretch of the axial spring only.
+    /// Weight on bit W0, N [default: 50000]: with --axial rop (the default) the static
+    /// weight the string carries at t = 0, the rock's mean WOB following from the hook
+    /// speed; with --axial wob the weight held on the bit, the ROP following from the rock.
     #[arg(long)]
     wob: Option<f64>,
+    /// Summary window A:B, s [default: the second half of the run].
+    #[arg(long, value_name = "A:B")]
+    window: Option<String>,
     #[command(flatten)]
     case: CaseArgs,
     /// Write the time series (CSV, units in the header; - for stdout); the record of the
@@ -222,6 +240,12 @@ fn build_params(
         p.model = match m {
             ModelArg::Dbtd => ModelKind::Dbtd,
             ModelArg::Rgd => ModelKind::Rgd,
+        };
+    }
+    if let Some(a) = case.axial {
+        p.axial_drive = match a {
+            AxialArg::Rop => AxialDrive::Rop,
+            AxialArg::Wob => AxialDrive::Wob,
         };
     }
     let units: [(&str, &'static str, f64, &'static str); 4] = [
@@ -336,6 +360,10 @@ fn run_simulate(args: SimulateArgs) -> Result<(), String> {
     let duration = args.case.duration;
     let mut cfg = RunConfig::new(duration);
     cfg.sample_interval = args.case.sample;
+    if let Some(w) = &args.window {
+        let (a, b) = parse_window(w, duration)?;
+        cfg = cfg.with_window(a, b);
+    }
     let mut record = Provenance::new(&params, duration, cfg.sample_interval, cfg.window_start);
     let csv_file: Option<Box<dyn Write>> = match &args.out {
         Some(path) if path == dash => Some(Box::new(std::io::stdout().lock())),
@@ -399,6 +427,10 @@ fn run_simulate(args: SimulateArgs) -> Result<(), String> {
     }
     match result {
         Ok(run) => {
+            // Warnings about the window go to stderr, also with -q.
+            for w in &run.summary.warnings {
+                eprintln!("dbtd: warning: {w}");
+            }
             if !args.quiet {
                 let text = summary_text(&run.summary, &params);
                 if stdout_taken {
@@ -631,6 +663,25 @@ fn progress_bar(quiet: bool, p: &Params, duration: f64) -> Option<indicatif::Pro
     Some(bar)
 }
 
+/// Parses `--window A:B` (s) for a run of `duration` seconds.
+fn parse_window(text: &str, duration: f64) -> Result<(f64, f64), String> {
+    let bad = || {
+        format!(
+            "--window {text:?}: expected A:B in seconds, 0 <= A < B <= {}",
+            short(duration)
+        )
+    };
+    let (a, b) = text.split_once(':').ok_or_else(bad)?;
+    let (a, b): (f64, f64) = (
+        a.trim().parse().map_err(|_| bad())?,
+        b.trim().parse().map_err(|_| bad())?,
+    );
+    if !(a.is_finite() && b.is_finite() && 0.0 <= a && a < b && b <= duration) {
+        return Err(bad());
+    }
+    Ok((a, b))
+}
+
 /// The printed summary of a run, rounded for reading.
 fn summary_text(s: &Summary, p: &Params) -> String {
     let mut out = String::new();
@@ -656,13 +707,36 @@ fn summary_text(s: &Summary, p: &Params) -> String {
         line("  literal equations (elastic penalty collision, no contact damping)".into());
     }
     line(format!(
-        "  summary window        {:.1} .. {:.1} s",
-        s.window_start_s, s.duration_s
+        "  summary window        {:.1} .. {:.1} s ({}{})",
+        s.window_start_s,
+        s.window_end_s,
+        s.window_rule,
+        if s.window_settled {
+            ""
+        } else {
+            ", not settled"
+        }
     ));
+    if s.axial_drive == "wob" {
+        line(format!(
+            "  mean ROP              {:.3} m/h   (imposed WOB {} kN)",
+            s.mean_rop_m_per_h,
+            short(s.wob_input_n / 1e3)
+        ));
+    } else {
+        line(format!(
+            "  mean ROP              {:.3} m/h   (hook speed {} m/h)",
+            s.mean_rop_m_per_h,
+            short(s.rop_input_m_per_h)
+        ));
+    }
+    let opt = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.3}"));
     line(format!(
-        "  mean ROP              {:.3} m/h   (hook speed {} m/h)",
-        s.mean_rop_m_per_h,
-        short(s.rop_input_m_per_h)
+        "  mean WOB / TOB        {:.3} kN / {:.3} kN.m, MSE {} MPa, {} mm/rev",
+        s.mean_wob_kn,
+        s.mean_tob_knm,
+        opt(s.mse_mpa),
+        opt(s.mean_doc_mm_per_rev)
     ));
     line(format!("  mean bit speed        {:.3} r/min", s.mean_rpm));
     line(format!(
@@ -686,8 +760,9 @@ fn summary_text(s: &Summary, p: &Params) -> String {
         s.f_torsional_hz, s.f_axial_hz, s.f_lateral_hz
     ));
     line(format!(
-        "  whirl                 {} ({:.1} turns), max offset {:.3} mm",
+        "  whirl                 {} ({:.3} turns/s, {:.1} turns), max offset {:.3} mm",
         dbtd::plot::whirl_words(s.whirl),
+        s.whirl_rate_turns_per_s,
         s.whirl_turns,
         s.max_lateral_mm
     ));

@@ -5,7 +5,7 @@ use super::boundary::{
     CResult, Failure, SizedStruct, guard, read_sized, try_out, try_str, write_sized,
 };
 use super::dbtd_status;
-use crate::model::{ModelKind, PARAMETERS, ParamKind, Params, StartMode};
+use crate::model::{AxialDrive, ModelKind, PARAMETERS, ParamKind, Params, StartMode};
 use std::ffi::{CString, c_char};
 use std::sync::OnceLock;
 
@@ -29,6 +29,19 @@ pub enum dbtd_start_mode {
     Steady = 0,
     /// From rest on a flat bottom.
     Rest = 1,
+}
+
+/// What the hook imposes on the axial motion (`dbtd_params.axial_drive`).
+#[allow(non_camel_case_types)]
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum dbtd_axial_drive {
+    /// The hook moves at the speed v0 (the paper's Eq. 1); W0 is the static weight the
+    /// string carries at t = 0 and the weight on bit follows from the rock.
+    Rop = 0,
+    /// The hook load is held so that the bit carries W0; the rate of penetration follows
+    /// from the rock and v0 is not used.
+    Wob = 1,
 }
 
 /// The kind of value a parameter holds (`dbtd_param_info.kind`).
@@ -127,6 +140,15 @@ pub struct dbtd_params {
     /// built against 1.0 passes `struct_size = offsetof(dbtd_params, zeta_p)` and gets the
     /// default 1.
     pub zeta_p: f64,
+    /// A `dbtd_axial_drive` value: 0 = imposed ROP (hook speed v0, W0 the static weight at
+    /// t = 0), 1 = imposed WOB (W0 held on the bit, v0 unused). Appended in 1.3: a caller
+    /// built against 1.1 or 1.2 passes `struct_size = offsetof(dbtd_params, axial_drive)`
+    /// and gets the default 0.
+    pub axial_drive: u32,
+    /// Start perturbation of the bit speed added to omega0 at a steady start, rad/s.
+    /// Appended in 1.3 (default 0.05); a struct of an earlier layout reads as 0, the
+    /// unperturbed start that version had.
+    pub omega_kick: f64,
 }
 
 // SAFETY: repr(C), first field usize struct_size, only f64 and u32 fields.
@@ -186,6 +208,11 @@ impl dbtd_params {
             v0: p.v0,
             w0: p.w0,
             zeta_p: p.zeta_p,
+            axial_drive: match p.axial_drive {
+                AxialDrive::Rop => dbtd_axial_drive::Rop as u32,
+                AxialDrive::Wob => dbtd_axial_drive::Wob as u32,
+            },
+            omega_kick: p.omega_kick,
         }
     }
 
@@ -226,9 +253,11 @@ impl dbtd_params {
             v0: c.v0,
             w0: c.w0,
             zeta_p: c.zeta_p,
+            omega_kick: c.omega_kick,
             ..Params::default()
         };
         p.set("model", c.model as f64)?;
+        p.set("axial_drive", c.axial_drive as f64)?;
         p.set("lateral_cutting", c.lateral_cutting as f64)?;
         p.set("start", c.start as f64)?;
         Ok(p)
@@ -241,7 +270,12 @@ impl dbtd_params {
     pub(crate) unsafe fn read(ptr: *const dbtd_params, what: &str) -> Result<Params, Failure> {
         let defaults = dbtd_params::from_core(&Params::default());
         // SAFETY: forwarded from the caller.
-        unsafe { read_sized(ptr, what, defaults) }?.to_core()
+        let mut c = unsafe { read_sized(ptr, what, defaults) }?;
+        if c.struct_size <= std::mem::offset_of!(dbtd_params, axial_drive) {
+            // A program built before 1.3 keeps the start it had: no kick.
+            c.omega_kick = 0.0;
+        }
+        c.to_core()
     }
 
     /// Reads a caller's struct and validates it.
@@ -298,7 +332,9 @@ pub unsafe extern "C" fn dbtd_params_validate(params: *const dbtd_params) -> dbt
 /// Sets the parameter called `name` (as in the parameter table, e.g. `"k_t"`) to `value`.
 /// Integer and switch parameters take whole numbers (switches 0 or 1). Only the value's
 /// kind is checked here; `dbtd_params_validate` and `dbtd_model_create` check the rest.
-/// On error `*params` is unchanged.
+/// A parameter whose field lies beyond the caller's `struct_size` (a program built against
+/// an earlier version) is refused with `DBTD_STATUS_WRONG_STRUCT_SIZE` unless the value is
+/// the one such a struct reads as. On error `*params` is unchanged.
 ///
 /// # Safety
 /// `params` points to a readable and writable `dbtd_params` whose `struct_size` is set;
@@ -315,7 +351,24 @@ pub unsafe extern "C" fn dbtd_params_set(
         let mut p = unsafe { dbtd_params::read(params, "params") }?;
         p.set(name, value)?;
         // SAFETY: forwarded from the caller.
-        unsafe { write_params(params, "params", &p) }
+        unsafe { write_params(params, "params", &p) }?;
+        // A caller built before the field was appended has no room for it: the write left
+        // its struct as it was, and the value must not be dropped silently.
+        // SAFETY: forwarded from the caller.
+        let back = unsafe { dbtd_params::read(params, "params") }?;
+        if back.get(name)?.to_bits() != p.get(name)?.to_bits() {
+            // SAFETY: non-null (the reads above succeeded) and its first field, the size,
+            // is readable (the caller's promise); read unaligned as the boundary does.
+            let size = unsafe { params.cast::<usize>().read_unaligned() };
+            return Err(Failure::new(
+                dbtd_status::WrongStructSize,
+                format!(
+                    "params: a dbtd_params of struct_size {} has no field {name} (it was appended in a later version; build against this header to set it)",
+                    size
+                ),
+            ));
+        }
+        Ok(())
     })
 }
 
@@ -448,7 +501,9 @@ mod tests {
             let old = (info.get)(&base);
             let new = match info.kind {
                 ParamKind::Real => old * 1.5 + 1.0 + i as f64,
-                ParamKind::Integer if matches!(info.name, "model" | "start") => 1.0 - old,
+                ParamKind::Integer if matches!(info.name, "model" | "start" | "axial_drive") => {
+                    1.0 - old
+                }
                 ParamKind::Integer => old + 2.0 + i as f64,
                 ParamKind::Boolean => 1.0 - old,
             };
@@ -483,6 +538,8 @@ mod tests {
             model: ModelKind::Rgd,
             start: StartMode::Rest,
             lateral_cutting: false,
+            axial_drive: AxialDrive::Wob,
+            omega_kick: -0.25,
             ..Params::default()
         };
         assert_eq!(dbtd_params::from_core(&p).to_core().unwrap(), p);

@@ -15,22 +15,79 @@
 //! to the model's. Only then are the derived buffers (sized by those checked parameters)
 //! rebuilt.
 //!
-//! Versions: 3 is the current layout, in which a bit-rock interaction carries its record
-//! of lateral contacts (a whole model's layout is the same as in version 2, which had the
-//! record in the model). 1 was written by releases up to 1.1, whose layout is the same as
-//! version 2 once the parameters carry `zeta_p` (1.1). A state of an older version that
-//! does not decode as such (a version-1 state without `zeta_p`, as 1.0 wrote it; a
-//! version-2 bit-rock state) is refused as a version mismatch.
+//! Versions: 4 is the current layout, in which a bit-rock interaction carries its record
+//! of lateral contacts; a whole model's layout is the same as in version 3 (which had the
+//! record in the model, where the interaction's fields now end). Version 3 is version 4
+//! for whole models; a version-3 (or older) bit-rock state lacks the record, does not
+//! decode and is refused as a version mismatch. Version 2 (C API 1.2) is version 3 without
+//! the parameters `axial_drive` and `omega_kick`: those fields are marked with
+//! [`field_since`] and read as the behaviour of that version (imposed ROP, no start kick).
+//! Version 1 was written by releases up to 1.1, whose layout is the same as version 2 once
+//! the parameters carry `zeta_p` (1.1). A version-1 state without `zeta_p` (1.0) does not
+//! decode as such and is refused as a version mismatch.
 
 use super::budget::MEMORY_LIMIT;
-use serde::{Serialize, de::DeserializeOwned};
+use serde::{Deserialize, Deserializer, Serialize, de::DeserializeOwned};
+use std::cell::Cell;
 use std::fmt;
+
+thread_local! {
+    /// Format version of the snapshot being decoded on this thread (the current one
+    /// outside [`decode`]).
+    static DECODING: Cell<u32> = const { Cell::new(FORMAT_VERSION) };
+}
+
+/// Restores the decoding version when dropped (also on a panic).
+struct Decoding(u32);
+
+impl Decoding {
+    fn set(version: u32) -> Decoding {
+        Decoding(DECODING.with(|v| v.replace(version)))
+    }
+}
+
+impl Drop for Decoding {
+    fn drop(&mut self) {
+        DECODING.with(|v| v.set(self.0));
+    }
+}
+
+/// Deserializes a field the snapshot format gained in `version`: from an older snapshot
+/// nothing is read and the field is `old`, the value that version behaved as. Any other
+/// deserialization (a parameter file, the current format) reads the field as usual.
+pub(crate) fn field_since<'de, D: Deserializer<'de>, T: Deserialize<'de>>(
+    d: D,
+    version: u32,
+    old: T,
+) -> Result<T, D::Error> {
+    if DECODING.with(|v| v.get()) < version {
+        Ok(old)
+    } else {
+        T::deserialize(d)
+    }
+}
+
+/// Deserializes a field the snapshot format dropped in `version`: from an older snapshot it
+/// is read, from the current one nothing is read and the field is `now` (it is never
+/// written).
+pub(crate) fn field_until<'de, D: Deserializer<'de>, T: Deserialize<'de>>(
+    d: D,
+    version: u32,
+    now: T,
+) -> Result<T, D::Error> {
+    if DECODING.with(|v| v.get()) < version {
+        T::deserialize(d)
+    } else {
+        Ok(now)
+    }
+}
 
 /// First bytes of every snapshot.
 pub const MAGIC: &[u8; 8] = b"DBTDSNAP";
 /// Version of the snapshot format; bumped whenever the serialized state changes (2: the
-/// parameters carry `zeta_p`; 3: the bit-rock interaction carries its contact record).
-pub const FORMAT_VERSION: u32 = 3;
+/// parameters carry `zeta_p`; 3: they carry `axial_drive` and `omega_kick`; 4: the
+/// bit-rock interaction carries its contact record).
+pub const FORMAT_VERSION: u32 = 4;
 /// The oldest version still read (version 1 with `zeta_p`, as written by 1.1).
 pub const OLDEST_VERSION: u32 = 1;
 const HEADER: usize = 8 + 4 + 4 + 8;
@@ -150,6 +207,7 @@ pub fn decode<T: DeserializeOwned>(kind: SnapshotKind, bytes: &[u8]) -> Result<T
     if crc32fast::hash(&bytes[..end]) != u32_at(end) {
         return Err(SnapshotError::Checksum);
     }
+    let _version = Decoding::set(version);
     match decode_payload(&bytes[HEADER..end]) {
         Err(_) if version < FORMAT_VERSION => Err(SnapshotError::Version {
             found: version,
@@ -214,6 +272,7 @@ impl crate::model::Model {
     pub fn load_state(bytes: &[u8]) -> Result<Self, SnapshotError> {
         old_version_as_such(bytes, || {
             let mut m: Self = decode(SnapshotKind::Model, bytes)?;
+            m.adopt_legacy_record();
             m.params()
                 .validate()
                 .map_err(|e| SnapshotError::Invalid(e.to_string()))?;

@@ -14,10 +14,10 @@
 //! committed: a failed step leaves the model as it was.
 
 use super::bit_node;
-use super::bitrock::{BitRock, steady_drilling};
+use super::bitrock::{BitRock, steady_drilling, steady_rop};
 pub use super::bitrock::{CONTACT_THRESHOLD, lateral_contacts};
 use super::contact::{Contact, Kinematics, Loads};
-use super::params::{MAX_BLADES, ModelKind, ParamError, Params, StartMode};
+use super::params::{AxialDrive, MAX_BLADES, ModelKind, ParamError, Params, StartMode};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -218,7 +218,7 @@ pub struct Outputs {
     /// Torque the string applies at the top drive, N m.
     pub top_torque: f64,
     /// Axial force of the string's spring and damper on the bit, N (positive down; the
-    /// bit also carries W0).
+    /// bit also carries W0). Zero with the imposed WOB, where the string delivers W0.
     pub string_force: f64,
     /// Axial depth of cut per blade, m.
     pub d_a: [f64; MAX_BLADES],
@@ -244,12 +244,30 @@ pub struct Model {
     clock: Clock,
     /// The interaction, its history and its record of lateral contacts.
     bit: BitRock,
+    /// The contact record where snapshots before format 4 kept it (read from those and
+    /// moved into `bit`; never written).
+    #[serde(skip_serializing, deserialize_with = "events_until_v4")]
+    legacy_events: u64,
+    #[serde(skip_serializing, deserialize_with = "mask_until_v4")]
+    legacy_mask: u32,
     /// Interaction at the current state (derived from state and history).
     #[serde(skip)]
     contact: Contact,
+    /// Loads the last whole step applied (zero before the first step after creation or
+    /// a restore); for running statistics.
+    #[serde(skip)]
+    applied: Loads,
     /// The state at the current time when it lies between whole steps (derived).
     #[serde(skip)]
     view: Option<View>,
+}
+
+fn events_until_v4<'de, D: serde::Deserializer<'de>>(d: D) -> Result<u64, D::Error> {
+    super::persist::field_until(d, 4, 0)
+}
+
+fn mask_until_v4<'de, D: serde::Deserializer<'de>>(d: D) -> Result<u32, D::Error> {
+    super::persist::field_until(d, 4, 0)
 }
 
 /// The model between two whole internal steps: the partial step from the last whole step
@@ -284,10 +302,16 @@ impl Model {
         }
         if p.start == StartMode::Steady && p.omega0 > 0.0 {
             let (_, fz, tb) = steady_drilling(&p);
-            state.kin.z = (p.w0 - fz) / p.k_a;
+            // With the imposed WOB the spring and damper stay at their static stretch,
+            // counted as zero; with the imposed ROP the spring carries W0 - F_z.
+            state.kin.z = match p.axial_drive {
+                AxialDrive::Rop => (p.w0 - fz) / p.k_a,
+                AxialDrive::Wob => 0.0,
+            };
             state.kin.theta = -tb / p.k_t;
-            state.kin.vz = p.v0;
-            state.kin.omega = p.omega0;
+            state.kin.vz = steady_rop(&p);
+            // The start perturbation: the bit turns omega_kick faster than steady.
+            state.kin.omega = p.omega0 + p.omega_kick;
         }
         let bit = BitRock::new(p, state.kin.theta, state.kin.z);
         let mut m = Model {
@@ -296,12 +320,26 @@ impl Model {
             inputs: Inputs::constant(p.omega0, p.v0, p.w0),
             clock: Clock::default(),
             bit,
+            legacy_events: 0,
+            legacy_mask: 0,
             contact: Contact::default(),
+            applied: Loads::default(),
             view: None,
         };
         m.contact = m.bit.evaluate(&m.state.kin);
         m.bit.settle_contacts(&m.contact);
         Ok(m)
+    }
+
+    /// Moves the contact record of a snapshot before format 4 into the interaction.
+    pub(crate) fn adopt_legacy_record(&mut self) {
+        let (e, m) = (
+            std::mem::take(&mut self.legacy_events),
+            std::mem::take(&mut self.legacy_mask),
+        );
+        if e != 0 || m != 0 {
+            self.bit.adopt_record(e, m);
+        }
     }
 
     /// Recomputes derived data after deserialization.
@@ -419,13 +457,17 @@ impl Model {
     }
 
     /// Axial force (down) and torque the string in state `s` applies to the bit at `e`
-    /// seconds since the start, N and N m.
+    /// seconds since the start, N and N m. Axial force with the imposed ROP (Eq. 1):
+    /// `W0 - c_a (z_dot - v0) - k_a (z - z_hook)`; with the imposed WOB: `W0`.
     #[inline]
     fn drive(&self, e: f64, s: &BitState) -> (f64, f64) {
         let p = &self.params;
         let (omega0, v0, w0) = self.inputs.at(e);
         let k = &s.kin;
-        let f = w0 - p.c_a * (k.vz - v0) - p.k_a * (k.z - s.z_hook);
+        let f = match p.axial_drive {
+            AxialDrive::Rop => w0 - p.c_a * (k.vz - v0) - p.k_a * (k.z - s.z_hook),
+            AxialDrive::Wob => w0,
+        };
         let t = -p.c_t * (k.omega - omega0) - p.k_t * (k.theta - s.phi);
         (f, t)
     }
@@ -457,7 +499,7 @@ impl Model {
     /// One whole step from the last whole step (no lead).
     fn step_whole(&mut self) -> Result<(), ModelError> {
         let t0 = self.grid_elapsed();
-        let next = self.trial(self.params.dt)?;
+        let (next, loads) = self.trial(self.params.dt)?;
         let k0 = self.state.kin;
         // The interaction at the new state sees the history just committed.
         self.contact = self
@@ -468,6 +510,7 @@ impl Model {
                 error,
             })?;
         self.state = next;
+        self.applied = loads;
         self.clock.steps += 1;
         Ok(())
     }
@@ -475,7 +518,7 @@ impl Model {
     /// The partial step of length `h` (< dt) from the last whole step, with the
     /// interaction at its end against the committed history; nothing is changed.
     fn partial(&self, h: f64) -> Result<View, ModelError> {
-        let state = self.trial(h)?;
+        let (state, _) = self.trial(h)?;
         let contact = self.bit.evaluate(&state.kin);
         Ok(View {
             state,
@@ -486,8 +529,8 @@ impl Model {
     }
 
     /// The state after a step of length `h` (at most dt) from the last whole step,
-    /// checked; nothing is changed.
-    fn trial(&self, h: f64) -> Result<BitState, ModelError> {
+    /// checked, and the loads the step applied; nothing is changed.
+    fn trial(&self, h: f64) -> Result<(BitState, Loads), ModelError> {
         let p = self.params;
         let e0 = self.grid_elapsed();
         let time = self.clock.start + e0;
@@ -515,7 +558,11 @@ impl Model {
         let (om_a, v_a, _) = self.inputs.at(e0);
         let (om_b, v_b, _) = self.inputs.at(e0 + h);
         let phi = self.state.phi + 0.5 * h * (om_a + om_b);
-        let z_hook = self.state.z_hook + 0.5 * h * (v_a + v_b);
+        // Imposed WOB: the hook is released at the bit's speed, the stretch stays as it was.
+        let z_hook = match p.axial_drive {
+            AxialDrive::Rop => self.state.z_hook + 0.5 * h * (v_a + v_b),
+            AxialDrive::Wob => self.state.z_hook + (k1.z - k0.z),
+        };
 
         let checks = [
             ("x", k1.x),
@@ -545,11 +592,14 @@ impl Model {
         self.bit
             .check_motion(&k0, &k1)
             .map_err(|error| ModelError::Commit { time, error })?;
-        Ok(BitState {
-            kin: k1,
-            phi,
-            z_hook,
-        })
+        Ok((
+            BitState {
+                kin: k1,
+                phi,
+                z_hook,
+            },
+            loads,
+        ))
     }
 
     /// Steps until `t_end` (s): see [`Model::advance_to_elapsed`].
@@ -632,7 +682,10 @@ impl Model {
             wob: loads.fz,
             tob: loads.tb,
             top_torque: p.k_t * (s.phi - k.theta) + p.c_t * (omega0 - k.omega),
-            string_force: p.k_a * (s.z_hook - k.z) + p.c_a * (v0 - k.vz),
+            string_force: match p.axial_drive {
+                AxialDrive::Rop => p.k_a * (s.z_hook - k.z) + p.c_a * (v0 - k.vz),
+                AxialDrive::Wob => 0.0,
+            },
             d_a: contact.d_a,
             d_l: contact.d_l,
             stuck: k.omega == 0.0,
@@ -640,6 +693,17 @@ impl Model {
             contact_events,
             blades_in_contact: in_contact.count_ones(),
         }
+    }
+
+    /// Loads the last internal step applied to the bit (those of the state it started
+    /// from); zero before the first step of a new or restored model.
+    pub fn applied_loads(&self) -> &Loads {
+        &self.applied
+    }
+
+    /// Lateral contact events so far (as [`Outputs::contact_events`]).
+    pub fn contact_events(&self) -> u64 {
+        self.bit.contact_events()
     }
 
     /// The interaction at the current state.
