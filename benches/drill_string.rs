@@ -2,10 +2,18 @@
 //! real-time factor against the core's single element.
 //!
 //! `cargo bench --bench drill_string`
+//!
+//! Targets (printed beside the figures): the string costs at most
+//! [`ELEMENT_TARGET_NS`] per element and sub-step from 10 elements on (so that up to about
+//! 100 elements it costs less than the bit-rock interaction's few microseconds a step), and
+//! the coupled 20-element string runs at least half as fast as the core's single element.
 
 use dbtd::model::drill_string::{BitLoads, DrillString, Section, StringConfig};
 use dbtd::model::{BitRock, Model, Params, RPM};
 use std::time::Instant;
+
+/// Most nanoseconds per element and sub-step.
+const ELEMENT_TARGET_NS: f64 = 30.0;
 
 fn realistic(n: u32, p: &Params) -> StringConfig {
     StringConfig::from_sections(
@@ -22,7 +30,7 @@ fn main() {
     };
     println!("string alone, bit loads held (4000 m pipe + 200 m collars, dt = 0.2 ms):");
     println!(
-        "{:>6} {:>9} {:>14} {:>16}",
+        "{:>6} {:>9} {:>14} {:>16}  (target <= {ELEMENT_TARGET_NS} ns from n = 10)",
         "n", "substeps", "ns/step", "ns/element-step"
     );
     let loads = BitLoads {
@@ -38,11 +46,13 @@ fn main() {
             s.step(&loads).expect("step");
         }
         let ns = t0.elapsed().as_nanos() as f64 / steps as f64;
-        println!(
-            "{n:6} {:9} {ns:14.0} {:16.2}",
-            s.substeps(),
-            ns / (n as f64 * s.substeps() as f64)
-        );
+        let per = ns / (n as f64 * s.substeps() as f64);
+        let verdict = match (n >= 10, per <= ELEMENT_TARGET_NS) {
+            (false, _) => "",
+            (true, true) => "  meets target",
+            (true, false) => "  MISSES target",
+        };
+        println!("{n:6} {:9} {ns:14.0} {per:16.2}{verdict}", s.substeps());
     }
     println!("\ncoupled with the bit-rock law in Rust (10 s at 40 r/min), real-time factor:");
     let secs = 10.0;
@@ -72,6 +82,15 @@ fn main() {
             contact = bit.evaluate(&k1);
         }
         let rtf = secs / t0.elapsed().as_secs_f64();
-        println!("  string n = {n:3} + BitRock:      {rtf:8.0}x");
+        let target = if n == 20 {
+            format!(
+                "  (target >= {:.0}x, half the core's: {})",
+                0.5 * core,
+                if rtf >= 0.5 * core { "met" } else { "MISSED" }
+            )
+        } else {
+            String::new()
+        };
+        println!("  string n = {n:3} + BitRock:      {rtf:8.0}x{target}");
     }
 }

@@ -512,3 +512,24 @@ fn the_axial_motion_is_held_within_its_range_and_released_beyond_it() {
     s.advance_to(0.02, &loads(4e4)).unwrap();
     assert!(s.bit().vz > 0.0, "W0 beyond 40 kN drives the bit down");
 }
+
+/// A bit bounce that grows without bound (as libcosim's one-step-late loads made it at
+/// 1 ms and 20 r/min, to 1e11 m) stops the string with an error instead of running on
+/// with a finite but meaningless state; the state is kept.
+#[test]
+fn an_axial_runaway_is_an_error_not_a_number() {
+    let mut s = at_rest(0.0);
+    // A rock that pushes the bit up with 1 MN: the bit leaves the hook by metres.
+    let lift = BitLoads {
+        fz: 1e6,
+        ..BitLoads::default()
+    };
+    let e = s.advance_to(10.0, &lift).unwrap_err();
+    let DrillStringError::AxialRunaway { time, stretch } = e else {
+        panic!("{e}")
+    };
+    assert!(stretch < -1.0 && time < 10.0, "{e}");
+    assert!(e.to_string().contains("grows without bound"), "{e}");
+    assert!((s.bit().z - s.state().z_hook).abs() <= 1.0 + 1e-12);
+    assert!((s.time() - time).abs() < 1e-9);
+}

@@ -7,8 +7,7 @@ first seconds, against the communication step h and the profile's angular resolu
 
 For each angular resolution (`angular_nodes` of both DBTD.fmu and BitRock.fmu) and step,
 prints the largest |omega - omega_DBTD| / omega0 over the run (lateral cutting off, as in
-docs/fmu.md's measurement), and the same distance for DBTD.fmu against itself with x0
-changed by 1e-9 of itself (W0 sets the initial stretch: how far a tiny perturbation grows in the same time).
+docs/fmu.md's measurement) and over each quarter of it (how the distance grows in time).
 """
 
 import argparse
@@ -28,22 +27,22 @@ def main():
     ap.add_argument("--nodes", default="7200,28800")
     a = ap.parse_args()
     steps = [float(s) for s in a.steps.split(",")]
-    print(f"{'nodes':>6s} {'h ms':>5s} {'nodes/step':>10s} {'max |d omega| / omega0':>22s}")
+    print(f"{'nodes':>6s} {'h ms':>5s} {'nodes/step':>10s} {'max |d omega| / omega0':>22s}"
+          "   by quarter of the run")
     for nodes in [int(n) for n in a.nodes.split(",")]:
         common = {"angular_nodes": nodes, "lateral_cutting": 0}
         ref, _ = engines.run_dbtd(a.duration, 2e-4, common)
-        kick, _ = engines.run_dbtd(a.duration, 2e-4, {**common, "w0": 5e4 * (1 + 1e-9)})
-        d = np.max(np.abs(kick[:, 3] - ref[:, 3])) / OMEGA0
-        print(f"{nodes:6d} {'W0+1e-9':>5s} {'':>10s} {d:22.3e}")
         for h in steps:
             s, _ = engines.run_gauss_seidel({"n_elements": 1, "build": 0}, a.duration, h,
                                             common)
             every = int(round(h / 2e-4))
             r = ref[every - 1::every]
             m = min(len(r), len(s))
-            d = np.max(np.abs(s[:m, 3] - r[:m, 3])) / OMEGA0
+            dist = np.abs(s[:m, 3] - r[:m, 3]) / OMEGA0
+            quarters = " ".join(f"{q.max():9.2e}" for q in np.array_split(dist, 4))
             crossings = OMEGA0 * h / (2 * math.pi / nodes)
-            print(f"{nodes:6d} {h * 1e3:5.1f} {crossings:10.2f} {d:22.3e}", flush=True)
+            print(f"{nodes:6d} {h * 1e3:5.1f} {crossings:10.2f} {dist.max():22.3e}   {quarters}",
+                  flush=True)
 
 
 if __name__ == "__main__":

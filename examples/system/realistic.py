@@ -70,7 +70,8 @@ def main():
         params = {"n_elements": n, "build": 1, "omega0": a.rpm * RPM}
         s, wall = engines.run_gauss_seidel(params, a.duration, a.step, {"omega0": a.rpm * RPM})
         period, count = stick_period(s, 0.3 * a.duration, a.rpm * RPM)
-        runs.append((f"{n} element{'s' if n > 1 else ''}", s))
+        runs.append((f"{n} element{'s' if n > 1 else ''} from the sections: stick-slip period "
+                     f"{'%.1f s' % period if period else 'not measured (too few stick phases)'}", s))
         print(f"n = {n:4d}: stick fraction {np.mean(s[:, 4]):.3f}, stick-slip period "
               f"{'%.2f s' % period if period else 'none'} ({count} stick onsets), "
               f"bit speed {s[:, 3].min() / RPM:.1f} to {s[:, 3].max() / RPM:.1f} rpm, "
@@ -79,7 +80,8 @@ def main():
     s, wall = engines.run_gauss_seidel({"n_elements": 1, "build": 0, "omega0": a.rpm * RPM},
                                        a.duration, a.step, {"omega0": a.rpm * RPM})
     period, count = stick_period(s, 0.3 * a.duration, a.rpm * RPM)
-    runs.append(("Appendix B single element", s))
+    runs.append((f"Appendix B single element (the paper's lumped string): stick-slip period "
+                 f"{'%.1f s' % period if period else 'not measured'}", s))
     print(f"Appendix B single element: stick fraction {np.mean(s[:, 4]):.3f}, period "
           f"{'%.2f s' % period if period else 'none'} ({count} onsets), bit speed "
           f"{s[:, 3].min() / RPM:.1f} to {s[:, 3].max() / RPM:.1f} rpm")
@@ -98,8 +100,9 @@ def main():
         ax.set_ylabel("bit rpm")
         ax.set_title(label, fontsize=9, loc="left")
     axes[-1].set_xlabel("time (s)")
-    fig.suptitle(f"DrillString.fmu + BitRock.fmu (Gauss-Seidel), {a.rpm:g} r/min: 4000 m 5 in pipe + 200 m collars "
-                 f"(torsional travel time {travel:.2f} s)", fontsize=10)
+    fig.suptitle(f"DrillString.fmu + BitRock.fmu (Gauss-Seidel), {a.rpm:g} r/min: 4000 m 5 in pipe + 200 m collars\n"
+                 f"torsional wave travel time {travel:.2f} s, 4 L / c = {4 * travel:.1f} s, "
+                 f"lumped period {lumped:.1f} s", fontsize=10)
     fig.tight_layout()
     a.figure.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(a.figure, dpi=90)

@@ -571,6 +571,9 @@ pub enum DrillStringError {
     BadInput { name: &'static str, value: f64 },
     /// A target time is not finite or lies in the past.
     BadTime { value: f64, now: f64 },
+    /// The bit moved more than a metre beyond the static stretch from the hook: a bit
+    /// bounce that grows without bound; the string was kept at `time`.
+    AxialRunaway { time: f64, stretch: f64 },
     /// A call would take more internal steps than one call may.
     TooManySteps { duration: f64, dt: f64 },
     /// The step produced a non-finite state; the string was kept at `time`.
@@ -603,6 +606,12 @@ impl fmt::Display for DrillStringError {
             DrillStringError::BadTime { value, now } => write!(
                 f,
                 "target time {value} s must be finite and not before the string's time {now} s"
+            ),
+            DrillStringError::AxialRunaway { time, stretch } => write!(
+                f,
+                "at t = {time} s the bit is {stretch:.3} m from the hook, more than a metre beyond the \
+                 static stretch: the bit bounce grows without bound (an unstable coupling? take smaller \
+                 communication steps); the state was kept"
             ),
             DrillStringError::TooManySteps { duration, dt } => write!(
                 f,
@@ -1089,6 +1098,18 @@ impl DrillString {
             std::mem::swap(&mut self.state, &mut self.backup);
             self.flows = flows;
             return Err(DrillStringError::NonFinite { time: t0, variable });
+        }
+        // The core's axial runaway rule (a bit bounce that grows without bound, as an
+        // unstable coupling makes it): the bit more than a metre beyond the static stretch
+        // under W0 from the hook.
+        let stretch = self.state.z[self.state.z.len() - 1] - self.state.z_hook;
+        if stretch.abs() > 1.0 {
+            let w0 = self.inputs.at(t0 + h).2;
+            if stretch.abs() > 1.0 + w0.abs() / self.elements.axial_stiffness() {
+                std::mem::swap(&mut self.state, &mut self.backup);
+                self.flows = flows;
+                return Err(DrillStringError::AxialRunaway { time: t0, stretch });
+            }
         }
         *held = latch;
         Ok(())
