@@ -58,7 +58,7 @@
  * Minor version of the C API: bumped when functions, status codes or struct fields are
  * appended.
  */
-#define DBTD_VERSION_MINOR 2
+#define DBTD_VERSION_MINOR 3
 
 /**
  * Patch version of the C API: bumped for fixes that change no declaration.
@@ -69,7 +69,7 @@
  * The version as one number, `major * 1000000 + minor * 1000 + patch`, as returned by
  * `dbtd_version()`.
  */
-#define DBTD_VERSION 1002000
+#define DBTD_VERSION 1003000
 
 /**
  * Largest top-drive speed `dbtd_model_set_inputs` accepts, rad/s (the bound of the
@@ -252,6 +252,22 @@ typedef enum dbtd_start_mode {
 } dbtd_start_mode;
 
 /**
+ * What the hook imposes on the axial motion (`dbtd_params.axial_drive`).
+ */
+typedef enum dbtd_axial_drive {
+    /**
+     * The hook moves at the speed v0 (the paper's Eq. 1); W0 is the static weight the
+     * string carries at t = 0 and the weight on bit follows from the rock.
+     */
+    DBTD_AXIAL_DRIVE_ROP = 0,
+    /**
+     * The hook load is held so that the bit carries W0; the rate of penetration follows
+     * from the rock and v0 is not used.
+     */
+    DBTD_AXIAL_DRIVE_WOB = 1,
+} dbtd_axial_drive;
+
+/**
  * The kind of value a parameter holds (`dbtd_param_info.kind`).
  */
 typedef enum dbtd_param_kind {
@@ -274,7 +290,7 @@ typedef enum dbtd_param_kind {
  */
 typedef enum dbtd_whirl_direction {
     /**
-     * Less than one net turn about the hole axis.
+     * Less than one turn of winding, either sense, about the hole axis.
      */
     DBTD_WHIRL_DIRECTION_NONE = 0,
     /**
@@ -285,6 +301,11 @@ typedef enum dbtd_whirl_direction {
      * The centre winds against the rotation.
      */
     DBTD_WHIRL_DIRECTION_BACKWARD = 2,
+    /**
+     * The centre winds both ways, neither sense carrying three quarters of the winding.
+     * Appended in 1.3.
+     */
+    DBTD_WHIRL_DIRECTION_MIXED = 3,
 } dbtd_whirl_direction;
 
 /**
@@ -456,6 +477,19 @@ typedef struct dbtd_params {
      * default 1.
      */
     double zeta_p;
+    /**
+     * A `dbtd_axial_drive` value: 0 = imposed ROP (hook speed v0, W0 the static weight at
+     * t = 0), 1 = imposed WOB (W0 held on the bit, v0 unused). Appended in 1.3: a caller
+     * built against 1.1 or 1.2 passes `struct_size = offsetof(dbtd_params, axial_drive)`
+     * and gets the default 0.
+     */
+    uint32_t axial_drive;
+    /**
+     * Start perturbation of the bit speed added to omega0 at a steady start, rad/s.
+     * Appended in 1.3 (default 0.05); a struct of an earlier layout reads as 0, the
+     * unperturbed start that version had.
+     */
+    double omega_kick;
 } dbtd_params;
 
 /**
@@ -721,7 +755,7 @@ uint32_t dbtd_version(void);
 
 /**
  * The C API version and the library's package version as static text, e.g.
- * `"1.2.0 (dbtd 0.1.0)"`. The pointer is valid for the life of the process.
+ * `"1.3.0 (dbtd 0.1.0)"`. The pointer is valid for the life of the process.
  *
  * # Safety
  * Always safe to call; do not free the result.
@@ -1129,7 +1163,9 @@ enum dbtd_status dbtd_params_validate(const struct dbtd_params *params);
  * Sets the parameter called `name` (as in the parameter table, e.g. `"k_t"`) to `value`.
  * Integer and switch parameters take whole numbers (switches 0 or 1). Only the value's
  * kind is checked here; `dbtd_params_validate` and `dbtd_model_create` check the rest.
- * On error `*params` is unchanged.
+ * A parameter whose field lies beyond the caller's `struct_size` (a program built against
+ * an earlier version) is refused with `DBTD_STATUS_WRONG_STRUCT_SIZE` unless the value is
+ * the one such a struct reads as. On error `*params` is unchanged.
  *
  * # Safety
  * `params` points to a readable and writable `dbtd_params` whose `struct_size` is set;

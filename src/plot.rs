@@ -252,6 +252,7 @@ pub fn whirl_words(w: Whirl) -> &'static str {
         Whirl::Forward => "forward",
         Whirl::Backward => "backward",
         Whirl::None => "none",
+        Whirl::Mixed => "mixed",
     }
 }
 
@@ -1207,4 +1208,29 @@ pub fn plot_sweep(t: &Table, fig: &SweepFigure, path: &Path) -> Result<(), Strin
             |r| indices_figure(r, t, fig),
         )
     }
+}
+
+/// A single line chart of named (x, y) curves, .png or .svg (used by
+/// `examples/drill_off.rs` for the drill-off figure).
+pub fn plot_curves(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    curves: &[(&str, &[f64], &[f64])],
+) -> Result<(), String> {
+    let series: Vec<Line> = curves
+        .iter()
+        .enumerate()
+        .map(|(i, (name, x, y))| Line {
+            markers: true,
+            ..Line::new(name, x, y, COLORS[i % COLORS.len()])
+        })
+        .collect();
+    with_backend(
+        path,
+        (900, 560),
+        |r| lines(&r, title, x_label, y_label, &series, None),
+        |r| lines(&r, title, x_label, y_label, &series, None),
+    )
 }

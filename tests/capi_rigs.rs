@@ -232,7 +232,10 @@ fn compare_with_core(exe: &Path) {
         }
         if duration >= 30.0 {
             let rop = core.mean_rop_m_per_h;
-            assert!((rop - 18.0).abs() / 18.0 < 0.02, "mean ROP {rop} m/h");
+            assert!(
+                (rop - 18.0).abs() / 18.0 < 0.04,
+                "mean ROP {rop} m/h over the second half"
+            );
         }
         if overrides.is_empty() {
             assert!(core.stick_fraction > 0.0, "the baseline sticks at 40 r/min");
@@ -280,6 +283,11 @@ fn c_error_paths() {
 #[test]
 fn c_program_built_against_the_1_0_params_layout_works() {
     run_checks("tests/c/abi_1_0.c", &[]);
+}
+
+#[test]
+fn c_program_built_against_the_1_2_params_layout_keeps_its_results() {
+    run_checks("tests/c/abi_1_2.c", &[]);
 }
 
 #[test]

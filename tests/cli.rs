@@ -583,7 +583,7 @@ fn simulate_plot_and_dbtd_plot_draw_the_same_figure() {
         std::fs::read_to_string(p("b.svg")).unwrap(),
     );
     assert!(a == b, "the two figures differ");
-    assert!(a.contains("DBTD model, 120 r/min") && a.contains("summary window 2-8 s"));
+    assert!(a.contains("DBTD model, 120 r/min") && a.contains("summary window 4-8 s"));
     assert!(a.contains("top drive") && a.contains("whirl"));
     // RGD has no lateral motion: no lateral panels.
     let (ok, _, err) = dbtd(&[

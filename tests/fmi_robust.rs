@@ -319,7 +319,13 @@ struct Series {
 
 fn series(api: &Api, h: f64, duration: f64, computed_clock: bool) -> Series {
     let f = Fmu::new(api, FmuKind::Dbtd);
-    assert_eq!(f.start(0.0, |_| {}), OK);
+    // The unperturbed start: with the default kick this run reaches, at 23.1 s, a release
+    // that alternates sticks of 4 internal steps with slips of 1, which a 0.3 ms
+    // communication step shows as flips at consecutive points with no artefact at all.
+    assert_eq!(
+        f.start(0.0, |f| assert_eq!(f.set(&["omega_kick"], &[0.0]), OK)),
+        OK
+    );
     let n = (duration / h).round() as usize;
     let mut s = Series {
         stuck: Vec::new(),

@@ -35,6 +35,7 @@ from fmpy.fmi2 import FMU2Slave
 PAPER_STRING = {
     "m": 4.2e4, "j": 184.0, "k_a": 6.2e5, "k_b": 2.6e5, "k_t": 690.0,
     "c_a": 4.9e3, "c_b": 3.2e3, "c_t": 8.74, "x0": 1.0e-4, "y0": 0.0, "w0": 50e3,
+    "omega_kick": 0.05,  # start perturbation of the bit's speed, rad/s
 }
 
 KIN = ["x", "y", "z", "theta", "vx", "vy", "vz", "omega"]
@@ -138,6 +139,7 @@ def _run(br, s, h, duration, N, bitrock_params, sample_every, events):
         th[i] = th_up - tb0 / kt
         z_up, th_up = z[i], th[i]
     vz, om = np.full(N, v0), np.full(N, om0)
+    om[-1] = om0 + s.get("omega_kick", 0.0)
     x, y, vx, vy = s["x0"], s["y0"], 0.0, 0.0
     phi = zh = 0.0
     w_e = w0 / N

@@ -171,14 +171,17 @@ pub enum Build {
     Sections(Vec<Section>),
 }
 
-/// How the hook is driven. Only the imposed hook speed exists today; a hook-load drive
-/// (imposed WOB, the `axial_drive` parameter of the core) adds a variant here and a branch
-/// in [`DrillString::hook_speed`].
+/// How the hook is driven (the core's `axial_drive`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum AxialDrive {
     /// The hook moves at the hook speed v0 (imposed ROP); W0 acts at the bit.
     #[default]
     HookSpeed,
+    /// The hook load is held (imposed WOB): the hook follows the top node, so the top
+    /// spring keeps its stretch and its damper carries nothing, and the bit carries W0 in
+    /// steady drilling. The hook-speed input is not used; `Start::v0` is the nodes' speed
+    /// of a steady start.
+    HookLoad,
 }
 
 /// The initial state.
@@ -201,6 +204,15 @@ pub struct Start {
     pub x0: f64,
     /// Initial lateral offset of the bit, m.
     pub y0: f64,
+    /// Start perturbation of the bit node's speed at a steady start, rad/s (the core's
+    /// `omega_kick`; states of snapshot format 2 read it as 0, the start they had).
+    #[serde(deserialize_with = "kick_since_v3")]
+    pub omega_kick: f64,
+}
+
+/// `omega_kick` came with snapshot format 3.
+fn kick_since_v3<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    persist::field_since(d, 3, 0.0)
 }
 
 /// Everything that defines a string.
@@ -252,7 +264,10 @@ impl StringConfig {
             c_lateral: p.c_b,
             lateral_mass: p.m,
             dt: p.dt,
-            axial_drive: AxialDrive::HookSpeed,
+            axial_drive: match p.axial_drive {
+                super::AxialDrive::Rop => AxialDrive::HookSpeed,
+                super::AxialDrive::Wob => AxialDrive::HookLoad,
+            },
             start: Start {
                 mode: if steady {
                     StartMode::Steady
@@ -260,7 +275,7 @@ impl StringConfig {
                     StartMode::Rest
                 },
                 omega0: p.omega0,
-                v0: p.v0,
+                v0: super::bitrock::steady_rop(p),
                 w0: p.w0,
                 fz0,
                 tb0,
@@ -274,6 +289,7 @@ impl StringConfig {
                 } else {
                     p.y0
                 },
+                omega_kick: p.omega_kick,
             },
         }
     }
@@ -376,8 +392,17 @@ impl StringConfig {
             ("tb0", s.tb0),
             ("x0", s.x0),
             ("y0", s.y0),
+            ("omega_kick", s.omega_kick),
         ] {
             finite(name, v)?;
+        }
+        let kick = super::params::MAX_OMEGA_KICK;
+        if s.omega_kick.abs() > kick {
+            return bad(
+                "omega_kick".into(),
+                s.omega_kick,
+                "must lie within -1..1 rad/s",
+            );
         }
         Ok(())
     }
@@ -829,6 +854,8 @@ impl DrillString {
             }
             state.vz.fill(s.v0);
             state.omega.fill(s.omega0);
+            // The start perturbation, at the bit as in the core.
+            state.omega[n - 1] = s.omega0 + s.omega_kick;
         }
         Ok(DrillString {
             inputs: Inputs::constant(s.omega0, s.v0, s.w0),
@@ -941,11 +968,13 @@ impl DrillString {
         }
     }
 
-    /// Hook speed at time t under the axial drive, m/s.
+    /// Hook speed at time t under the axial drive, m/s (with the held hook load, the top
+    /// node's speed).
     #[inline]
     fn hook_speed(&self, t: f64) -> f64 {
         match self.config.axial_drive {
             AxialDrive::HookSpeed => self.inputs.at(t).1,
+            AxialDrive::HookLoad => self.state.vz[0],
         }
     }
 
@@ -1184,7 +1213,9 @@ fn substep(
     let (om_b, v_b, _) = inputs.at(t + h);
     let (v_a, v_b) = match c.axial_drive {
         AxialDrive::HookSpeed => (v_a, v_b),
+        AxialDrive::HookLoad => (s.vz[0], s.vz[0]),
     };
+    let z_top = s.z[0];
     let mut dissipated = 0.0;
     // Net force and torque on each node from the state at the start of the sub-step, from
     // the bit up, so that each spring is evaluated once: spring i pushes node i down (turns
@@ -1265,7 +1296,18 @@ fn substep(
         s.theta[i] += h * s.omega[i];
     }
     s.phi += 0.5 * h * (om_a + om_b);
-    s.z_hook += 0.5 * h * (v_a + v_b);
+    let (v_a, v_b) = match c.axial_drive {
+        AxialDrive::HookSpeed => {
+            s.z_hook += 0.5 * h * (v_a + v_b);
+            (v_a, v_b)
+        }
+        AxialDrive::HookLoad => {
+            // The hook follows the top node: the top spring keeps its stretch.
+            s.z_hook += s.z[0] - z_top;
+            let v = (s.z[0] - z_top) / h;
+            (v, v)
+        }
+    };
     // Energy over the sub-step, with the mean speeds of the top end and of the bit.
     flows.top += h * (top.0 * 0.5 * (v_a + v_b) + top.1 * 0.5 * (om_a + om_b));
     let (vz_mid, om_mid) = (0.5 * (old_vz + s.vz[b]), 0.5 * (old_om + s.omega[b]));

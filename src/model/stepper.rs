@@ -14,9 +14,9 @@
 //! committed: a failed step leaves the model as it was.
 
 use super::bit_node;
-use super::bitrock::{BitRock, steady_drilling};
+use super::bitrock::{BitRock, steady_drilling, steady_rop};
 use super::contact::{Contact, Kinematics, Loads};
-use super::params::{MAX_BLADES, ModelKind, ParamError, Params, StartMode};
+use super::params::{AxialDrive, MAX_BLADES, ModelKind, ParamError, Params, StartMode};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -217,7 +217,7 @@ pub struct Outputs {
     /// Torque the string applies at the top drive, N m.
     pub top_torque: f64,
     /// Axial force of the string's spring and damper on the bit, N (positive down; the
-    /// bit also carries W0).
+    /// bit also carries W0). Zero with the imposed WOB, where the string delivers W0.
     pub string_force: f64,
     /// Axial depth of cut per blade, m.
     pub d_a: [f64; MAX_BLADES],
@@ -267,6 +267,10 @@ pub struct Model {
     /// Interaction at the current state (derived from state and history).
     #[serde(skip)]
     contact: Contact,
+    /// Loads the last whole step applied (zero before the first step after creation or
+    /// a restore); for running statistics.
+    #[serde(skip)]
+    applied: Loads,
     /// The state at the current time when it lies between whole steps (derived).
     #[serde(skip)]
     view: Option<View>,
@@ -304,10 +308,16 @@ impl Model {
         }
         if p.start == StartMode::Steady && p.omega0 > 0.0 {
             let (_, fz, tb) = steady_drilling(&p);
-            state.kin.z = (p.w0 - fz) / p.k_a;
+            // With the imposed WOB the spring and damper stay at their static stretch,
+            // counted as zero; with the imposed ROP the spring carries W0 - F_z.
+            state.kin.z = match p.axial_drive {
+                AxialDrive::Rop => (p.w0 - fz) / p.k_a,
+                AxialDrive::Wob => 0.0,
+            };
             state.kin.theta = -tb / p.k_t;
-            state.kin.vz = p.v0;
-            state.kin.omega = p.omega0;
+            state.kin.vz = steady_rop(&p);
+            // The start perturbation: the bit turns omega_kick faster than steady.
+            state.kin.omega = p.omega0 + p.omega_kick;
         }
         let bit = BitRock::new(p, state.kin.theta, state.kin.z);
         let mut m = Model {
@@ -319,6 +329,7 @@ impl Model {
             contact_events: 0,
             in_contact: 0,
             contact: Contact::default(),
+            applied: Loads::default(),
             view: None,
         };
         m.contact = m.bit.evaluate(&m.state.kin);
@@ -441,13 +452,17 @@ impl Model {
     }
 
     /// Axial force (down) and torque the string in state `s` applies to the bit at `e`
-    /// seconds since the start, N and N m.
+    /// seconds since the start, N and N m. Axial force with the imposed ROP (Eq. 1):
+    /// `W0 - c_a (z_dot - v0) - k_a (z - z_hook)`; with the imposed WOB: `W0`.
     #[inline]
     fn drive(&self, e: f64, s: &BitState) -> (f64, f64) {
         let p = &self.params;
         let (omega0, v0, w0) = self.inputs.at(e);
         let k = &s.kin;
-        let f = w0 - p.c_a * (k.vz - v0) - p.k_a * (k.z - s.z_hook);
+        let f = match p.axial_drive {
+            AxialDrive::Rop => w0 - p.c_a * (k.vz - v0) - p.k_a * (k.z - s.z_hook),
+            AxialDrive::Wob => w0,
+        };
         let t = -p.c_t * (k.omega - omega0) - p.k_t * (k.theta - s.phi);
         (f, t)
     }
@@ -479,7 +494,7 @@ impl Model {
     /// One whole step from the last whole step (no lead).
     fn step_whole(&mut self) -> Result<(), ModelError> {
         let t0 = self.grid_elapsed();
-        let next = self.trial(self.params.dt)?;
+        let (next, loads) = self.trial(self.params.dt)?;
         let k0 = self.state.kin;
         self.bit
             .commit(&k0, &next.kin, &self.contact)
@@ -491,6 +506,7 @@ impl Model {
         let contact = self.bit.evaluate(&next.kin);
         self.state = next;
         self.contact = contact;
+        self.applied = loads;
         let mask = lateral_contacts(&self.contact, self.in_contact);
         self.contact_events += (mask & !self.in_contact).count_ones() as u64;
         self.in_contact = mask;
@@ -501,7 +517,7 @@ impl Model {
     /// The partial step of length `h` (< dt) from the last whole step, with the
     /// interaction at its end against the committed history; nothing is changed.
     fn partial(&self, h: f64) -> Result<View, ModelError> {
-        let state = self.trial(h)?;
+        let (state, _) = self.trial(h)?;
         let contact = self.bit.evaluate(&state.kin);
         let in_contact = lateral_contacts(&contact, self.in_contact);
         Ok(View {
@@ -514,8 +530,8 @@ impl Model {
     }
 
     /// The state after a step of length `h` (at most dt) from the last whole step,
-    /// checked; nothing is changed.
-    fn trial(&self, h: f64) -> Result<BitState, ModelError> {
+    /// checked, and the loads the step applied; nothing is changed.
+    fn trial(&self, h: f64) -> Result<(BitState, Loads), ModelError> {
         let p = self.params;
         let e0 = self.grid_elapsed();
         let time = self.clock.start + e0;
@@ -543,7 +559,11 @@ impl Model {
         let (om_a, v_a, _) = self.inputs.at(e0);
         let (om_b, v_b, _) = self.inputs.at(e0 + h);
         let phi = self.state.phi + 0.5 * h * (om_a + om_b);
-        let z_hook = self.state.z_hook + 0.5 * h * (v_a + v_b);
+        // Imposed WOB: the hook is released at the bit's speed, the stretch stays as it was.
+        let z_hook = match p.axial_drive {
+            AxialDrive::Rop => self.state.z_hook + 0.5 * h * (v_a + v_b),
+            AxialDrive::Wob => self.state.z_hook + (k1.z - k0.z),
+        };
 
         let checks = [
             ("x", k1.x),
@@ -573,11 +593,14 @@ impl Model {
         self.bit
             .check_motion(&k0, &k1)
             .map_err(|error| ModelError::Commit { time, error })?;
-        Ok(BitState {
-            kin: k1,
-            phi,
-            z_hook,
-        })
+        Ok((
+            BitState {
+                kin: k1,
+                phi,
+                z_hook,
+            },
+            loads,
+        ))
     }
 
     /// Steps until `t_end` (s): see [`Model::advance_to_elapsed`].
@@ -659,7 +682,10 @@ impl Model {
             wob: loads.fz,
             tob: loads.tb,
             top_torque: p.k_t * (s.phi - k.theta) + p.c_t * (omega0 - k.omega),
-            string_force: p.k_a * (s.z_hook - k.z) + p.c_a * (v0 - k.vz),
+            string_force: match p.axial_drive {
+                AxialDrive::Rop => p.k_a * (s.z_hook - k.z) + p.c_a * (v0 - k.vz),
+                AxialDrive::Wob => 0.0,
+            },
             d_a: contact.d_a,
             d_l: contact.d_l,
             stuck: k.omega == 0.0,
@@ -667,6 +693,17 @@ impl Model {
             contact_events,
             blades_in_contact: in_contact.count_ones(),
         }
+    }
+
+    /// Loads the last internal step applied to the bit (those of the state it started
+    /// from); zero before the first step of a new or restored model.
+    pub fn applied_loads(&self) -> &Loads {
+        &self.applied
+    }
+
+    /// Lateral contact events so far (as [`Outputs::contact_events`]).
+    pub fn contact_events(&self) -> u64 {
+        self.contact_events
     }
 
     /// The interaction at the current state.
