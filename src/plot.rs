@@ -135,7 +135,7 @@ fn runs(x: &[f64], y: &[f64]) -> Vec<Vec<(f64, f64)>> {
     out
 }
 
-/// A line chart of several named series sharing an x axis.
+/// A line chart of several named series sharing an x axis, the legend at the upper right.
 fn lines<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
@@ -143,6 +143,25 @@ fn lines<DB: DrawingBackend>(
     y_label: &str,
     series: &[Line],
     x_range: Option<(f64, f64)>,
+) -> Result<(), String> {
+    lines_at(
+        area,
+        title,
+        (x_label, y_label),
+        series,
+        x_range,
+        SeriesLabelPosition::UpperRight,
+    )
+}
+
+/// [`lines`] with the legend at `legend`.
+fn lines_at<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    title: &str,
+    (x_label, y_label): (&str, &str),
+    series: &[Line],
+    x_range: Option<(f64, f64)>,
+    legend: SeriesLabelPosition,
 ) -> Result<(), String> {
     let xr = x_range.unwrap_or_else(|| range(series.iter().flat_map(|s| s.x.iter().copied())));
     let yr = range(series.iter().flat_map(|s| {
@@ -205,7 +224,7 @@ fn lines<DB: DrawingBackend>(
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .label_font(("sans-serif", 14))
-            .position(SeriesLabelPosition::UpperRight)
+            .position(legend)
             .draw()
             .map_err(err)?;
     }
@@ -1210,6 +1229,16 @@ pub fn plot_sweep(t: &Table, fig: &SweepFigure, path: &Path) -> Result<(), Strin
     }
 }
 
+/// One curve of [`plot_curves`]: its legend name, points, colour (an index into the
+/// palette) and whether it is dashed (a reference) rather than marked at its points.
+pub struct Curve<'a> {
+    pub name: &'a str,
+    pub x: &'a [f64],
+    pub y: &'a [f64],
+    pub color: usize,
+    pub dashed: bool,
+}
+
 /// A single line chart of named (x, y) curves, .png or .svg (used by
 /// `examples/drill_off.rs` for the drill-off figure).
 pub fn plot_curves(
@@ -1217,20 +1246,38 @@ pub fn plot_curves(
     title: &str,
     x_label: &str,
     y_label: &str,
-    curves: &[(&str, &[f64], &[f64])],
+    curves: &[Curve],
 ) -> Result<(), String> {
     let series: Vec<Line> = curves
         .iter()
-        .enumerate()
-        .map(|(i, (name, x, y))| Line {
-            markers: true,
-            ..Line::new(name, x, y, COLORS[i % COLORS.len()])
+        .map(|c| Line {
+            markers: !c.dashed,
+            dashed: c.dashed,
+            ..Line::new(c.name, c.x, c.y, COLORS[c.color % COLORS.len()])
         })
         .collect();
     with_backend(
         path,
         (900, 560),
-        |r| lines(&r, title, x_label, y_label, &series, None),
-        |r| lines(&r, title, x_label, y_label, &series, None),
+        |r| {
+            lines_at(
+                &r,
+                title,
+                (x_label, y_label),
+                &series,
+                None,
+                SeriesLabelPosition::LowerRight,
+            )
+        },
+        |r| {
+            lines_at(
+                &r,
+                title,
+                (x_label, y_label),
+                &series,
+                None,
+                SeriesLabelPosition::LowerRight,
+            )
+        },
     )
 }
