@@ -930,25 +930,8 @@ impl DrillString {
         w0: f64,
         rates: [f64; 3],
     ) -> Result<(), DrillStringError> {
-        for (name, value) in [
-            ("omega0", omega0),
-            ("v0", v0),
-            ("w0", w0),
-            ("omega0 rate", rates[0]),
-            ("v0 rate", rates[1]),
-            ("w0 rate", rates[2]),
-        ] {
-            if !value.is_finite() {
-                return Err(DrillStringError::BadInput { name, value });
-            }
-        }
-        self.inputs = Inputs {
-            omega0,
-            v0,
-            w0,
-            rates,
-            t_ref: self.time(),
-        };
+        self.inputs = Inputs::with_rates(omega0, v0, w0, rates, self.time())
+            .map_err(|(name, value)| DrillStringError::BadInput { name, value })?;
         Ok(())
     }
 

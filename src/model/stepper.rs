@@ -37,6 +37,36 @@ pub struct Inputs {
 }
 
 impl Inputs {
+    /// Inputs that hold at `t_ref` (s) and vary from then on at `rates`, or the name and
+    /// value of the first that is not finite.
+    pub fn with_rates(
+        omega0: f64,
+        v0: f64,
+        w0: f64,
+        rates: [f64; 3],
+        t_ref: f64,
+    ) -> Result<Inputs, (&'static str, f64)> {
+        for (name, value) in [
+            ("omega0", omega0),
+            ("v0", v0),
+            ("w0", w0),
+            ("omega0 rate", rates[0]),
+            ("v0 rate", rates[1]),
+            ("w0 rate", rates[2]),
+        ] {
+            if !value.is_finite() {
+                return Err((name, value));
+            }
+        }
+        Ok(Inputs {
+            omega0,
+            v0,
+            w0,
+            rates,
+            t_ref,
+        })
+    }
+
     /// Constant inputs.
     pub fn constant(omega0: f64, v0: f64, w0: f64) -> Inputs {
         Inputs {
@@ -432,27 +462,8 @@ impl Model {
         w0: f64,
         rates: [f64; 3],
     ) -> Result<(), ModelError> {
-        for (name, value) in [("omega0", omega0), ("v0", v0), ("w0", w0)] {
-            if !value.is_finite() {
-                return Err(ModelError::BadInput { name, value });
-            }
-        }
-        for (name, value) in [
-            ("omega0 rate", rates[0]),
-            ("v0 rate", rates[1]),
-            ("w0 rate", rates[2]),
-        ] {
-            if !value.is_finite() {
-                return Err(ModelError::BadInput { name, value });
-            }
-        }
-        self.inputs = Inputs {
-            omega0,
-            v0,
-            w0,
-            rates,
-            t_ref: self.elapsed(),
-        };
+        self.inputs = Inputs::with_rates(omega0, v0, w0, rates, self.elapsed())
+            .map_err(|(name, value)| ModelError::BadInput { name, value })?;
         Ok(())
     }
 
