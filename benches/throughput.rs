@@ -14,15 +14,40 @@ fn params(model: ModelKind, rpm: f64, s: u32) -> Params {
     }
 }
 
-/// Wall seconds to simulate `seconds` from a fresh model (construction excluded).
-fn time_run(p: Params, seconds: f64) -> (f64, Model) {
-    let mut m = Model::new(p).unwrap();
-    let steps = (seconds / p.dt).round() as u64;
-    let t = Instant::now();
-    for _ in 0..steps {
-        m.step().unwrap();
+/// A timed stretch of simulation: wall seconds, internal steps taken, and the error that
+/// stopped it early (a runaway the parameters lead to), if one did. The figures are per
+/// step actually taken, so a run that stops still reports its cost, marked as such.
+struct Timed {
+    wall: f64,
+    steps: u64,
+    stopped: Option<String>,
+}
+
+impl Timed {
+    /// Wall time per internal step, ns.
+    fn ns(&self) -> f64 {
+        self.wall * 1e9 / self.steps.max(1) as f64
     }
-    (t.elapsed().as_secs_f64(), m)
+
+    /// Simulated seconds per wall second at internal step `dt`.
+    fn real_time(&self, dt: f64) -> f64 {
+        self.steps as f64 * dt / self.wall
+    }
+
+    /// A note for the table when the run stopped early.
+    fn note(&self) -> String {
+        self.stopped
+            .as_ref()
+            .map(|e| format!("  (stopped early: {e})"))
+            .unwrap_or_default()
+    }
+}
+
+/// Times `seconds` of simulation from a fresh model (construction excluded).
+fn time_run(p: Params, seconds: f64) -> (Timed, Model) {
+    let mut m = Model::new(p).unwrap();
+    let timed = time_more(&mut m, seconds);
+    (timed, m)
 }
 
 fn peak_rss_kib() -> u64 {
@@ -40,14 +65,24 @@ fn peak_rss_kib() -> u64 {
         .unwrap_or(0)
 }
 
-/// Wall seconds for `seconds` more simulated time of an existing model.
-fn time_more(m: &mut Model, seconds: f64) -> f64 {
-    let steps = (seconds / m.params().dt).round() as u64;
+/// Times `seconds` more simulated time of an existing model.
+fn time_more(m: &mut Model, seconds: f64) -> Timed {
+    let total = (seconds / m.params().dt).round() as u64;
+    let mut steps = 0;
+    let mut stopped = None;
     let t = Instant::now();
-    for _ in 0..steps {
-        m.step().unwrap();
+    while steps < total {
+        if let Err(e) = m.step() {
+            stopped = Some(e.to_string());
+            break;
+        }
+        steps += 1;
     }
-    t.elapsed().as_secs_f64()
+    Timed {
+        wall: t.elapsed().as_secs_f64(),
+        steps,
+        stopped,
+    }
 }
 
 fn main() {
@@ -62,24 +97,25 @@ fn main() {
     for model in [ModelKind::Dbtd, ModelKind::Rgd] {
         for rpm in [40.0, 120.0, 270.0] {
             let p = params(model, rpm, 12);
-            let (wall, _) = time_run(p, sim);
-            let steps = sim / p.dt;
+            let (run, _) = time_run(p, sim);
             let target = if model == ModelKind::Dbtd {
                 1000.0
             } else {
                 5000.0
             };
             if model == ModelKind::Dbtd && rpm == 120.0 {
-                default_120 = wall * 1e9 / steps;
+                default_120 = run.ns();
             }
+            let x = run.real_time(p.dt);
             println!(
-                "{:<6} {:>6} {:>12.1} {:>14.0} {:>10} {:>6}",
+                "{:<6} {:>6} {:>12.1} {:>14.0} {:>10} {:>6}{}",
                 format!("{model:?}"),
                 rpm,
-                wall * 1e9 / steps,
-                sim / wall,
+                run.ns(),
+                x,
                 target,
-                if sim / wall >= target { "yes" } else { "no" }
+                if x >= target { "yes" } else { "no" },
+                run.note()
             );
         }
     }
@@ -97,26 +133,26 @@ fn main() {
         ..params(ModelKind::Dbtd, 120.0, 12)
     };
     let mut m = Model::new(centred).unwrap();
-    let wall = time_more(&mut m, sim);
-    let ns = wall * 1e9 / (sim / centred.dt);
+    let run = time_more(&mut m, sim);
     println!(
-        "{:<44} {:>10.1} {:>14.2} {:>8}",
+        "{:<44} {:>10.1} {:>14.2} {:>8}{}",
         "120 r/min, centred bit (every pass one circle)",
-        ns,
-        ns / default_120,
-        "<= 1.5"
+        run.ns(),
+        run.ns() / default_120,
+        "<= 1.5",
+        run.note()
     );
     let p40 = params(ModelKind::Dbtd, 40.0, 12);
     let mut m = Model::new(p40).unwrap();
     m.advance(sim).unwrap();
-    let wall = time_more(&mut m, sim);
-    let ns = wall * 1e9 / (sim / p40.dt);
+    let run = time_more(&mut m, sim);
     println!(
-        "{:<44} {:>10.1} {:>14.2} {:>8}",
+        "{:<44} {:>10.1} {:>14.2} {:>8}{}",
         format!("40 r/min, stick-slip excursions after {sim} s"),
-        ns,
-        ns / default_120,
-        "<= 1.5"
+        run.ns(),
+        run.ns() / default_120,
+        "<= 1.5",
+        run.note()
     );
 
     println!("\n== whole step against regeneration order s (DBTD, 120 r/min, {sim} s) ==");
@@ -124,22 +160,19 @@ fn main() {
         "{:>4} {:>10} {:>12} {:>8}",
         "s", "ns/step", "/ fastest", "target"
     );
-    let per_s: Vec<(u32, f64)> = [3u32, 12, 48]
+    let per_s: Vec<(u32, Timed)> = [3u32, 12, 48]
         .iter()
-        .map(|&s| {
-            let p = params(ModelKind::Dbtd, 120.0, s);
-            let (wall, _) = time_run(p, sim);
-            (s, wall * 1e9 / (sim / p.dt))
-        })
+        .map(|&s| (s, time_run(params(ModelKind::Dbtd, 120.0, s), sim).0))
         .collect();
-    let fastest = per_s.iter().map(|x| x.1).fold(f64::INFINITY, f64::min);
-    for (s, ns) in &per_s {
+    let fastest = per_s.iter().map(|x| x.1.ns()).fold(f64::INFINITY, f64::min);
+    for (s, run) in &per_s {
         println!(
-            "{:>4} {:>10.1} {:>12.2} {:>8}",
+            "{:>4} {:>10.1} {:>12.2} {:>8}{}",
             s,
-            ns,
-            ns / fastest,
-            "<= 1.5"
+            run.ns(),
+            run.ns() / fastest,
+            "<= 1.5",
+            run.note()
         );
     }
 
@@ -155,14 +188,15 @@ fn main() {
     };
     for &len in lengths {
         let p = params(ModelKind::Dbtd, 120.0, 12);
-        let (wall, m) = time_run(p, len);
+        let (run, m) = time_run(p, len);
         println!(
-            "{:>10} {:>10.3} {:>14.1} {:>16} {:>14}",
+            "{:>10} {:>10.3} {:>14.1} {:>16} {:>14}{}",
             len,
-            wall,
-            wall * 1e9 / (len / p.dt),
+            run.wall,
+            run.ns(),
             m.memory_bytes(),
-            peak_rss_kib()
+            peak_rss_kib(),
+            run.note()
         );
     }
 
@@ -175,7 +209,7 @@ fn main() {
     );
     for s in [3u32, 12, 48] {
         let p = params(ModelKind::Dbtd, 120.0, s);
-        let (wall, m) = time_run(p, 5.0);
+        let (run, m) = time_run(p, 5.0);
         let kin = m.state().kin;
         let lat = m.bit_rock().lateral().unwrap();
         let e = [kin.theta.cos(), kin.theta.sin()];
@@ -196,12 +230,13 @@ fn main() {
         let slow = t.elapsed().as_secs_f64() * 1e9 / reps_b as f64;
         black_box(acc);
         println!(
-            "{:>4} {:>16.1} {:>18.0} {:>16} {:>12.1}",
+            "{:>4} {:>16.1} {:>18.0} {:>16} {:>12.1}{}",
             s,
             fast,
             slow,
             lat.window_segments(),
-            wall * 1e9 / (5.0 / p.dt)
+            run.ns(),
+            run.note()
         );
     }
 }
