@@ -125,6 +125,13 @@ pub struct BitRock {
     /// Blade offsets (cos, sin)(theta_i), derived.
     #[serde(skip)]
     offsets: Vec<[f64; 2]>,
+    /// Penalty damping coefficient [`penalty_damping`], N s/m (derived).
+    #[serde(skip)]
+    c_pen: f64,
+    /// Largest rotation angle the grid can index, rad (derived; 0 until derived, which
+    /// only sends [`BitRock::check_motion`] to its full test).
+    #[serde(skip)]
+    max_theta: f64,
 }
 
 /// Rock's axial force (N) and torque (N m) of steady drilling at depth of cut `d` (m) per
@@ -238,6 +245,8 @@ impl BitRock {
             contact_events: 0,
             in_contact: 0,
             offsets: Vec::new(),
+            c_pen: 0.0,
+            max_theta: 0.0,
         };
         b.derive_offsets();
         b
@@ -246,12 +255,17 @@ impl BitRock {
     /// Recomputes the derived data after deserialization.
     pub fn rebuild(&mut self) {
         self.derive_offsets();
+        if let AxialHistory::Delay(line) = &mut self.axial {
+            line.rebuild();
+        }
         if let Some(l) = &mut self.lateral {
             l.rebuild();
         }
     }
 
     fn derive_offsets(&mut self) {
+        self.c_pen = penalty_damping(&self.params);
+        self.max_theta = self.theta_range();
         let n = self.params.n_blades as usize;
         self.offsets = (0..n)
             .map(|i| {
@@ -278,59 +292,65 @@ impl BitRock {
 
     /// Depths of cut and interaction at the state `kin`, without touching the history.
     pub fn evaluate(&self, kin: &Kinematics) -> Contact {
-        if let AxialHistory::Delay(line) = &self.axial {
-            return self.evaluate_rgd(kin, kin.z - line.delayed_z(kin.theta));
-        }
-        let mut dirs = [[0.0; 2]; MAX_BLADES];
-        let n = self.directions(kin.theta, &mut dirs);
-        let mut d_a = [0.0; MAX_BLADES];
-        let mut d_l = [f64::NEG_INFINITY; MAX_BLADES];
-        if let AxialHistory::Profile(u) = &self.axial {
-            u.depths(kin.theta, kin.z, &mut d_a[..n]);
-        }
-        if let Some(lat) = &self.lateral {
-            let c = [kin.x, kin.y];
-            let spacing = std::f64::consts::TAU / n as f64;
-            for i in 0..n {
-                d_l[i] = lat.depth(c, kin.theta, dirs[i], kin.theta + i as f64 * spacing);
-            }
-        }
-        Contact::evaluate(&self.params, kin, &dirs[..n], &d_a, &d_l)
+        let mut c = Contact::default();
+        self.evaluate_into(kin, &mut c);
+        c
     }
 
-    /// [`Self::evaluate`] written into `out` (no copy of the result on the RGD path).
+    /// [`Self::evaluate`] written into `out` in place (no copy of the 16-blade arrays):
+    /// the result is the same whatever `out` held.
     #[inline]
     pub fn evaluate_into(&self, kin: &Kinematics, out: &mut Contact) {
+        let n = self.offsets.len();
+        if out.n != n {
+            // Blades beyond n keep the values of an empty interaction.
+            *out = Contact {
+                n,
+                d_l: [f64::NEG_INFINITY; MAX_BLADES],
+                ..Contact::default()
+            };
+        }
         match &self.axial {
             AxialHistory::Delay(line) => self.rgd_into(kin, kin.z - line.delayed_z(kin.theta), out),
-            AxialHistory::Profile(_) => *out = self.evaluate(kin),
+            AxialHistory::Profile(u) => {
+                let mut dirs = [[0.0; 2]; MAX_BLADES];
+                self.directions(kin.theta, &mut dirs);
+                u.depths(kin.theta, kin.z, &mut out.d_a[..n]);
+                match &self.lateral {
+                    Some(lat) => {
+                        let c = [kin.x, kin.y];
+                        let spacing = std::f64::consts::TAU / n as f64;
+                        for (i, (d, e)) in out.d_l[..n].iter_mut().zip(&dirs).enumerate() {
+                            *d = lat.depth(c, kin.theta, *e, kin.theta + i as f64 * spacing);
+                        }
+                    }
+                    None => out.d_l[..n].fill(f64::NEG_INFINITY),
+                }
+                out.apply_law(&self.params, kin, &dirs[..n], self.c_pen);
+            }
         }
     }
 
     /// RGD: every blade has the depth `d` and the bit does not move sideways, so the law is
-    /// that of one blade times N, without lateral forces.
-    fn evaluate_rgd(&self, kin: &Kinematics, d: f64) -> Contact {
-        let mut c = Contact::default();
-        self.rgd_into(kin, d, &mut c);
-        c
-    }
-
+    /// that of one blade times N, without lateral forces. `c` holds `n` blades.
+    #[inline]
     fn rgd_into(&self, kin: &Kinematics, d: f64, c: &mut Contact) {
-        let n = self.offsets.len();
-        *c = Contact {
-            n,
-            d_l: [f64::NEG_INFINITY; MAX_BLADES],
-            ..Contact::default()
-        };
+        let n = c.n;
         c.d_a[..n].fill(d);
+        c.d_l[..n].fill(f64::NEG_INFINITY);
+        c.pull[..n].fill(0.0);
+        (c.t_lat, c.f_fixed, c.f_cut, c.f_fric) = (0.0, [0.0; 2], [0.0; 2], [0.0; 2]);
         let p = &self.params;
-        if let Some(a) = AxialBlade::new(p, d, kin.vz, penalty_damping(p)) {
-            let k = n as f64;
-            c.fz_cut = k * a.fz_cut;
-            c.fz_pen = k * a.fz_pen;
-            c.fz_fric = k * a.fz_fric;
-            c.t_cut = k * a.t_cut;
-            c.t_fric = k * a.t_fric;
+        match AxialBlade::new(p, d, kin.vz, self.c_pen) {
+            Some(a) => {
+                let k = n as f64;
+                c.fz_cut = k * a.fz_cut;
+                c.fz_pen = k * a.fz_pen;
+                c.fz_fric = k * a.fz_fric;
+                c.t_cut = k * a.t_cut;
+                c.t_fric = k * a.t_fric;
+            }
+            None => (c.fz_cut, c.fz_pen, c.fz_fric, c.t_cut, c.t_fric) = (0.0, 0.0, 0.0, 0.0, 0.0),
         }
     }
 
@@ -351,7 +371,31 @@ impl BitRock {
     /// Checks that the motion from `from` (the committed kinematics) to `to` can be
     /// committed: finite, within the angle grid's range, turning by at most
     /// [`MAX_COMMIT_ROTATION`], the centre within half the bit radius. Its cost is fixed.
+    #[inline]
     pub fn check_motion(&self, from: &Kinematics, to: &Kinematics) -> Result<(), CommitError> {
+        let k = to;
+        // One test of the usual case: a sum of finite values is finite unless it
+        // overflows, and then the full test below decides.
+        let sum = k.x + k.y + k.z + k.theta + k.vx + k.vy + k.vz + k.omega;
+        let half = 0.5 * self.params.r;
+        if sum.is_finite()
+            && k.theta.abs() <= self.max_theta
+            && (k.theta - from.theta).abs() <= MAX_COMMIT_ROTATION
+            && (self.lateral.is_none() || k.x * k.x + k.y * k.y <= half * half)
+        {
+            return Ok(());
+        }
+        self.check_motion_full(from, to)
+    }
+
+    /// Largest rotation angle the grid can index, rad.
+    fn theta_range(&self) -> f64 {
+        MAX_NODE as f64 * TAU / self.params.angular_nodes as f64
+    }
+
+    /// [`Self::check_motion`], each condition on its own, naming the first that fails.
+    #[cold]
+    fn check_motion_full(&self, from: &Kinematics, to: &Kinematics) -> Result<(), CommitError> {
         let k = to;
         for (name, value) in [
             ("x", k.x),
@@ -367,7 +411,7 @@ impl BitRock {
                 return Err(CommitError::NotFinite { name, value });
             }
         }
-        let max = MAX_NODE as f64 * TAU / self.params.angular_nodes as f64;
+        let max = self.theta_range();
         if k.theta.abs() > max {
             return Err(CommitError::AngleOutOfRange {
                 theta: k.theta,
@@ -401,9 +445,24 @@ impl BitRock {
         acting: &Contact,
     ) -> Result<Contact, CommitError> {
         self.check_motion(from, to)?;
-        // The contacts at `from`: those already recorded there when `acting` is the
+        let mut contact = *acting;
+        self.commit_checked(from, to, &mut contact);
+        Ok(contact)
+    }
+
+    /// [`Self::commit`] of a motion that [`Self::check_motion`] has accepted: `contact`
+    /// holds the acting interaction at `from` and, on return, the interaction at `to`
+    /// (evaluated in place, after the history has taken the motion).
+    #[inline]
+    pub(crate) fn commit_checked(
+        &mut self,
+        from: &Kinematics,
+        to: &Kinematics,
+        contact: &mut Contact,
+    ) {
+        // The contacts at `from`: those already recorded there when `contact` is the
         // interaction a previous commit returned, else those it shows now.
-        let before = lateral_contacts(acting, self.in_contact);
+        let before = lateral_contacts(contact, self.in_contact);
         match &mut self.axial {
             AxialHistory::Profile(u) => {
                 u.commit(from.theta, to.theta, from.z, to.z, self.params.d_ac)
@@ -416,14 +475,13 @@ impl BitRock {
                 to.theta,
                 [from.x, from.y],
                 [to.x, to.y],
-                &acting.pull[..acting.n],
+                &contact.pull[..contact.n],
             );
         }
-        let now = self.evaluate(to);
-        let after = lateral_contacts(&now, before);
+        self.evaluate_into(to, contact);
+        let after = lateral_contacts(contact, before);
         self.contact_events += (after & !before).count_ones() as u64;
         self.in_contact = after;
-        Ok(now)
     }
 
     /// Records the blades in lateral contact at the interaction `c` of the current

@@ -166,20 +166,32 @@ impl Contact {
         d_a: &[f64; MAX_BLADES],
         d_l: &[f64; MAX_BLADES],
     ) -> Contact {
-        let n = dirs.len();
         let mut c = Contact {
-            n,
+            n: dirs.len(),
             d_a: *d_a,
             d_l: *d_l,
             ..Contact::default()
         };
+        c.apply_law(p, kin, dirs, penalty_damping(p));
+        c
+    }
+
+    /// Evaluates Eqs. 2-9 in place for the depths already in `self.d_a` and `self.d_l`
+    /// (blades `0..dirs.len()`), whose unit radial directions are `dirs`; `c_pen` is
+    /// [`penalty_damping`] (N s/m). Every force, torque and pull-back is overwritten.
+    #[inline]
+    pub fn apply_law(&mut self, p: &Params, kin: &Kinematics, dirs: &[[f64; 2]], c_pen: f64) {
+        let c = self;
+        c.n = dirs.len();
+        (c.fz_cut, c.fz_pen, c.fz_fric, c.t_cut, c.t_fric, c.t_lat) =
+            (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        (c.f_fixed, c.f_cut, c.f_fric) = ([0.0; 2], [0.0; 2], [0.0; 2]);
         let r = p.r;
-        let c_pen = penalty_damping(p);
         for (i, e) in dirs.iter().enumerate() {
             let et = [-e[1], e[0]];
             let (mut f_n_fixed, mut f_t_fixed, mut f_n_cut, mut f_t_cut, mut f_t_fric) =
                 (0.0, 0.0, 0.0, 0.0, 0.0);
-            if let Some(a) = AxialBlade::new(p, d_a[i], kin.vz, c_pen) {
+            if let Some(a) = AxialBlade::new(p, c.d_a[i], kin.vz, c_pen) {
                 c.fz_cut += a.fz_cut;
                 c.fz_pen += a.fz_pen;
                 c.fz_fric += a.fz_fric;
@@ -188,7 +200,8 @@ impl Contact {
                 f_t_cut += a.ft_cut;
                 f_t_fric += a.ft_fric;
             }
-            let dl = d_l[i];
+            let dl = c.d_l[i];
+            c.pull[i] = 0.0;
             if dl >= 0.0 {
                 let vn = kin.vx * e[0] + kin.vy * e[1];
                 let vt = kin.vx * et[0] + kin.vy * et[1];
@@ -219,7 +232,6 @@ impl Contact {
                 c.f_fric[a] += f_t_fric * et[a];
             }
         }
-        c
     }
 
     /// Resolves the switching factors for the bit speeds `omega` (rad/s) and `vz` (m/s),

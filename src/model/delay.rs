@@ -14,6 +14,19 @@ use serde::{Deserialize, Serialize};
 pub struct DelayLine {
     grid: AngleGrid,
     ring: NodeRing<f64>,
+    /// Blade spacing 2 pi / N, rad (derived; NaN after deserialization, when it is
+    /// computed at each query instead).
+    #[serde(skip, default = "not_derived")]
+    spacing: f64,
+}
+
+fn not_derived() -> f64 {
+    f64::NAN
+}
+
+/// Blade spacing 2 pi / N of the grid, rad.
+fn blade_spacing(grid: &AngleGrid) -> f64 {
+    std::f64::consts::TAU / (grid.per_rev / grid.per_blade) as f64
 }
 
 impl DelayLine {
@@ -23,13 +36,25 @@ impl DelayLine {
         DelayLine {
             grid,
             ring: NodeRing::new(cap, k_hi, z),
+            spacing: blade_spacing(&grid),
         }
+    }
+
+    /// Derives the cached values again (after deserialization).
+    pub fn rebuild(&mut self) {
+        self.ring.rebuild();
+        self.spacing = blade_spacing(&self.grid);
     }
 
     /// Delayed axial position z(t - tau) for the bit at angle `theta`, m.
     #[inline]
     pub fn delayed_z(&self, theta: f64) -> f64 {
-        let q = theta - std::f64::consts::TAU / (self.grid.per_rev / self.grid.per_blade) as f64;
+        let spacing = if self.spacing.is_nan() {
+            blade_spacing(&self.grid)
+        } else {
+            self.spacing
+        };
+        let q = theta - spacing;
         let x = q / self.grid.delta;
         let mut k = super::nodes::floor_i64(x);
         let mut frac = x - k as f64;

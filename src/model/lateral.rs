@@ -31,7 +31,7 @@ use serde::{Deserialize, Serialize};
 use std::f64::consts::{PI, TAU};
 
 /// Segments filed under one index entry.
-const CHUNK: i64 = 4;
+const CHUNK: i64 = 8;
 
 /// Bits of an entry's key that hold the blade: the key is `(c << BLADE_BITS) | blade`.
 const BLADE_BITS: u32 = 4;
@@ -89,6 +89,11 @@ struct Index {
     r_lo: f64,
     /// 1 / bucket_width, rad^-1.
     inv_width: f64,
+    /// Unit vector of each bucket's lower boundary (polar angle b * bucket_width).
+    bound_unit: Vec<[f64; 2]>,
+    /// The last node whose tips were derived and its global angle node (k mod
+    /// angular_nodes): the next node's follows without a division.
+    last_derived: (i64, usize),
     /// The derived per-node arrays (tips, radii, offsets) are a ring of a power-of-two
     /// length: node k lives in slot `k & ring_mask` (no division).
     ring_mask: usize,
@@ -177,7 +182,7 @@ fn depth_from_hit(r: f64, best: f64) -> f64 {
 /// stand-in for a prefetch: the value is discarded).
 #[inline]
 fn touch(slice: &[Entry]) {
-    if let Some(e) = slice.first() {
+    if let Some(e) = slice.last() {
         std::hint::black_box(e.hi);
     }
 }
@@ -186,6 +191,11 @@ fn touch(slice: &[Entry]) {
 /// it is skipped: far above the round-off of the radii (about 1e-17 m), so the query
 /// finds the exact maximum over the segments whatever order it visits them in.
 const PRUNE_MARGIN: f64 = 1e-15;
+
+/// Relative allowance on the ray's distance from the axis at a bucket boundary (its
+/// round-off is about 1e-15 relative): a bucket or an entry is passed over only when the
+/// ray lies beyond its bound by more than this.
+const RAY_RADIUS_SLACK: f64 = 1e-9;
 
 impl LateralHistory {
     /// A history whose wall is the circle of radius r about the hole axis (every centre
@@ -265,7 +275,15 @@ impl LateralHistory {
         let passes = (self.lag_max + self.grid.per_blade) / self.grid.per_blade + 1;
         let bucket_cap = (4 * passes as usize).max(16);
         let ring = (self.cap as usize).next_power_of_two();
+        let bound_unit = (0..n_buckets)
+            .map(|b| {
+                let t = b as f64 * TAU / n_buckets as f64;
+                [t.cos(), t.sin()]
+            })
+            .collect();
         self.index = Index {
+            bound_unit,
+            last_derived: (i64::MIN, 0),
             unit,
             entries: vec![Entry { hi: 0.0, key: 0 }; n_buckets * bucket_cap],
             lens: vec![0; n_buckets],
@@ -296,7 +314,13 @@ impl LateralHistory {
         let s = self.slot(k);
         let c = self.centre[s];
         let per_rev = self.grid.per_rev as usize;
-        let mut a = k.rem_euclid(self.grid.per_rev) as usize;
+        let (last_k, last_a) = self.index.last_derived;
+        let mut a = if k == last_k.wrapping_add(1) {
+            if last_a + 1 == per_rev { 0 } else { last_a + 1 }
+        } else {
+            k.rem_euclid(self.grid.per_rev) as usize
+        };
+        self.index.last_derived = (k, a);
         for j in 0..self.n {
             let u = self.index.unit[a];
             let rr = self.r - self.pull[s * self.n + j];
@@ -436,7 +460,8 @@ impl LateralHistory {
         }
     }
 
-    /// The filed entries of bucket b, by decreasing bound.
+    /// The filed entries of bucket b, by increasing bound (a new pass, usually the
+    /// outermost, is filed at the end with few entries to move).
     #[inline]
     fn bucket(&self, b: usize) -> &[Entry] {
         let start = b * self.index.bucket_cap;
@@ -468,9 +493,9 @@ impl LateralHistory {
         let start = b * ix.bucket_cap;
         let len = ix.lens[b] as usize;
         let list = &mut ix.entries[start..start + len + 1];
-        // Insertion from the end: after every entry of a larger bound.
+        // Insertion from the end: before every entry of a larger bound.
         let mut at = len;
-        while at > 0 && list[at - 1].hi <= entry.hi {
+        while at > 0 && list[at - 1].hi > entry.hi {
             list[at] = list[at - 1];
             at -= 1;
         }
@@ -571,15 +596,56 @@ impl LateralHistory {
         let (lo, top) = (phi + lo - pad, phi + top + pad);
         let nb = ix.n_buckets;
         let (b0, b1) = (self.bucket_of(lo), self.bucket_of(top));
+        let count = b1.min(b0 + nb as i64 - 1) - b0 + 1;
+        // Along the ray the polar angle moves monotonically from its value at r_lo (the
+        // inner end) towards phi, and beyond r_lo the distance from the axis grows with
+        // it. Visit the buckets from the outer end inwards: the farthest hit comes early,
+        // and once the ray's distance from the axis at a bucket boundary is below the
+        // best hit's, no later bucket can hold a farther one.
+        let inward_down = across < 0.0;
+        let (start, step) = if inward_down { (b1, -1i64) } else { (b0, 1) };
+        let q = -across;
+        // Distance from the axis of the ray's point on the polar half-line of the unit
+        // vector u, where that point lies ahead of c on the growing branch; NaN otherwise.
+        let ray_radius = |u: [f64; 2]| {
+            let d = u[0] * e[1] - u[1] * e[0];
+            let dot = u[0] * e[0] + u[1] * e[1];
+            let cu = c[0] * u[1] - c[1] * u[0];
+            if dot > 0.0 && q * d > 0.0 && cu * d > 0.0 {
+                q / d
+            } else {
+                f64::NAN
+            }
+        };
         let mut best = f64::NEG_INFINITY;
         let mut prune = f64::NEG_INFINITY;
-        let mut b = b0.rem_euclid(nb as i64) as usize;
-        let count = (b1.min(b0 + nb as i64 - 1) - b0 + 1) as usize;
+        let mut b = start.rem_euclid(nb as i64) as usize;
+        // The boundary between this bucket and the next one inwards: the upper one when
+        // going up, the lower one when going down.
+        let inner_of = |b: usize| {
+            if step > 0 {
+                if b + 1 == nb { 0 } else { b + 1 }
+            } else {
+                b
+            }
+        };
         // The blades sweep forward: warm the next buckets for the coming steps.
-        touch(self.bucket((b + count) % nb));
-        for _ in 0..count {
-            for entry in self.bucket(b) {
-                if entry.hi <= prune {
+        touch(self.bucket(((b1 + 1).rem_euclid(nb as i64)) as usize));
+        let mut r_outer = f64::INFINITY;
+        for i in 0..count {
+            if r_outer * (1.0 + RAY_RADIUS_SLACK) <= prune {
+                break;
+            }
+            let r_inner = if i + 1 < count {
+                ray_radius(ix.bound_unit[inner_of(b)])
+            } else {
+                f64::NAN
+            };
+            let list = self.bucket(b);
+            // Within this bucket the ray lies at least r_inner from the axis.
+            let floor = r_inner * (1.0 - RAY_RADIUS_SLACK);
+            for entry in list.iter().rev() {
+                if entry.hi <= prune.max(floor) {
                     break;
                 }
                 let k0 = entry.chunk() * CHUNK;
@@ -609,10 +675,14 @@ impl LateralHistory {
                     g0 = g1;
                 }
             }
-            b += 1;
-            if b == nb {
-                b = 0;
-            }
+            r_outer = r_inner;
+            b = if step > 0 {
+                if b + 1 == nb { 0 } else { b + 1 }
+            } else if b == 0 {
+                nb - 1
+            } else {
+                b - 1
+            };
         }
         depth_from_hit(self.r, best)
     }

@@ -96,6 +96,17 @@ pub struct NodeRing<T> {
     /// Highest node index written so far.
     k_hi: i64,
     slots: Vec<T>,
+    /// Slot of node `k_hi` (derived), from which every held node's slot follows without a
+    /// division; [`UNKNOWN_SLOT`] after deserialization until the next write.
+    #[serde(skip, default = "unknown_slot")]
+    hi_slot: usize,
+}
+
+/// [`NodeRing`]'s mark of a slot not yet derived (the slot is then computed by division).
+const UNKNOWN_SLOT: usize = usize::MAX;
+
+fn unknown_slot() -> usize {
+    UNKNOWN_SLOT
 }
 
 impl<T: Clone> NodeRing<T> {
@@ -106,7 +117,32 @@ impl<T: Clone> NodeRing<T> {
         for k in k_hi - cap + 1..=k_hi {
             slots[k.rem_euclid(cap) as usize] = init(k);
         }
-        NodeRing { cap, k_hi, slots }
+        NodeRing {
+            cap,
+            k_hi,
+            slots,
+            hi_slot: k_hi.rem_euclid(cap) as usize,
+        }
+    }
+
+    /// Slot of the held node `k` (any node while the slot of `k_hi` is not derived).
+    #[inline]
+    fn slot(&self, k: i64) -> usize {
+        let back = self.k_hi.wrapping_sub(k) as u64;
+        if self.hi_slot == UNKNOWN_SLOT || back >= self.cap as u64 {
+            return k.rem_euclid(self.cap) as usize;
+        }
+        let back = back as usize;
+        if back <= self.hi_slot {
+            self.hi_slot - back
+        } else {
+            self.hi_slot + self.cap as usize - back
+        }
+    }
+
+    /// Derives the slot of the newest node again (after deserialization).
+    pub fn rebuild(&mut self) {
+        self.hi_slot = self.k_hi.rem_euclid(self.cap.max(1)) as usize;
     }
 
     /// Highest node index written so far.
@@ -134,14 +170,14 @@ impl<T: Clone> NodeRing<T> {
     #[inline]
     pub fn get(&self, k: i64) -> &T {
         debug_assert!(self.holds(k));
-        &self.slots[k.rem_euclid(self.cap) as usize]
+        &self.slots[self.slot(k)]
     }
 
     /// The records of nodes `k` and `k + 1` (both held), with one ring-index division.
     #[inline]
     pub fn pair(&self, k: i64) -> (&T, &T) {
         debug_assert!(self.holds(k) && self.holds(k + 1));
-        let s = k.rem_euclid(self.cap) as usize;
+        let s = self.slot(k);
         let s1 = if s + 1 == self.slots.len() { 0 } else { s + 1 };
         (&self.slots[s], &self.slots[s1])
     }
@@ -151,11 +187,23 @@ impl<T: Clone> NodeRing<T> {
     #[inline]
     pub fn put(&mut self, k: i64, value: T) {
         if k > self.k_hi {
+            let ahead = (k - self.k_hi) as u64;
+            self.hi_slot = if self.hi_slot != UNKNOWN_SLOT && ahead < self.cap as u64 {
+                let s = self.hi_slot + ahead as usize;
+                if s >= self.cap as usize {
+                    s - self.cap as usize
+                } else {
+                    s
+                }
+            } else {
+                k.rem_euclid(self.cap) as usize
+            };
             self.k_hi = k;
         } else if !self.holds(k) {
             return;
         }
-        self.slots[k.rem_euclid(self.cap) as usize] = value;
+        let s = self.slot(k);
+        self.slots[s] = value;
     }
 
     /// Checks a restored ring: `cap` nodes held, a newest node within [`MAX_NODE`], and

@@ -472,8 +472,13 @@ impl Model {
     /// `W0 - c_a (z_dot - v0) - k_a (z - z_hook)`; with the imposed WOB: `W0`.
     #[inline]
     fn drive(&self, e: f64, s: &BitState) -> (f64, f64) {
+        self.drive_at(self.inputs.at(e), s)
+    }
+
+    /// [`Model::drive`] for the inputs (omega0, v0, w0) already evaluated.
+    #[inline]
+    fn drive_at(&self, (omega0, v0, w0): (f64, f64, f64), s: &BitState) -> (f64, f64) {
         let p = &self.params;
-        let (omega0, v0, w0) = self.inputs.at(e);
         let k = &s.kin;
         let f = match p.axial_drive {
             AxialDrive::Rop => w0 - p.c_a * (k.vz - v0) - p.k_a * (k.z - s.z_hook),
@@ -493,6 +498,10 @@ impl Model {
     /// One internal step of length `dt` (the parameter), from the last whole step; a lead
     /// into the next step is kept.
     pub fn step(&mut self) -> Result<(), ModelError> {
+        if self.clock.extra == 0.0 && self.view.is_none() {
+            // On the grid (the usual case): nothing to set aside and restore.
+            return self.step_whole();
+        }
         let (lead, view) = (self.clock.extra, self.view.take());
         self.clock.extra = 0.0;
         if let Err(e) = self.step_whole() {
@@ -509,17 +518,11 @@ impl Model {
 
     /// One whole step from the last whole step (no lead).
     fn step_whole(&mut self) -> Result<(), ModelError> {
-        let t0 = self.grid_elapsed();
         let (next, loads) = self.trial(self.params.dt)?;
         let k0 = self.state.kin;
-        // The interaction at the new state sees the history just committed.
-        self.contact = self
-            .bit
-            .commit(&k0, &next.kin, &self.contact)
-            .map_err(|error| ModelError::Commit {
-                time: self.clock.start + t0,
-                error,
-            })?;
+        // `trial` has checked the motion (`BitRock::check_motion`); the interaction at
+        // the new state, evaluated in place, sees the history just committed.
+        self.bit.commit_checked(&k0, &next.kin, &mut self.contact);
         self.state = next;
         self.applied = loads;
         self.clock.steps += 1;
@@ -542,10 +545,11 @@ impl Model {
     /// The state after a step of length `h` (at most dt) from the last whole step,
     /// checked, and the loads the step applied; nothing is changed.
     fn trial(&self, h: f64) -> Result<(BitState, Loads), ModelError> {
-        let p = self.params;
+        let p = &self.params;
         let e0 = self.grid_elapsed();
         let time = self.clock.start + e0;
-        let (f_drive, t_drive) = self.drive(e0, &self.state);
+        let inputs_a = self.inputs.at(e0);
+        let (f_drive, t_drive) = self.drive_at(inputs_a, &self.state);
         let k0 = self.state.kin;
         let loads = self.contact.resolve(k0.omega, k0.vz, f_drive, t_drive);
 
@@ -566,7 +570,7 @@ impl Model {
             &bit_node::NodeLoads::from_loads(&loads, f_drive, t_drive),
             h,
         );
-        let (om_a, v_a, _) = self.inputs.at(e0);
+        let (om_a, v_a, _) = inputs_a;
         let (om_b, v_b, _) = self.inputs.at(e0 + h);
         let phi = self.state.phi + 0.5 * h * (om_a + om_b);
         // Imposed WOB: the hook is released at the bit's speed, the stretch stays as it was.
@@ -575,20 +579,25 @@ impl Model {
             AxialDrive::Wob => self.state.z_hook + (k1.z - k0.z),
         };
 
-        let checks = [
-            ("x", k1.x),
-            ("y", k1.y),
-            ("z", k1.z),
-            ("theta", k1.theta),
-            ("vx", k1.vx),
-            ("vy", k1.vy),
-            ("vz", k1.vz),
-            ("omega", k1.omega),
-            ("top-drive angle", phi),
-            ("hook position", z_hook),
-        ];
-        if let Some((variable, _)) = checks.iter().find(|(_, v)| !v.is_finite()) {
-            return Err(ModelError::NonFinite { time, variable });
+        // A sum of finite values is finite unless it overflows; only then (or for a
+        // non-finite value) are the values named one by one.
+        let sum = k1.x + k1.y + k1.z + k1.theta + k1.vx + k1.vy + k1.vz + k1.omega + phi + z_hook;
+        if !sum.is_finite() {
+            let checks = [
+                ("x", k1.x),
+                ("y", k1.y),
+                ("z", k1.z),
+                ("theta", k1.theta),
+                ("vx", k1.vx),
+                ("vy", k1.vy),
+                ("vz", k1.vz),
+                ("omega", k1.omega),
+                ("top-drive angle", phi),
+                ("hook position", z_hook),
+            ];
+            if let Some((variable, _)) = checks.iter().find(|(_, v)| !v.is_finite()) {
+                return Err(ModelError::NonFinite { time, variable });
+            }
         }
         if k1.x * k1.x + k1.y * k1.y > 0.25 * p.r * p.r {
             let offset = k1.x.hypot(k1.y);

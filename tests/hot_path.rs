@@ -1,0 +1,125 @@
+//! The stepping hot path changes speed, never results: trajectories hashed bit for bit
+//! against hashes recorded from main before this branch's performance work (78dd971), a
+//! restored model continuing bitwise as an uninterrupted one (derived caches rebuilt), and an
+//! interaction evaluated in place equal to a fresh one whatever the buffer held.
+//!
+//! A change of the physics that is meant to move trajectories changes these hashes: record
+//! the new ones (`cargo bench --bench steps -- MODEL RPM 4 S [centred]` prints them) in the
+//! same commit and say so in its message.
+
+use dbtd::model::{Contact, Kinematics, Model, ModelKind, Params, RPM};
+
+fn params(model: ModelKind, rpm: f64, s: u32, centred: bool) -> Params {
+    let mut p = Params {
+        model,
+        omega0: rpm * RPM,
+        regen_order: s,
+        ..Params::default()
+    };
+    if centred {
+        (p.x0, p.y0) = (0.0, 0.0);
+    }
+    p
+}
+
+/// FNV-1a over the bits of every kinematic variable after every step (as `benches/steps.rs`).
+fn hash_steps(m: &mut Model, steps: u64, mut hash: u64) -> u64 {
+    for _ in 0..steps {
+        m.step().unwrap();
+        let k = m.state().kin;
+        for v in [k.x, k.y, k.z, k.theta, k.vx, k.vy, k.vz, k.omega] {
+            hash = (hash ^ v.to_bits()).wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+    hash
+}
+
+const FNV_START: u64 = 0xcbf2_9ce4_8422_2325;
+
+#[test]
+fn trajectories_are_bitwise_those_recorded_before_the_speed_work() {
+    // (model, r/min, s, centred bit, hash of 4 s = 20,000 steps recorded on 78dd971)
+    let cases = [
+        (ModelKind::Dbtd, 40.0, 12, false, 0x4cf82f217a500263u64),
+        (ModelKind::Dbtd, 120.0, 12, false, 0xa9abc4ac12c068c5),
+        (ModelKind::Dbtd, 270.0, 12, false, 0x46dbabe91bda8635),
+        (ModelKind::Rgd, 40.0, 12, false, 0x6e2e578c2669cc8a),
+        (ModelKind::Rgd, 120.0, 12, false, 0x0974cc00b9776381),
+        (ModelKind::Dbtd, 120.0, 3, false, 0xa7d23c905fb77990),
+        (ModelKind::Dbtd, 120.0, 48, false, 0xa9abc4ac12c068c5),
+        (ModelKind::Dbtd, 120.0, 12, true, 0xdac9329c208fdc5d),
+    ];
+    let mut wrong = Vec::new();
+    for (model, rpm, s, centred, want) in cases {
+        let p = params(model, rpm, s, centred);
+        let mut m = Model::new(p).unwrap();
+        let got = hash_steps(&mut m, 20_000, FNV_START);
+        if got != want {
+            wrong.push(format!(
+                "{model:?} {rpm} r/min s = {s} centred = {centred}: {got:016x}, recorded {want:016x}"
+            ));
+        }
+    }
+    assert!(
+        wrong.is_empty(),
+        "trajectories changed:\n{}",
+        wrong.join("\n")
+    );
+}
+
+#[test]
+fn restored_models_continue_bitwise_with_their_caches_rebuilt() {
+    for (model, rpm) in [
+        (ModelKind::Rgd, 120.0),
+        (ModelKind::Dbtd, 120.0),
+        (ModelKind::Dbtd, 40.0),
+    ] {
+        let mut m = Model::new(params(model, rpm, 12, false)).unwrap();
+        hash_steps(&mut m, 7_000, FNV_START);
+        let mut restored = Model::load_state(&m.save_state()).unwrap();
+        let a = hash_steps(&mut m, 5_000, 1);
+        let b = hash_steps(&mut restored, 5_000, 1);
+        assert_eq!(a, b, "{model:?} at {rpm} r/min after a restore");
+        assert_eq!(
+            format!("{:?}", m.outputs()),
+            format!("{:?}", restored.outputs())
+        );
+    }
+}
+
+#[test]
+fn an_interaction_evaluated_in_place_does_not_depend_on_what_the_buffer_held() {
+    for model in [ModelKind::Rgd, ModelKind::Dbtd] {
+        let mut m = Model::new(params(model, 120.0, 12, false)).unwrap();
+        m.advance(1.0).unwrap();
+        let bit = m.bit_rock();
+        let kin = m.state().kin;
+        let fresh = bit.evaluate(&kin);
+        // A buffer full of another state's values, and one of garbage of another shape.
+        let mut other = bit.evaluate(&Kinematics {
+            z: kin.z + 1e-3,
+            x: 0.0,
+            y: 0.0,
+            ..kin
+        });
+        let mut garbage = Contact {
+            n: 16,
+            d_a: [7.0; 16],
+            d_l: [7.0; 16],
+            pull: [7.0; 16],
+            fz_cut: 7.0,
+            fz_pen: 7.0,
+            fz_fric: 7.0,
+            t_cut: 7.0,
+            t_fric: 7.0,
+            t_lat: 7.0,
+            f_fixed: [7.0; 2],
+            f_cut: [7.0; 2],
+            f_fric: [7.0; 2],
+        };
+        for buf in [&mut other, &mut garbage] {
+            bit.evaluate_into(&kin, buf);
+            assert_eq!(format!("{buf:?}"), format!("{fresh:?}"), "{model:?}");
+        }
+    }
+}
