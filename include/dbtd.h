@@ -58,7 +58,7 @@
  * Minor version of the C API: bumped when functions, status codes or struct fields are
  * appended.
  */
-#define DBTD_VERSION_MINOR 3
+#define DBTD_VERSION_MINOR 4
 
 /**
  * Patch version of the C API: bumped for fixes that change no declaration.
@@ -490,6 +490,13 @@ typedef struct dbtd_params {
      * unperturbed start that version had.
      */
     double omega_kick;
+    /**
+     * The lateral sticking state: 1 = a blade at its lateral cutting limit meets a rigid
+     * wall and the bit centre sticks (at a collision, and by the face's friction while the
+     * rotation is stuck), 0 = the penalty collision of Eq. 9. Appended in 1.4 (default 0);
+     * a struct of an earlier layout reads as 0, the penalty wall that version had.
+     */
+    uint32_t lateral_stick;
 } dbtd_params;
 
 /**
@@ -755,7 +762,7 @@ uint32_t dbtd_version(void);
 
 /**
  * The C API version and the library's package version as static text, e.g.
- * `"1.3.0 (dbtd 0.1.0)"`. The pointer is valid for the life of the process.
+ * `"1.4.0 (dbtd 0.1.0)"`. The pointer is valid for the life of the process.
  *
  * # Safety
  * Always safe to call; do not free the result.

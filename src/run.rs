@@ -127,6 +127,10 @@ pub struct Summary {
     pub mean_depth_mm: f64,
     /// Fraction of the window's steps with the rotation stuck.
     pub stick_fraction: f64,
+    /// Fraction of the window's steps with the lateral motion stuck (option
+    /// `lateral_stick`: the bit centre at rest with a blade at its lateral cutting limit;
+    /// 0 without the option).
+    pub lateral_stick_fraction: f64,
     /// Stick-slip index (Eq. 17).
     pub ssi: f64,
     /// Stick-slip fluctuation index: coefficient of variation of the cycle maxima.
@@ -236,6 +240,7 @@ struct WindowStats {
     spectrum: (f64, u64),
     points: u64,
     stuck: u64,
+    stuck_lateral: u64,
     depth: f64,
     r2_max: f64,
     winding: indices::Winding,
@@ -265,6 +270,7 @@ impl WindowStats {
             spectrum: (0.0, 0),
             points: 0,
             stuck: 0,
+            stuck_lateral: 0,
             depth: 0.0,
             r2_max: 0.0,
             winding: indices::Winding::default(),
@@ -294,6 +300,7 @@ impl WindowStats {
         }
         self.points += 1;
         self.stuck += (k.omega == 0.0) as u64;
+        self.stuck_lateral += model.stuck_lateral() as u64;
         self.depth += model.contact().d_a[0].max(0.0);
         self.r2_max = self.r2_max.max(k.x * k.x + k.y * k.y);
         self.winding.push(k.x, k.y);
@@ -512,6 +519,7 @@ fn summarise(
         steady_depth_mm: crate::model::steady_drilling(params).0 * 1e3,
         mean_depth_mm: st.depth / st.points.max(1) as f64 * 1e3,
         stick_fraction: st.stuck as f64 / st.points.max(1) as f64,
+        lateral_stick_fraction: st.stuck_lateral as f64 / st.points.max(1) as f64,
         ssi: cycles.ssi(omega0),
         ssfi: cycles.ssfi(),
         ssfi_printed: cycles.ssfi_printed(),

@@ -79,10 +79,16 @@ struct CaseArgs {
     /// units (`dbtd params --toml` prints a complete one).
     #[arg(long, value_name = "FILE")]
     params: Option<PathBuf>,
-    /// The literal equations of the paper: an elastic penalty collision (zeta_p = 0) and no
-    /// lateral contact damping (c_contact = 0).
+    /// The literal equations of the paper: an elastic penalty collision (zeta_p = 0), no
+    /// lateral contact damping (c_contact = 0) and no lateral stick (lateral_stick = 0).
     #[arg(long)]
     literal: bool,
+    /// The lateral sticking state (lateral_stick): on, a blade at its lateral cutting
+    /// limit meets a rigid wall, the bit centre stops at the collision and is held while
+    /// the force on it stays within the wall's static friction range; off, the penalty
+    /// collision of Eq. 9 [default: off].
+    #[arg(long, value_enum, value_name = "on|off")]
+    lateral_stick: Option<SwitchArg>,
     /// Axial drive: imposed hook speed (rop, the paper's Eq. 1) or imposed weight on bit
     /// (wob) [default: rop].
     #[arg(long, value_enum)]
@@ -134,6 +140,15 @@ struct SweepArgs {
 enum ModelArg {
     Dbtd,
     Rgd,
+}
+
+/// `--lateral-stick`: the lateral sticking state on or off.
+#[derive(Clone, Copy, ValueEnum)]
+enum SwitchArg {
+    /// On (lateral_stick = 1).
+    On,
+    /// Off (lateral_stick = 0).
+    Off,
 }
 
 /// `--axial`: what the hook imposes.
@@ -273,9 +288,13 @@ fn build_params(
         origins.note(name, flag.to_string(), scale, unit);
         p.set(name, v * scale).map_err(|e| origins.explain(&e))?;
     }
+    if let Some(a) = case.lateral_stick {
+        p.lateral_stick = matches!(a, SwitchArg::On);
+    }
     if case.literal {
         p.c_contact = 0.0;
         p.zeta_p = 0.0;
+        p.lateral_stick = false;
     }
     apply_sets(&mut p, &mut origins, &case.set)?;
     p.validate().map_err(|e| origins.explain(&e))?;
@@ -697,11 +716,12 @@ fn summary_text(s: &Summary, p: &Params) -> String {
         short(s.wob_input_n / 1e3),
         short(s.duration_s)
     ));
-    if p.zeta_p > 0.0 || p.c_contact > 0.0 {
+    if p.zeta_p > 0.0 || p.c_contact > 0.0 || p.lateral_stick {
         line(format!(
-            "  added assumptions: collision damping ratio zeta_p = {}, lateral contact damping c_contact = {} N.s/m (--literal: both 0)",
+            "  added assumptions: collision damping ratio zeta_p = {}, lateral contact damping c_contact = {} N.s/m, lateral stick {} (--literal: none)",
             short(p.zeta_p),
-            short(p.c_contact)
+            short(p.c_contact),
+            if p.lateral_stick { "on" } else { "off" }
         ));
     } else {
         line("  literal equations (elastic penalty collision, no contact damping)".into());
@@ -747,6 +767,12 @@ fn summary_text(s: &Summary, p: &Params) -> String {
         "  stuck                 {:.1} % of the time",
         100.0 * s.stick_fraction
     ));
+    if p.lateral_stick {
+        line(format!(
+            "  laterally stuck       {:.1} % of the time",
+            100.0 * s.lateral_stick_fraction
+        ));
+    }
     line(format!(
         "  SSI / SSFI            {:.3} / {:.3}",
         s.ssi, s.ssfi

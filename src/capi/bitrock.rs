@@ -209,6 +209,12 @@ pub unsafe extern "C" fn dbtd_bitrock_create(
         unsafe { out.write(std::ptr::null_mut()) };
         // SAFETY: forwarded from the caller.
         let p = unsafe { dbtd_params::read_valid(params, "params") }?;
+        if let Some(msg) = crate::model::bitrock::standalone_refusal(&p) {
+            return Err(Failure::new(
+                dbtd_status::ParamOutOfRange,
+                format!("params: {msg}"),
+            ));
+        }
         finite("theta0", theta0)?;
         finite("z0", z0)?;
         // SAFETY: checked non-null.

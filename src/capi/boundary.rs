@@ -490,6 +490,7 @@ mod tests {
                 ModelError::LateralRunaway {
                     time: 1.0,
                     offset: 0.1,
+                    wall: crate::model::stepper::LateralWall::DampedPenalty,
                 }
                 .into(),
                 dbtd_status::LateralRunaway,

@@ -149,6 +149,11 @@ pub struct dbtd_params {
     /// Appended in 1.3 (default 0.05); a struct of an earlier layout reads as 0, the
     /// unperturbed start that version had.
     pub omega_kick: f64,
+    /// The lateral sticking state: 1 = a blade at its lateral cutting limit meets a rigid
+    /// wall and the bit centre sticks (at a collision, and by the face's friction while the
+    /// rotation is stuck), 0 = the penalty collision of Eq. 9. Appended in 1.4 (default 0);
+    /// a struct of an earlier layout reads as 0, the penalty wall that version had.
+    pub lateral_stick: u32,
 }
 
 // SAFETY: repr(C), first field usize struct_size, only f64 and u32 fields.
@@ -213,6 +218,7 @@ impl dbtd_params {
                 AxialDrive::Wob => dbtd_axial_drive::Wob as u32,
             },
             omega_kick: p.omega_kick,
+            lateral_stick: p.lateral_stick as u32,
         }
     }
 
@@ -260,6 +266,7 @@ impl dbtd_params {
         p.set("axial_drive", c.axial_drive as f64)?;
         p.set("lateral_cutting", c.lateral_cutting as f64)?;
         p.set("start", c.start as f64)?;
+        p.set("lateral_stick", c.lateral_stick as f64)?;
         Ok(p)
     }
 
@@ -274,6 +281,10 @@ impl dbtd_params {
         if c.struct_size <= std::mem::offset_of!(dbtd_params, axial_drive) {
             // A program built before 1.3 keeps the start it had: no kick.
             c.omega_kick = 0.0;
+        }
+        if c.struct_size <= std::mem::offset_of!(dbtd_params, lateral_stick) {
+            // A program built before 1.4 keeps the penalty wall it had.
+            c.lateral_stick = 0;
         }
         c.to_core()
     }
@@ -540,6 +551,7 @@ mod tests {
             lateral_cutting: false,
             axial_drive: AxialDrive::Wob,
             omega_kick: -0.25,
+            lateral_stick: true,
             ..Params::default()
         };
         assert_eq!(dbtd_params::from_core(&p).to_core().unwrap(), p);

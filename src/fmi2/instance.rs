@@ -505,6 +505,9 @@ impl BitRockSim {
         self.params
             .validate()
             .map_err(|e| Refusal::error(e.to_string()))?;
+        if let Some(msg) = crate::model::bitrock::standalone_refusal(&self.params) {
+            return Err(Refusal::error(msg));
+        }
         Ok(BitRock::new(
             self.params,
             self.inputs[bitrock_in::KIN + 3],

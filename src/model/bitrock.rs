@@ -203,6 +203,19 @@ pub fn steady_rop(p: &Params) -> f64 {
     }
 }
 
+/// Why the parameters `p` cannot drive a bit-rock interaction on its own (BitRock.fmu, the
+/// C API's bit-rock handle), if they cannot: the lateral stick is a rule of the bit's
+/// motion, which the model that moves the bit applies; the interaction alone would ignore
+/// it silently.
+pub fn standalone_refusal(p: &Params) -> Option<String> {
+    p.lateral_stick.then(|| {
+        "parameter lateral_stick = 1 is a rule of the bit's motion, applied by the model that \
+         moves the bit (DBTD.fmu, dbtd_model); the bit-rock interaction alone gives the penalty \
+         wall of Eq. 9: set lateral_stick = 0"
+            .to_string()
+    })
+}
+
 impl BitRock {
     /// A bit-rock interaction whose history matches the start mode, with the bit at
     /// rotation angle `theta0` (rad) and axial position `z0` (m). Parameters are assumed
@@ -282,7 +295,7 @@ impl BitRock {
 
     /// Unit radial directions of the blades at rotation angle theta.
     #[inline]
-    fn directions(&self, theta: f64, out: &mut [[f64; 2]; MAX_BLADES]) -> usize {
+    pub(crate) fn directions(&self, theta: f64, out: &mut [[f64; 2]; MAX_BLADES]) -> usize {
         let (s, c) = theta.sin_cos();
         for (o, off) in out.iter_mut().zip(&self.offsets) {
             *o = [c * off[0] - s * off[1], s * off[0] + c * off[1]];

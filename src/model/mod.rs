@@ -13,6 +13,7 @@ pub mod delay;
 pub mod drill_string;
 pub mod indices;
 pub mod lateral;
+pub mod lateral_stick;
 pub mod nodes;
 pub mod params;
 pub mod persist;
@@ -31,4 +32,4 @@ pub use params::{
     ParamKind, Params, RPM, StartMode,
 };
 pub use persist::SnapshotError;
-pub use stepper::{BitState, Inputs, Model, ModelError, Outputs};
+pub use stepper::{BitState, Inputs, LateralWall, Model, ModelError, Outputs};

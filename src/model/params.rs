@@ -133,6 +133,12 @@ pub struct Params {
     /// that the onset of stick-slip is set by the physics, not by round-off.
     #[serde(deserialize_with = "omega_kick_since_v3")]
     pub omega_kick: f64,
+    /// The lateral sticking state (an option; see docs/model.md and
+    /// [`crate::model::lateral_stick`]): a blade at its lateral cutting limit meets a rigid
+    /// wall instead of the lateral penalty spring of Eq. 9; the bit centre stops at the
+    /// collision and is held while the force on it lies within the wall's static range.
+    #[serde(deserialize_with = "lateral_stick_since_v5")]
+    pub lateral_stick: bool,
 }
 
 /// `axial_drive` came with snapshot format 3: older states drove the hook speed.
@@ -143,6 +149,11 @@ fn axial_drive_since_v3<'de, D: serde::Deserializer<'de>>(d: D) -> Result<AxialD
 /// `omega_kick` came with snapshot format 3: older states started without a kick.
 fn omega_kick_since_v3<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     super::persist::field_since(d, 3, 0.0)
+}
+
+/// `lateral_stick` came with snapshot format 5: older states had only the penalty wall.
+fn lateral_stick_since_v5<'de, D: serde::Deserializer<'de>>(d: D) -> Result<bool, D::Error> {
+    super::persist::field_since(d, 5, false)
 }
 
 /// Revolutions per minute to rad/s.
@@ -194,6 +205,7 @@ impl Default for Params {
             zeta_p: 1.0,
             axial_drive: AxialDrive::Rop,
             omega_kick: OMEGA_KICK,
+            lateral_stick: false,
         }
     }
 }
@@ -586,6 +598,15 @@ pub static PARAMETERS: &[ParamInfo] = &[
         Range(-MAX_OMEGA_KICK, MAX_OMEGA_KICK),
         "start perturbation of the bit speed, added to omega0 at a steady start"
     ),
+    ParamInfo {
+        name: "lateral_stick",
+        unit: "1",
+        description: "lateral sticking state, an added option: 1 = a blade at its lateral cutting limit meets a rigid wall (the centre stops at the collision and is held within the wall's static friction range), 0 = the penalty collision of Eq. 9",
+        kind: ParamKind::Boolean,
+        bound: Finite,
+        get: |p| p.lateral_stick as u8 as f64,
+        set: |p, v| p.lateral_stick = v != 0.0,
+    },
 ];
 
 /// Largest blade count supported (per-blade outputs are sized for it).

@@ -16,7 +16,8 @@
 use super::bit_node;
 use super::bitrock::{BitRock, steady_drilling, steady_rop};
 pub use super::bitrock::{CONTACT_THRESHOLD, lateral_contacts};
-use super::contact::{Contact, Kinematics, Loads};
+use super::contact::{Contact, Kinematics, Loads, penalty_damping};
+use super::lateral_stick;
 use super::params::{AxialDrive, MAX_BLADES, ModelKind, ParamError, Params, StartMode};
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -170,11 +171,56 @@ pub enum ModelError {
     /// The bit centre left the hole: its offset exceeds half the bit radius (the lateral
     /// motion is unbounded, as with the literal equations at low speed); the model is left
     /// at `time`.
-    LateralRunaway { time: f64, offset: f64 },
+    LateralRunaway {
+        time: f64,
+        offset: f64,
+        /// What the lateral wall of the parameters in use was.
+        wall: LateralWall,
+    },
     /// The axial spring stretched by more than a metre beyond its static stretch: a bit
     /// bounce that grows without bound (seen with the single-delay RGD model after a
     /// violent start); the model is left at `time`.
     AxialRunaway { time: f64, stretch: f64 },
+}
+
+/// How the lateral motion was bounded when it ran away (for the message).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LateralWall {
+    /// The literal elastic penalty collision (zeta_p = 0, no lateral stick).
+    Elastic,
+    /// The damped penalty collision (zeta_p > 0, no lateral stick).
+    DampedPenalty,
+    /// The rigid wall of the lateral stick.
+    Rigid,
+}
+
+impl LateralWall {
+    /// The wall the parameters `p` give.
+    pub fn of(p: &Params) -> LateralWall {
+        if p.lateral_stick {
+            LateralWall::Rigid
+        } else if p.zeta_p == 0.0 {
+            LateralWall::Elastic
+        } else {
+            LateralWall::DampedPenalty
+        }
+    }
+
+    /// Why the motion can grow with this wall, and what bounds it.
+    fn explanation(self) -> &'static str {
+        match self {
+            LateralWall::Elastic => {
+                "the literal model's elastic collision lets it grow: set zeta_p > 0 or lateral_stick = 1"
+            }
+            LateralWall::DampedPenalty => {
+                "the penalty collision hands energy to the bit where the rotation carries a blade \
+                 into wall that stands beyond its cutting limit (the overlap grows by the rotation, \
+                 which zeta_p does not damp, and the radial penalty force costs no torque): set \
+                 lateral_stick = 1 for a rigid wall"
+            }
+            LateralWall::Rigid => "even against the rigid wall of the lateral stick",
+        }
+    }
 }
 
 impl fmt::Display for ModelError {
@@ -206,11 +252,12 @@ impl fmt::Display for ModelError {
                 "start time {start} s is too large for dt = {dt} s: doubles there are {} s apart, more than {START_TIME_RESOLUTION} dt (use a start time nearer zero)",
                 time_spacing(*start)
             ),
-            ModelError::LateralRunaway { time, offset } => write!(
+            ModelError::LateralRunaway { time, offset, wall } => write!(
                 f,
                 "at t = {time} s the bit centre is {:.1} mm off the hole axis, more than half the bit radius: \
-                 the lateral motion is unbounded (the literal model's elastic collision lets it grow: set zeta_p > 0)",
-                offset * 1e3
+                 the lateral motion is unbounded ({})",
+                offset * 1e3,
+                wall.explanation()
             ),
             ModelError::AxialRunaway { time, stretch } => write!(
                 f,
@@ -263,6 +310,10 @@ pub struct Outputs {
     pub contact_events: u64,
     /// Blades currently in lateral contact.
     pub blades_in_contact: u32,
+    /// The lateral motion is stuck (option `lateral_stick`): the bit centre is at rest
+    /// while the rotation is stuck (held by the face's friction) or against the rigid wall
+    /// of a blade at its lateral cutting limit.
+    pub stuck_lateral: bool,
 }
 
 /// The DBTD (or RGD) model: parameters, state, inputs and history.
@@ -488,11 +539,108 @@ impl Model {
         (f, t)
     }
 
-    /// Loads on the rock at the current state and inputs.
+    /// Loads on the rock at the current state and inputs (with the lateral stick, the
+    /// wall's reaction the next whole step applies).
     pub fn loads(&self) -> Loads {
         let s = self.state();
         let (f, t) = self.drive(self.elapsed(), s);
-        self.contact().resolve(s.kin.omega, s.kin.vz, f, t)
+        let mut l = self.contact().resolve(s.kin.omega, s.kin.vz, f, t);
+        if let Some((_, f_rock)) = self.wall(&s.kin, self.contact(), &l, (f, t), self.params.dt) {
+            (l.fx, l.fy) = (f_rock[0], f_rock[1]);
+        }
+        l
+    }
+
+    /// With the lateral stick (option `lateral_stick`, DBTD), the lateral motion over a
+    /// step of `h` s from the kinematics `k` with the interaction `c`, its resolved `loads`
+    /// and the string's `drive` (N, N m), when a blade meets a rigid wall (at its lateral cutting limit, or in lateral
+    /// contact while the rotation is held: a blade cannot cut without turning): the
+    /// centre's resolution at the wall (see [`lateral_stick`]) and the lateral force on the
+    /// rock with the wall's reaction in place of the blades' penalty forces, N. `None`
+    /// when the option is off or no blade meets a rigid wall (the step is the usual one).
+    fn wall(
+        &self,
+        k: &Kinematics,
+        c: &Contact,
+        loads: &Loads,
+        drive: (f64, f64),
+        h: f64,
+    ) -> Option<(lateral_stick::Resolution, [f64; 2])> {
+        let p = &self.params;
+        if !p.lateral_stick || p.model != ModelKind::Dbtd {
+            return None;
+        }
+        let n = c.n.min(MAX_BLADES);
+        let held = loads.held_rotation;
+        let rigid = |d: f64| d >= p.d_lc || (held && d > 0.0);
+        if !held && !c.d_l[..n].iter().any(|&d| rigid(d)) {
+            return None;
+        }
+        let mut dirs = [[0.0; 2]; MAX_BLADES];
+        self.bit.directions(k.theta, &mut dirs);
+        let mut normals = [[0.0; 2]; MAX_BLADES];
+        let mut m = 0;
+        // The interaction without what the wall now supplies: while the rotation is held
+        // every factor of a touching blade's gauge force is set-valued (H(v_n), H(theta_dot),
+        // sign(r theta_dot + v_t) at rest), so the wall's reaction replaces all of it;
+        // while the bit turns, only the penalty of Eq. 9 of a blade at its limit.
+        let mut c2 = *c;
+        let no_axial = [-1.0; MAX_BLADES];
+        let c_pen = penalty_damping(p);
+        for i in 0..n {
+            if !rigid(c.d_l[i]) {
+                continue;
+            }
+            let e = dirs[i];
+            if held {
+                let mut d_l = [f64::NEG_INFINITY; MAX_BLADES];
+                d_l[0] = c.d_l[i];
+                let own = Contact::evaluate(p, k, &[e], &no_axial, &d_l);
+                for a in 0..2 {
+                    c2.f_fixed[a] -= own.f_fixed[a];
+                    c2.f_cut[a] -= own.f_cut[a];
+                }
+            } else if c.pull[i] > 0.0 {
+                let vn = k.vx * e[0] + k.vy * e[1];
+                let pen = (p.k_p * c.pull[i] + c_pen * vn).max(0.0);
+                for a in 0..2 {
+                    c2.f_fixed[a] -= pen * e[a];
+                }
+            }
+            normals[m] = e;
+            m += 1;
+        }
+        let l2 = c2.resolve(k.omega, k.vz, drive.0, drive.1);
+        let f = [l2.fx, l2.fy];
+        // The force on the bit without the wall: spring, damper and the rock's other forces.
+        let g = [
+            -p.c_b * k.vx - p.k_b * k.x - f[0],
+            -p.c_b * k.vy - p.k_b * k.y - f[1],
+        ];
+        // The face's friction while the rotation is held: the law's gamma mu times the axial
+        // force of the wear flats (its share H(z_dot) as the axial resolution took it).
+        let face = if held {
+            p.gamma * p.mu * (loads.fz - c.fz_cut - c.fz_pen).clamp(0.0, c.fz_fric)
+        } else {
+            0.0
+        };
+        let res =
+            lateral_stick::resolve([k.vx, k.vy], g, p.m, h, &normals[..m], p.gamma * p.mu, face);
+        Some((res, [f[0] - res.reaction[0], f[1] - res.reaction[1]]))
+    }
+
+    /// The lateral motion is stuck (option `lateral_stick`): the bit centre at rest while
+    /// the rotation is stuck (held by the face's friction) or against the rigid wall of a
+    /// blade at its lateral cutting limit.
+    pub fn stuck_lateral(&self) -> bool {
+        let p = &self.params;
+        let k = &self.state().kin;
+        let c = self.contact();
+        p.lateral_stick
+            && p.model == ModelKind::Dbtd
+            && k.vx == 0.0
+            && k.vy == 0.0
+            && (k.omega == 0.0 || c.d_l[..c.n.min(MAX_BLADES)].iter().any(|&d| d >= p.d_lc))
     }
 
     /// One internal step of length `dt` (the parameter), from the last whole step; a lead
@@ -551,7 +699,7 @@ impl Model {
         let inputs_a = self.inputs.at(e0);
         let (f_drive, t_drive) = self.drive_at(inputs_a, &self.state);
         let k0 = self.state.kin;
-        let loads = self.contact.resolve(k0.omega, k0.vz, f_drive, t_drive);
+        let mut loads = self.contact.resolve(k0.omega, k0.vz, f_drive, t_drive);
 
         // Stuck motion stays stuck; a speed that would change sign is stopped at zero (the
         // bit-node step shared with the drill string).
@@ -564,12 +712,23 @@ impl Model {
                 mass: p.m,
             }),
         };
-        let k1 = bit_node::step(
+        let mut k1 = bit_node::step(
             &k0,
             &node,
             &bit_node::NodeLoads::from_loads(&loads, f_drive, t_drive),
             h,
         );
+        // The lateral stick (an option): at a blade at its limit the wall is rigid.
+        if p.lateral_stick {
+            if let Some((res, f_rock)) =
+                self.wall(&k0, &self.contact, &loads, (f_drive, t_drive), h)
+            {
+                (k1.vx, k1.vy) = (res.v[0], res.v[1]);
+                k1.x = k0.x + h * k1.vx;
+                k1.y = k0.y + h * k1.vy;
+                (loads.fx, loads.fy) = (f_rock[0], f_rock[1]);
+            }
+        }
         let (om_a, v_a, _) = inputs_a;
         let (om_b, v_b, _) = self.inputs.at(e0 + h);
         let phi = self.state.phi + 0.5 * h * (om_a + om_b);
@@ -601,7 +760,11 @@ impl Model {
         }
         if k1.x * k1.x + k1.y * k1.y > 0.25 * p.r * p.r {
             let offset = k1.x.hypot(k1.y);
-            return Err(ModelError::LateralRunaway { time, offset });
+            return Err(ModelError::LateralRunaway {
+                time,
+                offset,
+                wall: LateralWall::of(p),
+            });
         }
         let stretch = k1.z - z_hook;
         if stretch.abs() > 1.0 + p.w0.abs() / p.k_a {
@@ -712,6 +875,7 @@ impl Model {
             stuck_axial: k.vz == 0.0,
             contact_events,
             blades_in_contact: in_contact.count_ones(),
+            stuck_lateral: self.stuck_lateral(),
         }
     }
 
