@@ -31,7 +31,7 @@ use dbtd::fmi2::types::{Fmi2CallbackFunctions, Fmi2CallbackLogger, Fmi2Status};
 use dbtd::fmi2::variables::{Causality, FmuKind, ScalarType};
 use dbtd::model::persist::{FORMAT_VERSION, MAGIC};
 use dbtd::model::{BitRock, ModelKind, PARAMETERS, Params};
-use postcard_tokens::{Tok, emit, tokens};
+use postcard_tokens::{Tok, emit, tokens, wrap};
 use proptest::prelude::*;
 use proptest::sample::Index;
 use std::ffi::{CString, c_char, c_void};
@@ -188,19 +188,6 @@ fn sample_models() -> Vec<dbtd::model::Model> {
             m
         })
         .collect()
-}
-
-/// A snapshot of `kind` around `payload`, checksum fixed.
-fn wrap(kind: u32, version: u32, payload: &[u8]) -> Vec<u8> {
-    let mut out = Vec::new();
-    out.extend_from_slice(MAGIC);
-    out.extend_from_slice(&version.to_le_bytes());
-    out.extend_from_slice(&kind.to_le_bytes());
-    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-    out.extend_from_slice(payload);
-    let crc = crc32fast::hash(&out);
-    out.extend_from_slice(&crc.to_le_bytes());
-    out
 }
 
 /// Recomputes the checksum of a (possibly damaged) snapshot whose header is whole.

@@ -12,9 +12,9 @@ mod postcard_tokens;
 
 use dbtd::capi::dbtd_status;
 use dbtd::capi::model::{dbtd_model, dbtd_model_free, dbtd_model_from_state};
-use dbtd::model::persist::{FORMAT_VERSION, MAGIC};
+use dbtd::model::persist::FORMAT_VERSION;
 use dbtd::model::{BitRock, Model, Params, SnapshotError};
-use postcard_tokens::{Tok, emit, tokens};
+use postcard_tokens::{Tok, emit, tokens, wrap};
 use std::path::Path;
 
 fn small() -> Params {
@@ -29,18 +29,6 @@ fn model() -> Model {
     let mut m = Model::new(small()).unwrap();
     m.advance(0.3).unwrap();
     m
-}
-
-fn wrap(kind: u32, version: u32, payload: &[u8]) -> Vec<u8> {
-    let mut out = Vec::new();
-    out.extend_from_slice(MAGIC);
-    out.extend_from_slice(&version.to_le_bytes());
-    out.extend_from_slice(&kind.to_le_bytes());
-    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-    out.extend_from_slice(payload);
-    let crc = crc32fast::hash(&out);
-    out.extend_from_slice(&crc.to_le_bytes());
-    out
 }
 
 /// Positions of the tokens equal to `t`.

@@ -9,8 +9,8 @@
  * FMU_DIR is BitRock.fmu unzipped (modelDescription.xml, binaries/linux64/BitRock.so).
  * Defaults: 5 elements, 20 s, 1 ms steps, no CSV ("-" for none), top drive at 25 r/min (the
  * paper's other parameters). CSV gets t, z, theta, omega, held_rotation, held_axial, Fz,
- * TOB, top_torque. The FMI 2.0 types are declared here as the standard defines them; the
- * value references are those of BitRock's modelDescription.xml. The string uses the
+ * TOB, top_torque. The FMI 2.0 types come from include/dbtd_fmi2.h; the value references
+ * are those of BitRock's modelDescription.xml. The string uses the
  * paper's equivalent values; BitRock's parameters are read back from it.
  */
 #include <dlfcn.h>
@@ -20,21 +20,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-typedef void *fmi2Component;
-typedef void *fmi2ComponentEnvironment;
-typedef unsigned int fmi2ValueReference;
-typedef double fmi2Real;
-typedef int fmi2Boolean;
-typedef const char *fmi2String;
-typedef enum { fmi2OK, fmi2Warning, fmi2Discard, fmi2Error, fmi2Fatal, fmi2Pending } fmi2Status;
-typedef enum { fmi2ModelExchange, fmi2CoSimulation } fmi2Type;
-typedef struct {
-    void (*logger)(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
-    void *(*allocateMemory)(size_t, size_t);
-    void (*freeMemory)(void *);
-    void (*stepFinished)(fmi2ComponentEnvironment, fmi2Status);
-    fmi2ComponentEnvironment componentEnvironment;
-} fmi2CallbackFunctions;
+#include "../../include/dbtd_fmi2.h"
 
 /* BitRock.fmu value references. */
 enum {

@@ -2,11 +2,12 @@
 //! given bit kinematics, and the commit of an accepted step into the cutting history.
 
 use super::boundary::{
-    Failure, SizedStruct, finite, guard, guard_void, read_sized, try_mut, try_out, try_ref,
+    Failure, SizedStruct, finite, guard, read_sized, try_mut, try_out, try_ref,
     try_slice, try_slice_mut, write_sized,
 };
 use super::dbtd_status;
-use super::model::{state_bytes, write_depths, write_state};
+use super::handle::{self, Handle, clear, give, opaque};
+use super::model::write_depths;
 use super::params::dbtd_params;
 use crate::model::{BitRock, Kinematics, Loads};
 
@@ -14,40 +15,9 @@ use crate::model::{BitRock, Kinematics, Loads};
 /// create with `dbtd_bitrock_create`, release with `dbtd_bitrock_free`. Same threading
 /// rules as `dbtd_model`.
 #[allow(non_camel_case_types)]
-pub struct dbtd_bitrock {
-    bit: BitRock,
-    poisoned: bool,
-}
+pub struct dbtd_bitrock(Handle<BitRock>);
 
-impl dbtd_bitrock {
-    fn get(&self) -> Result<&BitRock, Failure> {
-        if self.poisoned {
-            Err(poisoned())
-        } else {
-            Ok(&self.bit)
-        }
-    }
-
-    fn with_mut<R>(
-        &mut self,
-        f: impl FnOnce(&mut BitRock) -> Result<R, Failure>,
-    ) -> Result<R, Failure> {
-        if self.poisoned {
-            return Err(poisoned());
-        }
-        self.poisoned = true;
-        let r = f(&mut self.bit);
-        self.poisoned = false;
-        r
-    }
-}
-
-fn poisoned() -> Failure {
-    Failure::new(
-        dbtd_status::HandlePoisoned,
-        "the handle was left inconsistent by an earlier internal error; free it",
-    )
-}
+opaque!(dbtd_bitrock, BitRock);
 
 /// Kinematics of the bit centre, SI units (z down, theta unwrapped, rotation positive in
 /// the top drive's direction). Set `struct_size = sizeof(dbtd_kinematics)`.
@@ -174,19 +144,6 @@ impl dbtd_loads {
     }
 }
 
-/// Hands a new handle to the caller.
-///
-/// # Safety
-/// `out` is non-null and writable.
-unsafe fn give(out: *mut *mut dbtd_bitrock, bit: BitRock) {
-    let handle = Box::into_raw(Box::new(dbtd_bitrock {
-        bit,
-        poisoned: false,
-    }));
-    // SAFETY: the caller of this function checked `out`.
-    unsafe { out.write(handle) };
-}
-
 /// Creates a bit-rock interaction from validated parameters, with the bit at rotation
 /// angle `theta0` (rad) and axial position `z0` (m); its history matches `params.start`
 /// (a steady helical bottom or a flat one). Writes the handle to `*bitrock` (NULL on
@@ -206,7 +163,7 @@ pub unsafe extern "C" fn dbtd_bitrock_create(
     guard("dbtd_bitrock_create", || {
         let out = try_out!(bitrock);
         // SAFETY: checked non-null.
-        unsafe { out.write(std::ptr::null_mut()) };
+        unsafe { clear(out) };
         // SAFETY: forwarded from the caller.
         let p = unsafe { dbtd_params::read_valid(params, "params") }?;
         finite("theta0", theta0)?;
@@ -223,12 +180,8 @@ pub unsafe extern "C" fn dbtd_bitrock_create(
 /// `bitrock` is NULL or a live handle from this library, not in use by another thread.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn dbtd_bitrock_free(bitrock: *mut dbtd_bitrock) {
-    guard_void("dbtd_bitrock_free", || {
-        if !bitrock.is_null() {
-            // SAFETY: the caller promises a live handle made by Box::into_raw here.
-            drop(unsafe { Box::from_raw(bitrock) });
-        }
-    })
+    // SAFETY: forwarded from the caller.
+    unsafe { handle::free("dbtd_bitrock_free", bitrock) }
 }
 
 /// Writes an independent copy of `bitrock` (history included) to `*copy` (NULL on
@@ -244,11 +197,10 @@ pub unsafe extern "C" fn dbtd_bitrock_clone(
     guard("dbtd_bitrock_clone", || {
         let out = try_out!(copy);
         // SAFETY: checked non-null.
-        unsafe { out.write(std::ptr::null_mut()) };
-        let b = try_ref!(bitrock).get()?.clone();
+        unsafe { clear(out) };
+        let h = try_ref!(bitrock);
         // SAFETY: checked non-null.
-        unsafe { give(out, b) };
-        Ok(())
+        unsafe { handle::clone_to(h, out) }
     })
 }
 
@@ -376,11 +328,10 @@ pub unsafe extern "C" fn dbtd_bitrock_state_size(
     size: *mut usize,
 ) -> dbtd_status {
     guard("dbtd_bitrock_state_size", || {
-        let b = try_ref!(bitrock).get()?;
+        let h = try_ref!(bitrock);
         let size = try_out!(size);
         // SAFETY: checked non-null; the caller promises it is writable.
-        unsafe { size.write(b.save_state().len()) };
-        Ok(())
+        unsafe { handle::state_size(h, size) }
     })
 }
 
@@ -398,10 +349,11 @@ pub unsafe extern "C" fn dbtd_bitrock_save_state(
     size: *mut usize,
 ) -> dbtd_status {
     guard("dbtd_bitrock_save_state", || {
-        let b = try_ref!(bitrock).get()?;
+        let h = try_ref!(bitrock);
         let size = try_out!(size);
         let buf = try_slice_mut!(buf, capacity);
-        write_state(&b.save_state(), buf, size)
+        // SAFETY: checked non-null; the caller promises it is writable.
+        unsafe { handle::save_state(h, buf, size) }
     })
 }
 
@@ -420,10 +372,6 @@ pub unsafe extern "C" fn dbtd_bitrock_restore_state(
     guard("dbtd_bitrock_restore_state", || {
         let h = try_mut!(bitrock);
         let bytes = try_slice!(buf, size);
-        let restored = BitRock::load_state(state_bytes(bytes))?;
-        h.with_mut(|b| {
-            *b = restored;
-            Ok(())
-        })
+        handle::restore_state(h, bytes)
     })
 }

@@ -11,6 +11,7 @@
 
 pub mod bitrock;
 pub(crate) mod boundary;
+pub(crate) mod handle;
 pub mod indices;
 pub mod model;
 pub mod params;

@@ -2,12 +2,12 @@
 //! depths, state save and restore, clone, free.
 
 use super::boundary::{
-    CResult, Failure, SizedStruct, finite, guard, guard_void, try_mut, try_out, try_ref, try_slice,
+    CResult, Failure, SizedStruct, finite, guard, try_mut, try_out, try_ref, try_slice,
     try_slice_mut, write_sized,
 };
 use super::dbtd_status;
+use super::handle::{self, Handle, clear, give, opaque};
 use super::params::{dbtd_params, write_params};
-use crate::model::persist::declared_len;
 use crate::model::{Model, Outputs};
 
 /// An instance of the whole model (string, bit and bit-rock history). Opaque: create it
@@ -15,64 +15,9 @@ use crate::model::{Model, Outputs};
 /// with `dbtd_model_free`. A handle may be used from any thread, one thread at a time;
 /// distinct handles are independent and may run in parallel.
 #[allow(non_camel_case_types)]
-pub struct dbtd_model {
-    model: Model,
-    /// Set while a call changes the model; left set if that call panicked.
-    poisoned: bool,
-}
+pub struct dbtd_model(Handle<Model>);
 
-fn poisoned() -> Failure {
-    Failure::new(
-        dbtd_status::HandlePoisoned,
-        "the handle was left inconsistent by an earlier internal error; free it",
-    )
-}
-
-impl dbtd_model {
-    fn get(&self) -> Result<&Model, Failure> {
-        if self.poisoned {
-            Err(poisoned())
-        } else {
-            Ok(&self.model)
-        }
-    }
-
-    /// Runs `f` on the model, poisoning the handle if `f` unwinds.
-    fn with_mut<R>(
-        &mut self,
-        f: impl FnOnce(&mut Model) -> Result<R, Failure>,
-    ) -> Result<R, Failure> {
-        if self.poisoned {
-            return Err(poisoned());
-        }
-        self.poisoned = true;
-        let r = f(&mut self.model);
-        self.poisoned = false;
-        r
-    }
-}
-
-/// Hands a new handle to the caller through `out`.
-///
-/// # Safety
-/// `out` is non-null and writable.
-unsafe fn give(out: *mut *mut dbtd_model, model: Model) {
-    let handle = Box::into_raw(Box::new(dbtd_model {
-        model,
-        poisoned: false,
-    }));
-    // SAFETY: the caller of this function checked `out`.
-    unsafe { out.write(handle) };
-}
-
-/// Clears an out-handle before the work, so that it is NULL on any failure.
-///
-/// # Safety
-/// `out` is non-null and writable.
-unsafe fn clear(out: *mut *mut dbtd_model) {
-    // SAFETY: the caller of this function checked `out`.
-    unsafe { out.write(std::ptr::null_mut()) };
-}
+opaque!(dbtd_model, Model);
 
 /// Every output of the model at its current time, SI units (`dbtd_model_outputs`). Set
 /// `struct_size = sizeof(dbtd_outputs)` before the call.
@@ -247,32 +192,6 @@ pub(crate) fn write_depths(
     Ok(())
 }
 
-/// Copies a snapshot into a caller buffer, or reports the size needed.
-pub(crate) fn write_state(bytes: &[u8], buf: &mut [u8], size: *mut usize) -> CResult {
-    // SAFETY: the callers checked `size` non-null; the caller promises it is writable.
-    unsafe { size.write(bytes.len()) };
-    if buf.len() < bytes.len() {
-        return Err(Failure::new(
-            dbtd_status::BufferTooSmall,
-            format!(
-                "the state needs {} bytes, the buffer holds {}",
-                bytes.len(),
-                buf.len()
-            ),
-        ));
-    }
-    buf[..bytes.len()].copy_from_slice(bytes);
-    Ok(())
-}
-
-/// The snapshot part of a caller buffer that may be longer than the snapshot.
-pub(crate) fn state_bytes(buf: &[u8]) -> &[u8] {
-    match declared_len(buf) {
-        Some(n) if n < buf.len() => &buf[..n],
-        _ => buf,
-    }
-}
-
 /// Creates a model at t = 0 from validated parameters and writes its handle to `*model`
 /// (NULL on failure). The caller owns the handle and releases it with `dbtd_model_free`.
 /// Returns a `DBTD_STATUS_PARAM_*` status if the parameters are refused.
@@ -315,12 +234,8 @@ pub unsafe extern "C" fn dbtd_model_create(
 /// thread.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn dbtd_model_free(model: *mut dbtd_model) {
-    guard_void("dbtd_model_free", || {
-        if !model.is_null() {
-            // SAFETY: the caller promises a live handle made by Box::into_raw here.
-            drop(unsafe { Box::from_raw(model) });
-        }
-    })
+    // SAFETY: forwarded from the caller.
+    unsafe { handle::free("dbtd_model_free", model) }
 }
 
 /// Writes to `*copy` a new, independent handle with the same parameters, state, inputs
@@ -337,10 +252,9 @@ pub unsafe extern "C" fn dbtd_model_clone(
         let out = try_out!(copy);
         // SAFETY: checked non-null.
         unsafe { clear(out) };
-        let m = try_ref!(model).get()?.clone();
+        let h = try_ref!(model);
         // SAFETY: checked non-null.
-        unsafe { give(out, m) };
-        Ok(())
+        unsafe { handle::clone_to(h, out) }
     })
 }
 
@@ -509,11 +423,10 @@ pub unsafe extern "C" fn dbtd_model_state_size(
     size: *mut usize,
 ) -> dbtd_status {
     guard("dbtd_model_state_size", || {
-        let m = try_ref!(model).get()?;
+        let h = try_ref!(model);
         let size = try_out!(size);
         // SAFETY: checked non-null; the caller promises it is writable.
-        unsafe { size.write(m.save_state().len()) };
-        Ok(())
+        unsafe { handle::state_size(h, size) }
     })
 }
 
@@ -534,10 +447,11 @@ pub unsafe extern "C" fn dbtd_model_save_state(
     size: *mut usize,
 ) -> dbtd_status {
     guard("dbtd_model_save_state", || {
-        let m = try_ref!(model).get()?;
+        let h = try_ref!(model);
         let size = try_out!(size);
         let buf = try_slice_mut!(buf, capacity);
-        write_state(&m.save_state(), buf, size)
+        // SAFETY: checked non-null; the caller promises it is writable.
+        unsafe { handle::save_state(h, buf, size) }
     })
 }
 
@@ -558,11 +472,7 @@ pub unsafe extern "C" fn dbtd_model_restore_state(
     guard("dbtd_model_restore_state", || {
         let h = try_mut!(model);
         let bytes = try_slice!(buf, size);
-        let restored = Model::load_state(state_bytes(bytes))?;
-        h.with_mut(|m| {
-            *m = restored;
-            Ok(())
-        })
+        handle::restore_state(h, bytes)
     })
 }
 
@@ -582,10 +492,8 @@ pub unsafe extern "C" fn dbtd_model_from_state(
         // SAFETY: checked non-null.
         unsafe { clear(out) };
         let bytes = try_slice!(buf, size);
-        let m = Model::load_state(state_bytes(bytes))?;
         // SAFETY: checked non-null.
-        unsafe { give(out, m) };
-        Ok(())
+        unsafe { handle::from_state(bytes, out) }
     })
 }
 
@@ -604,10 +512,7 @@ mod tests {
 
     #[test]
     fn a_panic_inside_a_handle_call_poisons_the_handle() {
-        let mut h = dbtd_model {
-            model: Model::new(fast()).unwrap(),
-            poisoned: false,
-        };
+        let mut h = dbtd_model(Handle::new(Model::new(fast()).unwrap()));
         let s = guard("dbtd_test", || {
             h.with_mut(|_| -> Result<(), Failure> { panic!("inside") })
         });

@@ -5,7 +5,8 @@
 //! `fmi2Instantiate`.
 
 use super::logging::LOG_CATEGORIES;
-use super::variables::{Causality, FmuKind, Initial, ScalarType, UNITS, Variable};
+use super::seam::{FMU_KINDS, FmuKind};
+use super::variables::{Causality, Initial, ScalarType, UNITS, Variable};
 use std::fmt::Write;
 
 const GUID_PLACEHOLDER: &str = "@GUID@";
@@ -25,15 +26,8 @@ pub fn model_description(kind: FmuKind) -> String {
 /// The GUID of `kind`, as in its description.
 pub fn guid(kind: FmuKind) -> &'static str {
     use std::sync::OnceLock;
-    static DBTD: OnceLock<String> = OnceLock::new();
-    static BITROCK: OnceLock<String> = OnceLock::new();
-    static DRILL_STRING: OnceLock<String> = OnceLock::new();
-    let cell = match kind {
-        FmuKind::Dbtd => &DBTD,
-        FmuKind::BitRock => &BITROCK,
-        FmuKind::DrillString => &DRILL_STRING,
-    };
-    cell.get_or_init(|| guid_of(&description_with_guid(kind, GUID_PLACEHOLDER)))
+    static GUIDS: [OnceLock<String>; FMU_KINDS.len()] = [const { OnceLock::new() }; FMU_KINDS.len()];
+    GUIDS[kind as usize].get_or_init(|| guid_of(&description_with_guid(kind, GUID_PLACEHOLDER)))
 }
 
 /// A UUID-shaped digest (four salted CRC-32s) of the description text.
@@ -138,8 +132,8 @@ fn description_with_guid(kind: FmuKind, guid: &str) -> String {
         env!("CARGO_PKG_VERSION"),
         id = kind.model_identifier(),
     );
-    let seam = super::seam::constructor(kind).map(|c| c.capabilities);
-    let interpolate = seam.map_or(kind == FmuKind::Dbtd, |c| c.can_interpolate_inputs);
+    let caps = kind.capabilities();
+    let interpolate = caps.can_interpolate_inputs;
     let _ = writeln!(
         x,
         "  <CoSimulation modelIdentifier=\"{}\" needsExecutionTool=\"false\" \
@@ -187,11 +181,7 @@ fn description_with_guid(kind: FmuKind, guid: &str) -> String {
         );
     }
     let _ = writeln!(x, "  </LogCategories>");
-    let (stop, step) = match seam {
-        Some(c) => (c.default_stop_time, c.default_step),
-        None if kind == FmuKind::Dbtd => (10.0, 0.001),
-        None => (1.0, 0.001),
-    };
+    let (stop, step) = (caps.default_stop_time, caps.default_step);
     let _ = writeln!(
         x,
         "  <DefaultExperiment startTime=\"0\" stopTime=\"{stop}\" stepSize=\"{step}\"/>"

@@ -9,11 +9,12 @@
 //! (Gauss-Seidel) runs the coupling contract's recommended scheme.
 
 use super::instance::{Outcome, Refusal};
-use super::seam::{Capabilities, Constructor, FmuModel, StepFailure, StepNotes};
+use super::seam::{Capabilities, Constructor, FmuKind, FmuModel, StepFailure, StepNotes, refuse};
 use super::variables::{
-    Binding, Causality, FmuKind, Initial, OUTPUT_VR_BASE, PARAM_VR_BASE, ScalarType, Variability,
-    Variable,
+    OutputTable, RPM_UNIT, ScalarType, Variable, input, input_starts, parameter,
 };
+use crate::model::Kinematics;
+use crate::model::persist::decode_payload;
 use crate::model::drill_string::{
     AxialDrive, BitLoads, Build, DrillString, Lumped, MAX_ELEMENTS, Section, Start, StaticRanges,
     StringConfig,
@@ -280,39 +281,11 @@ fn index(name: &str) -> usize {
         .expect("parameter in table")
 }
 
-fn unit_of(u: &'static str) -> Option<&'static str> {
-    if u == "1" { None } else { Some(u) }
-}
-
 /// The variable table of DrillString.fmu.
 pub fn variables() -> Vec<Variable> {
     use ds_in::*;
     let d = Params::default();
     let (_, fz0, tb0) = steady_drilling(&d);
-    let input = |i: usize, name: &str, ty, start: f64, unit, display, desc: &str| Variable {
-        vr: i as u32,
-        name: name.to_string(),
-        ty,
-        causality: Causality::Input,
-        variability: if ty == ScalarType::Real {
-            Variability::Continuous
-        } else {
-            Variability::Discrete
-        },
-        initial: None,
-        start: Some(start),
-        unit: if ty == ScalarType::Real {
-            unit_of(unit)
-        } else {
-            None
-        },
-        display_unit: display,
-        min: None,
-        max: None,
-        description: desc.to_string(),
-        binding: Binding::Input(i),
-        feedthrough: Vec::new(),
-    };
     let real = ScalarType::Real;
     let mut v = vec![
         input(
@@ -321,7 +294,7 @@ pub fn variables() -> Vec<Variable> {
             real,
             d.omega0,
             "rad/s",
-            Some(super::variables::RPM_UNIT),
+            Some(RPM_UNIT),
             "top-drive speed",
         ),
         input(
@@ -426,133 +399,59 @@ pub fn variables() -> Vec<Variable> {
         v.push(input(RANGES + k, name, real, r[k], unit, None, desc));
     }
     for (i, p) in table().iter().enumerate() {
-        let integer = p.ty == ScalarType::Integer;
-        v.push(Variable {
-            vr: PARAM_VR_BASE + i as u32,
-            name: p.name.to_string(),
-            ty: p.ty,
-            causality: Causality::Parameter,
-            variability: Variability::Fixed,
-            initial: Some(Initial::Exact),
-            start: Some(p.default),
-            unit: if integer { None } else { unit_of(p.unit) },
-            display_unit: None,
-            min: Some(p.min),
-            max: (p.max < 1e29).then_some(p.max),
-            description: p.description.to_string(),
-            binding: Binding::Param(i),
-            feedthrough: Vec::new(),
-        });
+        let bounds = (Some(p.min), (p.max < 1e29).then_some(p.max));
+        v.push(parameter(
+            i,
+            p.name,
+            p.ty,
+            p.default,
+            p.unit,
+            bounds,
+            p.description,
+        ));
     }
-    let outputs: [(&str, ScalarType, &str, &str, Vec<usize>); 15] = [
-        (
-            "x",
-            real,
-            "m",
-            "lateral position of the bit (BitRock.fmu x)",
-            vec![],
-        ),
-        (
-            "y",
-            real,
-            "m",
-            "lateral position of the bit (BitRock.fmu y)",
-            vec![],
-        ),
-        (
-            "z",
-            real,
-            "m",
-            "axial position of the bit, down (BitRock.fmu z)",
-            vec![],
-        ),
-        (
-            "theta",
-            real,
-            "rad",
-            "rotation angle of the bit (BitRock.fmu theta)",
-            vec![],
-        ),
-        ("vx", real, "m/s", "lateral velocity of the bit", vec![]),
-        ("vy", real, "m/s", "lateral velocity of the bit", vec![]),
-        ("vz", real, "m/s", "axial velocity of the bit", vec![]),
-        (
-            "omega",
-            real,
-            "rad/s",
-            "angular velocity of the bit",
-            vec![],
-        ),
-        (
-            "F_drive",
-            real,
-            "N",
-            "axial force of the string on the bit, down, W0 included (BitRock.fmu F_drive)",
-            vec![V0, W0],
-        ),
-        (
-            "T_drive",
-            real,
-            "N.m",
-            "torque of the string on the bit (BitRock.fmu T_drive)",
-            vec![OMEGA0],
-        ),
-        (
-            "top_torque",
-            real,
-            "N.m",
-            "torque the string takes from the top drive",
-            vec![OMEGA0],
-        ),
-        (
-            "hook_force",
-            real,
-            "N",
-            "force of the string on the hook, down",
-            vec![V0],
-        ),
-        ("rpm", real, super::variables::RPM_UNIT, "bit speed", vec![]),
-        (
-            "stuck",
-            ScalarType::Boolean,
-            "1",
-            "the bit's rotation is at rest",
-            vec![],
-        ),
-        (
-            "substeps",
-            ScalarType::Integer,
-            "1",
-            "sub-steps per internal step that the stiffest element needs",
-            vec![],
-        ),
-    ];
-    for (i, (name, ty, unit, desc, ft)) in outputs.into_iter().enumerate() {
-        v.push(Variable {
-            vr: OUTPUT_VR_BASE + i as u32,
-            name: name.to_string(),
-            ty,
-            causality: Causality::Output,
-            variability: if ty == real {
-                Variability::Continuous
-            } else {
-                Variability::Discrete
-            },
-            initial: Some(Initial::Calculated),
-            start: None,
-            unit: if ty == real { unit_of(unit) } else { None },
-            display_unit: match unit {
-                "rad/s" => Some(super::variables::RPM_UNIT),
-                _ => None,
-            },
-            min: None,
-            max: None,
-            description: desc.to_string(),
-            binding: Binding::Output(i),
-            feedthrough: ft,
-        });
-    }
+    v.extend(outputs().variables());
     v
+}
+
+/// What the outputs are read from: the string's bit node and its loads.
+pub struct View {
+    /// Kinematics of the bit node.
+    pub bit: Kinematics,
+    /// Axial force (down) and torque of the string on the bit, N and N m.
+    pub drive: (f64, f64),
+    /// Torque the string takes from the top drive, N m.
+    pub top_torque: f64,
+    /// Force of the string on the hook, N.
+    pub hook_force: f64,
+    /// Sub-steps per internal step.
+    pub substeps: u32,
+}
+
+/// The outputs, each with its getter.
+pub fn outputs() -> &'static OutputTable<View> {
+    use ds_in::*;
+    static T: std::sync::OnceLock<OutputTable<View>> = std::sync::OnceLock::new();
+    T.get_or_init(|| {
+        let real = ScalarType::Real;
+        let mut o = OutputTable::<View>::new();
+        o.add("x", real, "m", "lateral position of the bit (BitRock.fmu x)", &[], |v| v.bit.x);
+        o.add("y", real, "m", "lateral position of the bit (BitRock.fmu y)", &[], |v| v.bit.y);
+        o.add("z", real, "m", "axial position of the bit, down (BitRock.fmu z)", &[], |v| v.bit.z);
+        o.add("theta", real, "rad", "rotation angle of the bit (BitRock.fmu theta)", &[], |v| v.bit.theta);
+        o.add("vx", real, "m/s", "lateral velocity of the bit", &[], |v| v.bit.vx);
+        o.add("vy", real, "m/s", "lateral velocity of the bit", &[], |v| v.bit.vy);
+        o.add("vz", real, "m/s", "axial velocity of the bit", &[], |v| v.bit.vz);
+        o.add("omega", real, "rad/s", "angular velocity of the bit", &[], |v| v.bit.omega).display_unit = Some(RPM_UNIT);
+        o.add("F_drive", real, "N", "axial force of the string on the bit, down, W0 included (BitRock.fmu F_drive)", &[V0, W0], |v| v.drive.0);
+        o.add("T_drive", real, "N.m", "torque of the string on the bit (BitRock.fmu T_drive)", &[OMEGA0], |v| v.drive.1);
+        o.add("top_torque", real, "N.m", "torque the string takes from the top drive", &[OMEGA0], |v| v.top_torque);
+        o.add("hook_force", real, "N", "force of the string on the hook, down", &[V0], |v| v.hook_force);
+        o.add("rpm", real, RPM_UNIT, "bit speed", &[], |v| v.bit.omega * 30.0 / std::f64::consts::PI);
+        o.add("stuck", ScalarType::Boolean, "1", "the bit's rotation is at rest", &[], |v| (v.bit.omega == 0.0) as u8 as f64);
+        o.add("substeps", ScalarType::Integer, "1", "sub-steps per internal step that the stiffest element needs", &[], |v| v.substeps as f64);
+        o
+    })
 }
 
 /// BitRock.fmu's static ranges in steady drilling with its defaults (the start values of
@@ -668,21 +567,9 @@ struct Saved {
     core: Option<Vec<u8>>,
 }
 
-fn refuse(e: impl std::fmt::Display) -> Refusal {
-    Refusal::error(e.to_string())
-}
-
 impl DrillStringSim {
     fn new() -> DrillStringSim {
-        let mut inputs = [0.0; ds_in::COUNT];
-        for v in variables()
-            .iter()
-            .filter(|v| v.causality == Causality::Input)
-        {
-            if let Binding::Input(i) = v.binding {
-                inputs[i] = v.start.unwrap_or(0.0);
-            }
-        }
+        let inputs = input_starts(FmuKind::DrillString.variables());
         DrillStringSim {
             params: table().iter().map(|p| p.default).collect(),
             inputs,
@@ -716,8 +603,7 @@ impl DrillStringSim {
     }
 
     fn restore(bytes: &[u8]) -> Result<Box<dyn FmuModel>, String> {
-        let s: Saved =
-            postcard::from_bytes(bytes).map_err(|e| format!("state does not decode: {e}"))?;
+        let s: Saved = decode_payload(bytes).map_err(|e| e.to_string())?;
         if s.params.len() != table().len() {
             return Err("wrong number of drill-string parameters in state".into());
         }
@@ -821,36 +707,22 @@ impl FmuModel for DrillStringSim {
             .as_ref()
             .or(self.provisional.as_ref())
             .expect("a string was just ensured");
-        let k = s.bit();
-        let (f, t) = s.bit_drive();
-        Ok(vec![
-            k.x,
-            k.y,
-            k.z,
-            k.theta,
-            k.vx,
-            k.vy,
-            k.vz,
-            k.omega,
-            f,
-            t,
-            s.top_torque(),
-            s.hook_force(),
-            k.omega * 30.0 / std::f64::consts::PI,
-            (k.omega == 0.0) as u8 as f64,
-            s.substeps() as f64,
-        ])
+        let view = View {
+            bit: s.bit(),
+            drive: s.bit_drive(),
+            top_torque: s.top_torque(),
+            hook_force: s.hook_force(),
+            substeps: s.substeps(),
+        };
+        Ok(outputs().values(&view))
     }
 
-    fn internal_step(&self) -> f64 {
-        self.params[index("dt")]
-    }
-
-    fn do_step(&mut self, end: f64) -> Result<StepNotes, StepFailure> {
+    fn do_step(&mut self, t: f64, h: f64) -> Result<StepNotes, StepFailure> {
+        let end = t + h;
         let loads = self.loads();
         let s = self.string.as_mut().expect("initialized in step complete");
         let before = s.bit().omega == 0.0;
-        s.advance_to(end, &loads).map_err(|e| StepFailure {
+        s.advance_to(end, &loads).map_err(|e| StepFailure::Failed {
             time: s.time(),
             message: e.to_string(),
         })?;
@@ -879,6 +751,10 @@ impl FmuModel for DrillStringSim {
 /// DrillString.fmu's entry in the seam's table.
 pub const CONSTRUCTOR: Constructor = Constructor {
     kind: FmuKind::DrillString,
+    model_identifier: "DrillString",
+    summary: "Drill string of lumped axial-torsional elements between the top drive and BitRock.fmu",
+    tag: 3,
+    variables,
     new: || Box::new(DrillStringSim::new()),
     restore: DrillStringSim::restore,
     capabilities: Capabilities {

@@ -2,21 +2,23 @@
 //! history) and its serialized form.
 //!
 //! Serialized layout, little-endian: magic `DBTDFMU2` (8 bytes), wrapper format version
-//! (u32), FMU kind tag (u8: 1 = DBTD, 2 = BitRock, 3 = DrillString), GUID length (u16) and GUID (UTF-8),
-//! payload length (u64), payload (postcard: phase, timing, wrapper state, and the core's own
+//! (u32), FMU kind tag (u8, from the seam's table: 1 = DBTD, 2 = BitRock, 3 = DrillString),
+//! GUID length (u16) and GUID (UTF-8), payload length (u64), payload (postcard: phase,
+//! timing, and the model's own bytes from [`FmuModel::save`], which carry the core's
 //! versioned and checksummed snapshot), CRC-32 of everything before it (u32). A state of
-//! another FMU, another description (GUID), another version, or altered bytes is refused.
+//! another FMU, another description (GUID), another version, or altered bytes is refused;
+//! the model's bytes are checked by its restore.
 
 use super::description::guid;
-use super::instance::{Phase, SavedSim, Sim, Timing};
-use super::variables::{FMU_KINDS, FmuKind};
+use super::instance::{Phase, Timing};
+use super::seam::{FMU_KINDS, FmuKind, FmuModel};
 use serde::{Deserialize, Serialize};
 
 /// First bytes of a serialized FMU state.
 pub const STATE_MAGIC: &[u8; 8] = b"DBTDFMU2";
-/// Version of the wrapper's serialized layout (2: BitRock's contact record moved into the
-/// core's snapshot).
-pub const STATE_VERSION: u32 = 2;
+/// Version of the wrapper's serialized layout (2: BitRock's contact record in the core's
+/// snapshot; 3: the payload holds the model's own bytes).
+pub const STATE_VERSION: u32 = 3;
 /// Marks a live [`FmuState`].
 pub const STATE_COOKIE: u64 = 0x6462_7464_7374_6174;
 
@@ -29,7 +31,7 @@ pub struct FmuState {
     /// Timing.
     pub timing: Timing,
     /// The model (its kind is the state's kind).
-    pub sim: Sim,
+    pub sim: Box<dyn FmuModel>,
     /// Serialized form, made on first request.
     pub bytes: Option<Vec<u8>>,
 }
@@ -38,12 +40,12 @@ pub struct FmuState {
 struct Payload {
     phase: u8,
     timing: Timing,
-    sim: SavedSim,
+    model: Vec<u8>,
 }
 
 impl FmuState {
     /// A copy of an instance's phase, timing and model.
-    pub fn new(phase: Phase, timing: Timing, sim: Sim) -> FmuState {
+    pub fn new(phase: Phase, timing: Timing, sim: Box<dyn FmuModel>) -> FmuState {
         FmuState {
             cookie: STATE_COOKIE,
             phase,
@@ -71,7 +73,7 @@ impl FmuState {
         let payload = Payload {
             phase: self.phase as u8,
             timing: self.timing,
-            sim: self.sim.to_saved(),
+            model: self.sim.save(),
         };
         let payload = postcard::to_stdvec(&payload).expect("FMU state always serializes");
         let g = guid(kind).as_bytes();
@@ -148,8 +150,7 @@ impl FmuState {
             .map_err(|e| format!("FMU state: {e}"))?;
         let phase = Phase::from_u8(p.phase)
             .ok_or_else(|| format!("state holds an unknown phase {}", p.phase))?;
-        let sim = Sim::from_saved(kind, p.sim)?;
-        check_sim(&sim)?;
+        let sim = (kind.constructor().restore)(&p.model)?;
         let consistent = match phase {
             Phase::Instantiated | Phase::InitializationMode => !sim.initialized(),
             Phase::StepComplete | Phase::StepFailed | Phase::Terminated => sim.initialized(),
@@ -169,41 +170,4 @@ impl FmuState {
             bytes: Some(bytes.to_vec()),
         })
     }
-}
-
-/// Checks what the wrapper holds beside the core's snapshot (which its own decoder has
-/// checked, the BitRock contact mask included): the model's parameters equal to the
-/// instance's, the BitRock anchor finite.
-fn check_sim(sim: &Sim) -> Result<(), String> {
-    use crate::model::bitrock::same_params;
-    let differ = || "FMU state: the model's parameters differ from the instance's".to_string();
-    match sim {
-        Sim::Dbtd(s) => {
-            if s.model
-                .as_ref()
-                .is_some_and(|m| !same_params(m.params(), &s.params))
-            {
-                return Err(differ());
-            }
-        }
-        Sim::BitRock(s) => {
-            if s.bit
-                .as_ref()
-                .is_some_and(|b| !same_params(b.params(), &s.params))
-            {
-                return Err(differ());
-            }
-            let a = &s.anchor;
-            let anchor = [a.x, a.y, a.z, a.theta, a.vx, a.vy, a.vz, a.omega];
-            if anchor.iter().any(|v| !v.is_finite()) {
-                return Err(format!(
-                    "FMU state: the committed kinematics {anchor:?} are not finite"
-                ));
-            }
-        }
-        // A seam model's restore checks its own state (DrillString: the core's snapshot
-        // checked against its configuration).
-        Sim::Seam(_) => {}
-    }
-    Ok(())
 }

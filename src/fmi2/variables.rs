@@ -1,91 +1,19 @@
-//! The variable tables of the two FMUs: the one source of truth for value references,
-//! names, causality, variability, initial, start values, units and feedthrough. The
+//! What a variable table is made of, and the helpers every FMU's table is built with:
+//! [`input`], [`parameter`] (and [`core_parameters`] for the core's parameter table) and
+//! [`OutputTable`], where each output is declared with the getter that reads it. Each
+//! FMU's own table is in its file ([`super::dbtd`], [`super::bitrock`],
+//! [`super::drill_string`]); it is the one source of truth for value references, names,
+//! causality, variability, initial, start values, units, bounds and feedthrough. The
 //! instances dispatch on these tables and the packager writes modelDescription.xml from
 //! them ([`super::description`]).
 //!
-//! Value references: inputs from 0, parameters at 100 + their index in
-//! [`PARAMETERS`](crate::model::PARAMETERS), outputs at 1000 + their output index.
+//! Value references: inputs from 0, parameters at 100 + their index in the parameter
+//! table ([`PARAMETERS`] for DBTD and BitRock), outputs at 1000 + their output index.
 
-use crate::model::{MAX_BLADES, PARAMETERS, ParamKind, Params, steady_drilling};
-use std::sync::OnceLock;
+use super::instance::{Outcome, Refusal};
+use crate::model::{MAX_BLADES, PARAMETERS, ParamKind, Params};
 
-/// Which of the two FMUs an instance or a description is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum FmuKind {
-    /// DBTD.fmu: the whole model (lumped string and bit-rock interaction).
-    Dbtd,
-    /// BitRock.fmu: the bit-rock interaction alone, for an external string model.
-    BitRock,
-    /// DrillString.fmu: a multi-element drill string for BitRock.fmu.
-    DrillString,
-}
-
-/// The FMUs in a fixed order.
-pub const FMU_KINDS: [FmuKind; 3] = [FmuKind::Dbtd, FmuKind::BitRock, FmuKind::DrillString];
-
-impl FmuKind {
-    /// `modelIdentifier`: names the shared object inside the archive.
-    pub fn model_identifier(self) -> &'static str {
-        match self {
-            FmuKind::Dbtd => "DBTD",
-            FmuKind::BitRock => "BitRock",
-            FmuKind::DrillString => "DrillString",
-        }
-    }
-
-    /// One line for the description.
-    pub fn summary(self) -> &'static str {
-        match self {
-            FmuKind::Dbtd => {
-                "Drill-bit time-delay model: lumped drill string with bit-rock interaction and history"
-            }
-            FmuKind::BitRock => {
-                "Bit-rock interaction with its cutting history, for an external drill-string model"
-            }
-            FmuKind::DrillString => {
-                "Drill string of lumped axial-torsional elements between the top drive and BitRock.fmu"
-            }
-        }
-    }
-
-    /// Tag stored in serialized FMU states.
-    pub(crate) fn tag(self) -> u8 {
-        match self {
-            FmuKind::Dbtd => 1,
-            FmuKind::BitRock => 2,
-            FmuKind::DrillString => 3,
-        }
-    }
-
-    /// The variable table.
-    pub fn variables(self) -> &'static [Variable] {
-        static DBTD: OnceLock<Vec<Variable>> = OnceLock::new();
-        static BITROCK: OnceLock<Vec<Variable>> = OnceLock::new();
-        static DRILL_STRING: OnceLock<Vec<Variable>> = OnceLock::new();
-        match self {
-            FmuKind::Dbtd => DBTD.get_or_init(dbtd_variables),
-            FmuKind::BitRock => BITROCK.get_or_init(bitrock_variables),
-            FmuKind::DrillString => DRILL_STRING.get_or_init(super::drill_string::variables),
-        }
-    }
-
-    /// Looks a value reference up.
-    pub fn variable(self, vr: u32) -> Option<&'static Variable> {
-        let vars = self.variables();
-        // Tables are sorted by value reference.
-        vars.binary_search_by_key(&vr, |v| v.vr)
-            .ok()
-            .map(|i| &vars[i])
-    }
-
-    /// Number of inputs.
-    pub fn input_count(self) -> usize {
-        self.variables()
-            .iter()
-            .filter(|v| v.causality == Causality::Input)
-            .count()
-    }
-}
+pub use super::seam::{FMU_KINDS, FmuKind};
 
 /// FMI scalar type.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -369,7 +297,77 @@ fn unit_for(ty: ScalarType, u: &'static str) -> Option<&'static str> {
     (ty == ScalarType::Real).then_some(u)
 }
 
-fn parameters(keep: impl Fn(&str) -> bool) -> Vec<Variable> {
+/// Real signals are continuous, Integer and Boolean ones change only at communication
+/// points.
+fn signal_variability(ty: ScalarType) -> Variability {
+    if ty == ScalarType::Real {
+        Variability::Continuous
+    } else {
+        Variability::Discrete
+    }
+}
+
+/// Input number `i` (value reference `i`).
+pub fn input(
+    i: usize,
+    name: &str,
+    ty: ScalarType,
+    start: f64,
+    unit: &'static str,
+    display: Option<&'static str>,
+    desc: &str,
+) -> Variable {
+    Variable {
+        vr: i as u32,
+        name: name.to_string(),
+        ty,
+        causality: Causality::Input,
+        variability: signal_variability(ty),
+        initial: None,
+        start: Some(start),
+        unit: unit_for(ty, unit),
+        display_unit: display,
+        min: None,
+        max: None,
+        description: desc.to_string(),
+        binding: Binding::Input(i),
+        feedthrough: Vec::new(),
+    }
+}
+
+/// Parameter `i` of an FMU's parameter table (value reference 100 + `i`), with the bounds
+/// its model checks.
+#[allow(clippy::too_many_arguments)]
+pub fn parameter(
+    i: usize,
+    name: &str,
+    ty: ScalarType,
+    start: f64,
+    unit: &'static str,
+    (min, max): (Option<f64>, Option<f64>),
+    desc: &str,
+) -> Variable {
+    Variable {
+        vr: PARAM_VR_BASE + i as u32,
+        name: name.to_string(),
+        ty,
+        causality: Causality::Parameter,
+        variability: Variability::Fixed,
+        initial: Some(Initial::Exact),
+        start: Some(start),
+        unit: unit_for(ty, unit),
+        display_unit: None,
+        min,
+        max,
+        description: desc.to_string(),
+        binding: Binding::Param(i),
+        feedthrough: Vec::new(),
+    }
+}
+
+/// The core's parameters that `keep` accepts, at value reference 100 + their index in
+/// [`PARAMETERS`], with the bounds `Params::validate` checks (from the same table entry).
+pub fn core_parameters(keep: impl Fn(&str) -> bool) -> Vec<Variable> {
     let defaults = Params::default();
     PARAMETERS
         .iter()
@@ -381,417 +379,168 @@ fn parameters(keep: impl Fn(&str) -> bool) -> Vec<Variable> {
                 ParamKind::Integer => ScalarType::Integer,
                 ParamKind::Boolean => ScalarType::Boolean,
             };
-            // The bounds validate() checks, from the same table entry.
-            let (min, max) = match ty {
+            let bounds = match ty {
                 ScalarType::Boolean => (None, None),
                 _ => p.bound.limits(),
             };
-            Variable {
-                vr: PARAM_VR_BASE + i as u32,
-                name: p.name.to_string(),
+            parameter(
+                i,
+                p.name,
                 ty,
-                causality: Causality::Parameter,
-                variability: Variability::Fixed,
-                initial: Some(Initial::Exact),
-                start: Some((p.get)(&defaults)),
-                unit: unit_for(ty, p.unit),
-                display_unit: None,
-                min,
-                max,
-                description: p.description.to_string(),
-                binding: Binding::Param(i),
-                feedthrough: Vec::new(),
-            }
+                (p.get)(&defaults),
+                p.unit,
+                bounds,
+                p.description,
+            )
         })
         .collect()
 }
 
-fn input(
-    i: usize,
-    name: &str,
-    start: f64,
-    unit: &'static str,
-    display: Option<&'static str>,
-    desc: &str,
-) -> Variable {
-    Variable {
-        vr: i as u32,
-        name: name.to_string(),
-        ty: ScalarType::Real,
-        causality: Causality::Input,
-        variability: Variability::Continuous,
-        initial: None,
-        start: Some(start),
-        unit: unit_for(ScalarType::Real, unit),
-        display_unit: display,
-        min: None,
-        max: None,
-        description: desc.to_string(),
-        binding: Binding::Input(i),
-        feedthrough: Vec::new(),
-    }
+/// Value of core parameter `i` (an index in [`PARAMETERS`]).
+pub fn core_parameter(p: &Params, i: usize) -> f64 {
+    (PARAMETERS[i].get)(p)
 }
 
-/// Accumulates outputs with consecutive output numbers.
-struct Outputs(Vec<Variable>);
+/// Sets core parameters (pairs of index in [`PARAMETERS`] and value), each checked by its
+/// table entry; none is stored if one is refused.
+pub fn set_core_parameters(p: &mut Params, values: &[(usize, f64)]) -> Outcome<()> {
+    let mut q = *p;
+    for &(i, v) in values {
+        q.set(PARAMETERS[i].name, v)
+            .map_err(|e| Refusal::error(e.to_string()))?;
+    }
+    *p = q;
+    Ok(())
+}
 
-impl Outputs {
-    fn add(
+/// Reads one output from a model's view `V` of its current state.
+pub type Getter<V> = Box<dyn Fn(&V) -> f64 + Send + Sync>;
+
+/// One output: its declaration and its getter.
+pub struct Output<V> {
+    /// The declaration.
+    pub variable: Variable,
+    /// How to read it (Booleans and Integers as whole numbers).
+    pub get: Getter<V>,
+}
+
+/// The outputs of one FMU in output-number order, each declared beside the getter that
+/// reads it from the model's view `V`: the one list of outputs.
+pub struct OutputTable<V>(Vec<Output<V>>);
+
+/// The per-blade depths of a view: blade count, axial and lateral depths (m; lateral
+/// minus infinity where no wall is met).
+pub type BladeDepths<V> = fn(&V) -> (usize, &[f64; MAX_BLADES], &[f64; MAX_BLADES]);
+
+impl<V: 'static> OutputTable<V> {
+    /// An empty table.
+    pub fn new() -> Self {
+        OutputTable(Vec::new())
+    }
+
+    /// Appends an output with the next output number; returns its declaration for
+    /// further attributes.
+    pub fn add(
         &mut self,
         name: impl Into<String>,
         ty: ScalarType,
         unit: &'static str,
         desc: impl Into<String>,
         ft: &[usize],
-    ) {
+        get: impl Fn(&V) -> f64 + Send + Sync + 'static,
+    ) -> &mut Variable {
         let i = self.0.len();
-        let variability = if ty == ScalarType::Real {
-            Variability::Continuous
-        } else {
-            Variability::Discrete
-        };
-        self.0.push(Variable {
-            vr: OUTPUT_VR_BASE + i as u32,
-            name: name.into(),
-            ty,
-            causality: Causality::Output,
-            variability,
-            initial: Some(Initial::Calculated),
-            start: None,
-            unit: unit_for(ty, unit),
-            display_unit: None,
-            min: None,
-            max: None,
-            description: desc.into(),
-            binding: Binding::Output(i),
-            feedthrough: ft.to_vec(),
+        self.0.push(Output {
+            variable: Variable {
+                vr: OUTPUT_VR_BASE + i as u32,
+                name: name.into(),
+                ty,
+                causality: Causality::Output,
+                variability: signal_variability(ty),
+                initial: Some(Initial::Calculated),
+                start: None,
+                unit: unit_for(ty, unit),
+                display_unit: None,
+                min: None,
+                max: None,
+                description: desc.into(),
+                binding: Binding::Output(i),
+                feedthrough: ft.to_vec(),
+            },
+            get: Box::new(get),
         });
+        &mut self.0[i].variable
     }
 
     /// The per-blade depths `d_a[i]`, `d_l[i]`, i = 1..=16: the blade count is a parameter
     /// that may be set until initialization, while an FMI 2.0 description is fixed, so every
-    /// slot the core supports is declared; blades beyond `n_blades` read 0 and NO_WALL_DEPTH.
-    fn depths(&mut self, ft_axial: &[usize], ft_lateral: &[usize]) {
-        for i in 1..=MAX_BLADES {
+    /// slot the core supports is declared; blades beyond `n_blades` read 0 and
+    /// [`NO_WALL_DEPTH`], as does a lateral depth where no wall is met.
+    pub fn depths(&mut self, ft_axial: &[usize], ft_lateral: &[usize], blades: BladeDepths<V>) {
+        for i in 0..MAX_BLADES {
             self.add(
-                format!("d_a[{i}]"),
-                ScalarType::Real,
-                "m",
-                format!("axial depth of cut of blade {i} (0 for blades beyond n_blades)"),
-                ft_axial,
-            );
-        }
-        for i in 1..=MAX_BLADES {
-            self.add(
-                format!("d_l[{i}]"),
+                format!("d_a[{}]", i + 1),
                 ScalarType::Real,
                 "m",
                 format!(
-                    "lateral depth of cut of blade {i}; {NO_WALL_DEPTH} m where no wall is met"
+                    "axial depth of cut of blade {} (0 for blades beyond n_blades)",
+                    i + 1
+                ),
+                ft_axial,
+                move |v| {
+                    let (n, d_a, _) = blades(v);
+                    if i < n { d_a[i] } else { 0.0 }
+                },
+            );
+        }
+        for i in 0..MAX_BLADES {
+            self.add(
+                format!("d_l[{}]", i + 1),
+                ScalarType::Real,
+                "m",
+                format!(
+                    "lateral depth of cut of blade {}; {NO_WALL_DEPTH} m where no wall is met",
+                    i + 1
                 ),
                 ft_lateral,
+                move |v| {
+                    let (n, _, d_l) = blades(v);
+                    if i < n && d_l[i].is_finite() {
+                        d_l[i]
+                    } else {
+                        NO_WALL_DEPTH
+                    }
+                },
             );
         }
     }
-}
 
-/// DBTD input numbers.
-pub mod dbtd_in {
-    /// Top-drive speed, rad/s.
-    pub const OMEGA0: usize = 0;
-    /// Hook speed, m/s.
-    pub const V0: usize = 1;
-    /// Weight on bit W0, N.
-    pub const W0: usize = 2;
-}
-
-/// The parameters that DBTD.fmu carries as inputs instead.
-pub const DBTD_INPUT_PARAMS: [&str; 3] = ["omega0", "v0", "w0"];
-
-fn dbtd_variables() -> Vec<Variable> {
-    use ScalarType::*;
-    use dbtd_in::*;
-    let d = Params::default();
-    let mut vars = vec![
-        input(
-            OMEGA0,
-            "omega0",
-            d.omega0,
-            "rad/s",
-            Some(RPM_UNIT),
-            "top-drive speed",
-        ),
-        input(V0, "v0", d.v0, "m/s", Some("m/h"), "hook speed (down)"),
-        input(
-            W0,
-            "w0",
-            d.w0,
-            "N",
-            Some("kN"),
-            "weight on bit applied at the hook, W0",
-        ),
-    ];
-    vars.extend(parameters(|n| !DBTD_INPUT_PARAMS.contains(&n)));
-    let mut o = Outputs(Vec::new());
-    for (name, unit, desc) in [
-        ("x", "m", "lateral position of the bit centre along x"),
-        ("y", "m", "lateral position of the bit centre along y"),
-        ("z", "m", "axial position of the bit (down)"),
-        ("theta", "rad", "rotation angle of the bit (unwrapped)"),
-        ("vx", "m/s", "lateral velocity of the bit centre along x"),
-        ("vy", "m/s", "lateral velocity of the bit centre along y"),
-        (
-            "vz",
-            "m/s",
-            "axial velocity of the bit (rate of penetration)",
-        ),
-        ("omega", "rad/s", "angular velocity of the bit"),
-    ] {
-        o.add(name, Real, unit, desc, &[]);
+    /// The declarations.
+    pub fn variables(&self) -> impl Iterator<Item = Variable> + '_ {
+        self.0.iter().map(|o| o.variable.clone())
     }
-    o.add(
-        "rpm",
-        Real,
-        RPM_UNIT,
-        "bit speed in revolutions per minute (omega)",
-        &[],
-    );
-    let all = [OMEGA0, V0, W0];
-    o.add(
-        "Fx",
-        Real,
-        "N",
-        "lateral force of the bit on the rock along x",
-        &all,
-    );
-    o.add(
-        "Fy",
-        Real,
-        "N",
-        "lateral force of the bit on the rock along y",
-        &all,
-    );
-    o.add(
-        "WOB",
-        Real,
-        "N",
-        "weight on bit taken by the rock, F_z",
-        &[V0, W0],
-    );
-    o.add(
-        "TOB",
-        Real,
-        "N.m",
-        "torque of the rock on the bit, T_b",
-        &all,
-    );
-    o.add(
-        "top_torque",
-        Real,
-        "N.m",
-        "torque of the string at the top drive",
-        &[OMEGA0],
-    );
-    o.add(
-        "string_force",
-        Real,
-        "N",
-        "axial force of the string's spring and damper on the bit",
-        &[V0],
-    );
-    o.depths(&[], &[]);
-    o.add(
-        "stuck",
-        Boolean,
-        "1",
-        "the rotation of the bit is stuck (omega = 0)",
-        &[],
-    );
-    o.add(
-        "stuck_axial",
-        Boolean,
-        "1",
-        "the axial motion of the bit is stuck (vz = 0)",
-        &[],
-    );
-    o.add(
-        "contact_events",
-        Integer,
-        "1",
-        "lateral contact events so far (saturates at 2^31-1)",
-        &[],
-    );
-    o.add(
-        "blades_in_contact",
-        Integer,
-        "1",
-        "blades in lateral contact now",
-        &[],
-    );
-    vars.extend(o.0);
-    vars
+
+    /// Every output's value at the view `v`, by output number.
+    pub fn values(&self, v: &V) -> Vec<f64> {
+        self.0.iter().map(|o| (o.get)(v)).collect()
+    }
 }
 
-/// BitRock input numbers.
-pub mod bitrock_in {
-    /// x, y, z, theta, vx, vy, vz, omega: inputs 0..8.
-    pub const KIN: usize = 0;
-    /// Applied axial force of the string on the bit (down), N.
-    pub const F_DRIVE: usize = 8;
-    /// Applied torque of the string on the bit, N m.
-    pub const T_DRIVE: usize = 9;
+impl<V: 'static> Default for OutputTable<V> {
+    fn default() -> Self {
+        Self::new()
+    }
 }
 
-/// The parameters of the string, which BitRock.fmu does not have.
-pub const STRING_PARAMS: [&str; 12] = [
-    "m", "j", "k_a", "k_b", "k_t", "c_a", "c_b", "c_t", "dt", "x0", "y0", "w0",
-];
-
-fn bitrock_variables() -> Vec<Variable> {
-    use ScalarType::*;
-    use bitrock_in::*;
-    let d = Params::default();
-    let (_, fz, tb) = steady_drilling(&d);
-    let kin = [
-        ("x", 0.0, "m", "lateral position of the bit centre along x"),
-        ("y", 0.0, "m", "lateral position of the bit centre along y"),
-        ("z", 0.0, "m", "axial position of the bit (down)"),
-        ("theta", 0.0, "rad", "rotation angle of the bit (unwrapped)"),
-        (
-            "vx",
-            0.0,
-            "m/s",
-            "lateral velocity of the bit centre along x",
-        ),
-        (
-            "vy",
-            0.0,
-            "m/s",
-            "lateral velocity of the bit centre along y",
-        ),
-        ("vz", d.v0, "m/s", "axial velocity of the bit (down)"),
-        ("omega", d.omega0, "rad/s", "angular velocity of the bit"),
-    ];
-    let mut vars: Vec<Variable> = kin
-        .iter()
-        .enumerate()
-        .map(|(i, (n, s, u, desc))| {
-            let display = match *u {
-                "rad/s" => Some(RPM_UNIT),
-                "m/s" if *n == "vz" => Some("m/h"),
-                _ => None,
-            };
-            input(KIN + i, n, *s, u, display, desc)
-        })
-        .collect();
-    vars.push(input(
-        F_DRIVE,
-        "F_drive",
-        fz,
-        "N",
-        Some("kN"),
-        "axial force the string applies to the bit (down)",
-    ));
-    vars.push(input(
-        T_DRIVE,
-        "T_drive",
-        tb,
-        "N.m",
-        None,
-        "torque the string applies to the bit",
-    ));
-    vars.extend(parameters(|n| !STRING_PARAMS.contains(&n)));
-    let all: Vec<usize> = (0..=T_DRIVE).collect();
-    let axial = [KIN + 2, KIN + 3];
-    let lateral = [KIN, KIN + 1, KIN + 3];
-    let mut o = Outputs(Vec::new());
-    o.add(
-        "Fx",
-        Real,
-        "N",
-        "lateral force of the bit on the rock along x",
-        &all,
-    );
-    o.add(
-        "Fy",
-        Real,
-        "N",
-        "lateral force of the bit on the rock along y",
-        &all,
-    );
-    o.add(
-        "Fz",
-        Real,
-        "N",
-        "axial force of the bit on the rock (weight on bit)",
-        &all,
-    );
-    o.add(
-        "TOB",
-        Real,
-        "N.m",
-        "torque of the rock on the bit, T_b",
-        &all,
-    );
-    o.depths(&axial, &lateral);
-    o.add(
-        "held_rotation",
-        Boolean,
-        "1",
-        "rotation held stuck: omega = 0 and T_drive within the static range",
-        &all,
-    );
-    o.add(
-        "held_axial",
-        Boolean,
-        "1",
-        "axial motion held: vz = 0 and F_drive within the static range",
-        &all,
-    );
-    o.add(
-        "T_static_min",
-        Real,
-        "N.m",
-        "lower end of the static torque range at zero speed",
-        &all,
-    );
-    o.add(
-        "T_static_max",
-        Real,
-        "N.m",
-        "upper end of the static torque range at zero speed",
-        &all,
-    );
-    o.add(
-        "F_static_min",
-        Real,
-        "N",
-        "lower end of the static axial force range at zero axial speed",
-        &all,
-    );
-    o.add(
-        "F_static_max",
-        Real,
-        "N",
-        "upper end of the static axial force range at zero axial speed",
-        &all,
-    );
-    o.add(
-        "contact_events",
-        Integer,
-        "1",
-        "lateral contact events committed so far",
-        &[],
-    );
-    o.add(
-        "blades_in_contact",
-        Integer,
-        "1",
-        "blades in lateral contact at the current inputs",
-        &lateral,
-    );
-    vars.extend(o.0);
-    vars
+/// The input start values of a variable table, by input number.
+pub fn input_starts<const N: usize>(vars: &[Variable]) -> [f64; N] {
+    let mut out = [0.0; N];
+    for v in vars {
+        if let Binding::Input(i) = v.binding {
+            out[i] = v.start.unwrap_or(0.0);
+        }
+    }
+    out
 }
 
 #[cfg(test)]

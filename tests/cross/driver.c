@@ -6,8 +6,8 @@
  *
  *   driver DIR EXT DBTD_GUID BITROCK_GUID     (loads DIR/DBTD.EXT and DIR/BitRock.EXT)
  *
- * The FMI 2.0 types are declared here as the standard defines them (fmi2TypesPlatform.h,
- * fmi2FunctionTypes.h); value references are those of the modelDescription.xml files.
+ * The FMI 2.0 types come from include/dbtd_fmi2.h (declared from the standard); value
+ * references are those of the modelDescription.xml files.
  */
 #include <stdarg.h>
 #include <stdio.h>
@@ -19,21 +19,7 @@
 #include <dlfcn.h>
 #endif
 
-typedef void *fmi2Component;
-typedef void *fmi2ComponentEnvironment;
-typedef unsigned int fmi2ValueReference;
-typedef double fmi2Real;
-typedef int fmi2Boolean;
-typedef const char *fmi2String;
-typedef enum { fmi2OK, fmi2Warning, fmi2Discard, fmi2Error, fmi2Fatal, fmi2Pending } fmi2Status;
-typedef enum { fmi2ModelExchange, fmi2CoSimulation } fmi2Type;
-typedef struct {
-    void (*logger)(fmi2ComponentEnvironment, fmi2String, fmi2Status, fmi2String, fmi2String, ...);
-    void *(*allocateMemory)(size_t, size_t);
-    void (*freeMemory)(void *);
-    void (*stepFinished)(fmi2ComponentEnvironment, fmi2Status);
-    fmi2ComponentEnvironment componentEnvironment;
-} fmi2CallbackFunctions;
+#include "../../include/dbtd_fmi2.h"
 
 typedef fmi2Component (*Instantiate)(fmi2String, fmi2Type, fmi2String, fmi2String,
                                      const fmi2CallbackFunctions *, fmi2Boolean, fmi2Boolean);

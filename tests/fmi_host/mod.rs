@@ -179,6 +179,12 @@ pub struct Fmu<'a> {
 impl<'a> Fmu<'a> {
     /// Instantiates `kind` with logging on for every category.
     pub fn new(api: &'a Api, kind: FmuKind) -> Fmu<'a> {
+        Fmu::try_new(api, kind, 1).unwrap_or_else(|| panic!("instantiate {kind:?}"))
+    }
+
+    /// Instantiates `kind` as FMI type `ty` (0: Model Exchange, 1: Co-Simulation) with
+    /// logging on; None if fmi2Instantiate refuses.
+    pub fn try_new(api: &'a Api, kind: FmuKind, ty: i32) -> Option<Fmu<'a>> {
         let log = Box::new(RefCell::new(Vec::new()));
         let callbacks = Box::new(Callbacks {
             logger,
@@ -192,7 +198,7 @@ impl<'a> Fmu<'a> {
         let c = unsafe {
             (api.instantiate)(
                 c"fmu".as_ptr(),
-                1,
+                ty,
                 g.as_ptr(),
                 c"".as_ptr(),
                 &*callbacks,
@@ -200,14 +206,13 @@ impl<'a> Fmu<'a> {
                 1,
             )
         };
-        assert!(!c.is_null(), "instantiate {kind:?}");
-        Fmu {
+        (!c.is_null()).then_some(Fmu {
             api,
             c,
             kind,
             log,
             _callbacks: callbacks,
-        }
+        })
     }
 
     /// Messages logged so far.

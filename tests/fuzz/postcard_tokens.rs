@@ -10,6 +10,20 @@
 use serde::ser::{self, Serialize};
 use std::fmt;
 
+/// A core snapshot of `kind` (the `SnapshotKind` number) and format `version` around
+/// `payload`, with its checksum: crafted states are built with it.
+pub fn wrap(kind: u32, version: u32, payload: &[u8]) -> Vec<u8> {
+    let mut out = Vec::new();
+    out.extend_from_slice(dbtd::model::persist::MAGIC);
+    out.extend_from_slice(&version.to_le_bytes());
+    out.extend_from_slice(&kind.to_le_bytes());
+    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    out.extend_from_slice(payload);
+    let crc = crc32fast::hash(&out);
+    out.extend_from_slice(&crc.to_le_bytes());
+    out
+}
+
 /// One primitive of the encoding.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Tok {
