@@ -199,28 +199,71 @@ fn a_crafted_bit_rock_state_is_refused_by_its_handle() {
     assert!(e.to_string().contains("angle grid"), "{e}");
 }
 
-#[test]
-fn old_versions_are_read_or_refused_with_the_version_status() {
-    let m = model();
-    let payload = postcard::to_stdvec(&m).unwrap();
-    // Version 1 as 1.1 wrote it (with zeta_p): read, the same model.
-    let v1 = wrap(1, 1, &payload);
-    let back = Model::load_state(&v1).unwrap();
-    assert_eq!(back.save_state(), m.save_state());
-    // Version 1 as 1.0 wrote it: the parameters end before zeta_p (the last 8 bytes of
-    // their encoding).
+/// The payload without the last `cut` bytes of each copy of the parameters (the model's
+/// and the interaction's): the layout of a format that lacked the parameters' last fields.
+fn without_param_tail(m: &Model, cut: usize) -> Vec<u8> {
+    let payload = postcard::to_stdvec(m).unwrap();
     let p_len = postcard::to_stdvec(m.params()).unwrap().len();
-    let mut old = payload[..p_len - 8].to_vec();
-    // The interaction's copy of the parameters lacks it too.
+    let mut old = payload[..p_len - cut].to_vec();
     let rest = &payload[p_len..];
     let b_at = rest
         .windows(p_len)
         .position(|w| w == &payload[..p_len])
         .expect("the interaction carries the same parameters");
     old.extend_from_slice(&rest[..b_at]);
-    old.extend_from_slice(&rest[b_at..b_at + p_len - 8]);
+    old.extend_from_slice(&rest[b_at..b_at + p_len - cut]);
     old.extend_from_slice(&rest[b_at + p_len..]);
-    let v1_0 = wrap(1, 1, &old);
+    old
+}
+
+#[test]
+fn old_versions_are_read_or_refused_with_the_version_status() {
+    // What versions 1 and 2 held: the imposed ROP and no start kick.
+    let mut m = Model::new(Params {
+        omega_kick: 0.0,
+        ..small()
+    })
+    .unwrap();
+    m.advance(0.3).unwrap();
+    let payload = postcard::to_stdvec(&m).unwrap();
+    // Versions 2 (1.2) and 1 (1.1, with zeta_p) lack axial_drive (one byte) and
+    // omega_kick (eight): read, the same model, stepping on bitwise.
+    let v2_layout = without_param_tail(&m, 9);
+    for version in [1, 2] {
+        let old = wrap(1, version, &v2_layout);
+        let mut back = Model::load_state(&old).unwrap();
+        assert_eq!(back.save_state(), m.save_state(), "version {version}");
+        let mut again = Model::load_state(&m.save_state()).unwrap();
+        back.advance(0.1).unwrap();
+        again.advance(0.1).unwrap();
+        assert_eq!(back.save_state(), again.save_state(), "version {version}");
+    }
+    // A version-2 state whose parameters say nothing of the new fields reads them as
+    // that version behaved, not as today's defaults.
+    let b = m.bit_rock();
+    let b_old = wrap(2, 2, &{
+        let mut bp = postcard::to_stdvec(b).unwrap();
+        // Nor the contact record of version 4, the interaction's last fields.
+        let record = postcard::to_stdvec(&(b.contact_events(), b.in_contact())).unwrap();
+        bp.truncate(bp.len() - record.len());
+        let p_len = postcard::to_stdvec(b.params()).unwrap().len();
+        let at = bp
+            .windows(p_len)
+            .position(|w| w == postcard::to_stdvec(b.params()).unwrap().as_slice())
+            .unwrap();
+        [&bp[..at + p_len - 9], &bp[at + p_len..]].concat()
+    });
+    let back = BitRock::load_state(&b_old).unwrap();
+    assert_eq!(back.params().omega_kick, 0.0);
+    assert_eq!(back.params(), b.params());
+    // The current layout labelled as version 2 is not version 2's: refused as a version
+    // mismatch, as is a version-1 state of 1.0 (no zeta_p either).
+    let v3_as_2 = wrap(1, 2, &payload);
+    assert!(matches!(
+        Model::load_state(&v3_as_2).unwrap_err(),
+        SnapshotError::Version { found: 2, .. }
+    ));
+    let v1_0 = wrap(1, 1, &without_param_tail(&m, 17));
     corpus("model-version-1-0-refuse.bin", &v1_0);
     let e = Model::load_state(&v1_0).unwrap_err();
     assert!(
@@ -239,7 +282,7 @@ fn old_versions_are_read_or_refused_with_the_version_status() {
     ));
     // What this library writes is the current version, and reads back.
     assert_eq!(&m.save_state()[8..12], &FORMAT_VERSION.to_le_bytes());
-    assert_eq!(FORMAT_VERSION, 3);
+    assert_eq!(FORMAT_VERSION, 4);
     // SAFETY: a valid buffer and out-pointer.
     let s = unsafe {
         let bytes = m.save_state();
@@ -248,6 +291,30 @@ fn old_versions_are_read_or_refused_with_the_version_status() {
     assert_eq!(s, dbtd_status::Ok);
     // SAFETY: owned here.
     unsafe { dbtd_model_free(h) };
+}
+
+/// The new parameters a state carries are checked like every other: a drive that is
+/// neither 0 nor 1 does not decode, a kick out of range is refused by validation.
+#[test]
+fn a_state_with_a_bad_drive_or_kick_is_refused() {
+    let m = model();
+    let payload = postcard::to_stdvec(&m).unwrap();
+    let p_len = postcard::to_stdvec(m.params()).unwrap().len();
+    // The drive's byte sits before the kick's eight at the end of the parameters.
+    let mut bad_drive = payload.clone();
+    assert_eq!(bad_drive[p_len - 9], 0);
+    bad_drive[p_len - 9] = 7;
+    let e = Model::load_state(&wrap(1, FORMAT_VERSION, &bad_drive)).unwrap_err();
+    assert!(matches!(e, SnapshotError::Invalid(_)), "{e:?}");
+    for (name, kick) in [("kick-huge", 5.0), ("kick-nan", f64::NAN)] {
+        let mut bytes = payload.clone();
+        bytes[p_len - 8..p_len].copy_from_slice(&kick.to_le_bytes());
+        refused(
+            &format!("model-omega-{name}-refuse.bin"),
+            &wrap(1, FORMAT_VERSION, &bytes),
+            "omega_kick",
+        );
+    }
 }
 
 #[test]

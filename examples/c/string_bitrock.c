@@ -36,6 +36,8 @@ enum {
 static const double PI = 3.14159265358979323846, TAU = 6.28318530717958647692;
 static const double M = 4.2e4, J = 184.0, K_A = 6.2e5, K_B = 2.6e5, K_T = 690.0;
 static const double C_A = 4.9e3, C_B = 3.2e3, C_T = 8.74, X0 = 1.0e-4, Y0 = 0.0, W0 = 50e3;
+/* The start perturbation of the bit's speed, rad/s (DBTD.fmu's default omega_kick). */
+static const double OMEGA_KICK = 0.05;
 
 static void logger(fmi2ComponentEnvironment env, fmi2String name, fmi2Status status,
                    fmi2String category, fmi2String message, ...) {
@@ -226,6 +228,7 @@ int main(int argc, char **argv) {
         om[i] = om0;
     }
     bit = N - 1;
+    om[bit] = om0 + OMEGA_KICK;
 
     kin[0] = x; kin[1] = y; kin[2] = z[bit]; kin[3] = th[bit];
     kin[4] = vx; kin[5] = vy; kin[6] = vz[bit]; kin[7] = om[bit];

@@ -33,8 +33,21 @@ pub mod bitrock_in {
 }
 
 /// The parameters of the string, which BitRock.fmu does not have.
-pub const STRING_PARAMS: [&str; 12] = [
-    "m", "j", "k_a", "k_b", "k_t", "c_a", "c_b", "c_t", "dt", "x0", "y0", "w0",
+pub const STRING_PARAMS: [&str; 14] = [
+    "m",
+    "j",
+    "k_a",
+    "k_b",
+    "k_t",
+    "c_a",
+    "c_b",
+    "c_t",
+    "dt",
+    "x0",
+    "y0",
+    "w0",
+    "axial_drive",
+    "omega_kick",
 ];
 
 /// What the outputs are read from: the interaction at the current inputs, the loads it

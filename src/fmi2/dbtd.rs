@@ -198,7 +198,15 @@ pub fn variables() -> Vec<Variable> {
             Some(RPM_UNIT),
             "top-drive speed",
         ),
-        input(V0, "v0", real, d.v0, "m/s", Some("m/h"), "hook speed (down)"),
+        input(
+            V0,
+            "v0",
+            real,
+            d.v0,
+            "m/s",
+            Some("m/h"),
+            "hook speed (down), imposed when axial_drive = 0; not used when axial_drive = 1",
+        ),
         input(
             W0,
             "w0",
@@ -206,7 +214,7 @@ pub fn variables() -> Vec<Variable> {
             d.w0,
             "N",
             Some("kN"),
-            "weight on bit applied at the hook, W0",
+            "weight W0: the string's static weight at the start when axial_drive = 0 (imposed ROP), the weight held on the bit when axial_drive = 1 (imposed WOB)",
         ),
     ];
     vars.extend(core_parameters(|n| !DBTD_INPUT_PARAMS.contains(&n)));

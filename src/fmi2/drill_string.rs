@@ -253,8 +253,19 @@ fn params_table() -> Vec<Param> {
             unit: "1",
             default: 0.0,
             min: 0.0,
-            max: 0.0,
-            description: "0: the hook moves at v0 (imposed ROP), W0 acts at the bit",
+            max: 1.0,
+            description: "0: the hook moves at v0 (imposed ROP), W0 acts at the bit; 1: the hook load is held (imposed WOB), the hook follows the top node and the bit carries W0 in steady drilling, v0 is then only the nodes' speed of a steady start",
+        },
+        Param {
+            min: -dbtd_kick_max(),
+            max: dbtd_kick_max(),
+            ..real(
+                "omega_kick",
+                "rad/s",
+                d.omega_kick,
+                0.0,
+                "start perturbation of the bit node's speed, added to omega0 at a steady start (as DBTD.fmu)",
+            )
         },
         Param {
             name: "steady_loads",
@@ -267,6 +278,11 @@ fn params_table() -> Vec<Param> {
         },
     ]);
     t
+}
+
+/// Largest start kick accepted, rad/s (the core's bound).
+fn dbtd_kick_max() -> f64 {
+    crate::model::params::MAX_OMEGA_KICK
 }
 
 fn table() -> &'static [Param] {
@@ -531,7 +547,11 @@ fn config(p: &[f64], nominal: [f64; 3]) -> StringConfig {
         c_lateral: at("c_b"),
         lateral_mass: at("m_b"),
         dt: at("dt"),
-        axial_drive: AxialDrive::HookSpeed,
+        axial_drive: if at("axial_drive") == 1.0 {
+            AxialDrive::HookLoad
+        } else {
+            AxialDrive::HookSpeed
+        },
         start: Start {
             mode: start,
             omega0: nominal[0],
@@ -541,6 +561,7 @@ fn config(p: &[f64], nominal: [f64; 3]) -> StringConfig {
             tb0,
             x0: at("x0"),
             y0: at("y0"),
+            omega_kick: at("omega_kick"),
         },
     }
 }

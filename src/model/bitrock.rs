@@ -11,7 +11,7 @@ use super::contact::{AxialBlade, Contact, Kinematics, penalty_damping};
 use super::delay::DelayLine;
 use super::lateral::LateralHistory;
 use super::nodes::{AngleGrid, MAX_NODE};
-use super::params::{MAX_BLADES, ModelKind, Params, StartMode};
+use super::params::{AxialDrive, MAX_BLADES, ModelKind, Params, StartMode};
 use super::profile::AxialProfile;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::TAU;
@@ -116,28 +116,84 @@ pub struct BitRock {
     axial: AxialHistory,
     lateral: Option<LateralHistory>,
     /// Lateral contact events committed so far: a blade out of contact coming into
-    /// contact (see [`lateral_contacts`]).
+    /// contact (see [`lateral_contacts`]). Snapshot format 4 on (a model kept it before).
+    #[serde(deserialize_with = "events_since_v4")]
     contact_events: u64,
     /// Blades in lateral contact at the committed position (bit i for blade i).
+    #[serde(deserialize_with = "mask_since_v4")]
     in_contact: u32,
     /// Blade offsets (cos, sin)(theta_i), derived.
     #[serde(skip)]
     offsets: Vec<[f64; 2]>,
 }
 
+/// Rock's axial force (N) and torque (N m) of steady drilling at depth of cut `d` (m) per
+/// blade: Eq. 2 and Eq. 8 without vibration, the penalty of Eq. 9 beyond `d_ac`.
+fn steady_loads(p: &Params, d: f64) -> (f64, f64) {
+    let n = p.n_blades as f64;
+    let cut = d.min(p.d_ac);
+    let la = (p.kappa * d).min(p.l_am);
+    let fz = n * (p.zeta * p.eps * p.r * cut + p.r * la * p.sigma + p.k_p * (d - p.d_ac).max(0.0));
+    let tb = n * (0.5 * p.eps * p.r * p.r * cut + 0.5 * p.gamma * p.mu * p.sigma * la * p.r * p.r);
+    (fz, tb)
+}
+
+/// Depth of cut per blade (m) at which steady drilling carries the axial force `w` (N): the
+/// smallest d with F_z(d) >= w, found by bisection (F_z is continuous and non-decreasing).
+fn depth_for_weight(p: &Params, w: f64) -> f64 {
+    if w <= 0.0 {
+        return 0.0;
+    }
+    let mut hi = p.d_ac + w / (p.n_blades as f64 * p.k_p);
+    while steady_loads(p, hi).0 < w {
+        hi *= 2.0;
+    }
+    let mut lo = 0.0;
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        if steady_loads(p, mid).0 < w {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    hi
+}
+
+fn events_since_v4<'de, D: serde::Deserializer<'de>>(d: D) -> Result<u64, D::Error> {
+    super::persist::field_since(d, 4, 0)
+}
+
+fn mask_since_v4<'de, D: serde::Deserializer<'de>>(d: D) -> Result<u32, D::Error> {
+    super::persist::field_since(d, 4, 0)
+}
+
 /// Steady (non-vibrating) drilling at the nominal inputs: depth of cut per blade (m), the
-/// rock's axial force (N) and torque (N m).
+/// rock's axial force (N) and torque (N m). With the imposed-ROP drive the depth follows
+/// from v0, with the imposed-WOB drive from W0 (the rock then carries W0).
 pub fn steady_drilling(p: &Params) -> (f64, f64, f64) {
     if p.omega0 <= 0.0 {
         return (0.0, 0.0, 0.0);
     }
     let n = p.n_blades as f64;
-    let d = TAU * p.v0 / (n * p.omega0);
-    let cut = d.min(p.d_ac);
-    let la = (p.kappa * d).min(p.l_am);
-    let fz = n * (p.zeta * p.eps * p.r * cut + p.r * la * p.sigma + p.k_p * (d - p.d_ac).max(0.0));
-    let tb = n * (0.5 * p.eps * p.r * p.r * cut + 0.5 * p.gamma * p.mu * p.sigma * la * p.r * p.r);
+    let d = match p.axial_drive {
+        AxialDrive::Rop => TAU * p.v0 / (n * p.omega0),
+        AxialDrive::Wob => depth_for_weight(p, p.w0),
+    };
+    let (fz, tb) = steady_loads(p, d);
     (d, fz, tb)
+}
+
+/// Axial speed of steady drilling at the nominal inputs, m/s: v0 with the imposed-ROP
+/// drive, N d omega0 / (2 pi) for the depth that carries W0 with the imposed-WOB drive.
+pub fn steady_rop(p: &Params) -> f64 {
+    match p.axial_drive {
+        AxialDrive::Rop => p.v0,
+        AxialDrive::Wob => p.n_blades as f64 * steady_drilling(p).0 * p.omega0 / TAU,
+    }
 }
 
 impl BitRock {
@@ -148,10 +204,11 @@ impl BitRock {
         let p = params;
         let grid = AngleGrid::new(p.angular_nodes, p.n_blades);
         let steady = p.start == StartMode::Steady && p.omega0 > 0.0;
+        let v_steady = steady_rop(&p);
         // Axial position at which the bit stood when it was at rotation angle theta.
         let z_at = |theta: f64| {
             if steady {
-                z0 - p.v0 * (theta0 - theta) / p.omega0
+                z0 - v_steady * (theta0 - theta) / p.omega0
             } else {
                 z0
             }
@@ -373,6 +430,12 @@ impl BitRock {
     /// position as the starting contacts (a start before any commit).
     pub fn settle_contacts(&mut self, c: &Contact) {
         self.in_contact = lateral_contacts(c, self.in_contact);
+    }
+
+    /// Takes the contact record a snapshot before format 4 kept beside the interaction.
+    pub(crate) fn adopt_record(&mut self, contact_events: u64, in_contact: u32) {
+        self.contact_events = contact_events;
+        self.in_contact = in_contact;
     }
 
     /// Lateral contact events committed so far.

@@ -21,13 +21,14 @@ pub mod stability;
 pub mod stepper;
 
 pub use bitrock::{
-    BitRock, CONTACT_THRESHOLD, CommitError, MAX_COMMIT_ROTATION, lateral_contacts, steady_drilling,
+    BitRock, CONTACT_THRESHOLD, CommitError, MAX_COMMIT_ROTATION, lateral_contacts,
+    steady_drilling, steady_rop,
 };
 pub use contact::{Contact, Kinematics, Loads};
 pub use drill_string::{BitLoads, DrillString, DrillStringError, Section, StringConfig};
 pub use params::{
-    Bound, M_PER_H, MAX_BLADES, ModelKind, PARAMETERS, ParamError, ParamInfo, ParamKind, Params,
-    RPM, StartMode,
+    AxialDrive, Bound, M_PER_H, MAX_BLADES, ModelKind, PARAMETERS, ParamError, ParamInfo,
+    ParamKind, Params, RPM, StartMode,
 };
 pub use persist::SnapshotError;
 pub use stepper::{BitState, Inputs, Model, ModelError, Outputs};

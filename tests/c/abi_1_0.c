@@ -1,6 +1,7 @@
 /* A program compiled against the 1.0 layout of dbtd_params (no zeta_p, 264 bytes on
  * LP64) keeps working with this library: its struct is read and written only as far as
- * its struct_size, and the field it lacks takes its default. Under ASan any access past
+ * its struct_size, and the fields it lacks take their defaults (no start kick: the
+ * start 1.0 had). Under ASan any access past
  * the 1.0 struct fails this rig. */
 #include <math.h>
 #include <stddef.h>
@@ -37,6 +38,9 @@ int main(void) {
     CHECK(zeta_p == 1.0);
     CHECK_OK(dbtd_params_set(p, "k_t", 700.0));
     CHECK(old.k_t == 700.0);
+    /* A value for the field it lacks would be lost: refused, not dropped silently. */
+    CHECK_ERROR(dbtd_params_set(p, "zeta_p", 0.0), DBTD_STATUS_WRONG_STRUCT_SIZE, "zeta_p");
+    CHECK_OK(dbtd_params_set(p, "zeta_p", 1.0));
 
     dbtd_model *m = NULL;
     CHECK_OK(dbtd_model_create(p, &m));
@@ -45,9 +49,11 @@ int main(void) {
     CHECK_OK(dbtd_model_params(m, (dbtd_params *)(void *)&back));
     CHECK(back.struct_size == sizeof back && back.k_t == 700.0 && back.angular_nodes == 720);
 
-    /* The same model from the 1.1 struct with zeta_p at its default is the same model. */
+    /* The same model from the current struct with zeta_p at its default and no start kick
+     * (what a 1.0 struct reads as) is the same model. */
     dbtd_params full = {.struct_size = sizeof full};
     CHECK_OK(dbtd_params_default(&full));
+    full.omega_kick = 0.0;
     full.angular_nodes = 720;
     full.regen_order = 2;
     full.k_t = 700.0;
