@@ -2,8 +2,8 @@
 //! given bit kinematics, and the commit of an accepted step into the cutting history.
 
 use super::boundary::{
-    Failure, SizedStruct, finite, guard, read_sized, try_mut, try_out, try_ref,
-    try_slice, try_slice_mut, write_sized,
+    Failure, SizedStruct, finite, guard, read_sized, try_mut, try_out, try_ref, try_slice,
+    try_slice_mut, write_sized,
 };
 use super::dbtd_status;
 use super::handle::{self, Handle, clear, give, opaque};

@@ -26,7 +26,8 @@ pub fn model_description(kind: FmuKind) -> String {
 /// The GUID of `kind`, as in its description.
 pub fn guid(kind: FmuKind) -> &'static str {
     use std::sync::OnceLock;
-    static GUIDS: [OnceLock<String>; FMU_KINDS.len()] = [const { OnceLock::new() }; FMU_KINDS.len()];
+    static GUIDS: [OnceLock<String>; FMU_KINDS.len()] =
+        [const { OnceLock::new() }; FMU_KINDS.len()];
     GUIDS[kind as usize].get_or_init(|| guid_of(&description_with_guid(kind, GUID_PLACEHOLDER)))
 }
 

@@ -14,11 +14,11 @@ use super::variables::{
     OutputTable, RPM_UNIT, ScalarType, Variable, input, input_starts, parameter,
 };
 use crate::model::Kinematics;
-use crate::model::persist::decode_payload;
 use crate::model::drill_string::{
     AxialDrive, BitLoads, Build, DrillString, Lumped, MAX_ELEMENTS, Section, Start, StaticRanges,
     StringConfig,
 };
+use crate::model::persist::decode_payload;
 use crate::model::{Params, StartMode, steady_drilling};
 use serde::{Deserialize, Serialize};
 
@@ -451,21 +451,107 @@ pub fn outputs() -> &'static OutputTable<View> {
     T.get_or_init(|| {
         let real = ScalarType::Real;
         let mut o = OutputTable::<View>::new();
-        o.add("x", real, "m", "lateral position of the bit (BitRock.fmu x)", &[], |v| v.bit.x);
-        o.add("y", real, "m", "lateral position of the bit (BitRock.fmu y)", &[], |v| v.bit.y);
-        o.add("z", real, "m", "axial position of the bit, down (BitRock.fmu z)", &[], |v| v.bit.z);
-        o.add("theta", real, "rad", "rotation angle of the bit (BitRock.fmu theta)", &[], |v| v.bit.theta);
-        o.add("vx", real, "m/s", "lateral velocity of the bit", &[], |v| v.bit.vx);
-        o.add("vy", real, "m/s", "lateral velocity of the bit", &[], |v| v.bit.vy);
-        o.add("vz", real, "m/s", "axial velocity of the bit", &[], |v| v.bit.vz);
-        o.add("omega", real, "rad/s", "angular velocity of the bit", &[], |v| v.bit.omega).display_unit = Some(RPM_UNIT);
-        o.add("F_drive", real, "N", "axial force of the string on the bit, down, W0 included (BitRock.fmu F_drive)", &[V0, W0], |v| v.drive.0);
-        o.add("T_drive", real, "N.m", "torque of the string on the bit (BitRock.fmu T_drive)", &[OMEGA0], |v| v.drive.1);
-        o.add("top_torque", real, "N.m", "torque the string takes from the top drive", &[OMEGA0], |v| v.top_torque);
-        o.add("hook_force", real, "N", "force of the string on the hook, down", &[V0], |v| v.hook_force);
-        o.add("rpm", real, RPM_UNIT, "bit speed", &[], |v| v.bit.omega * 30.0 / std::f64::consts::PI);
-        o.add("stuck", ScalarType::Boolean, "1", "the bit's rotation is at rest", &[], |v| (v.bit.omega == 0.0) as u8 as f64);
-        o.add("substeps", ScalarType::Integer, "1", "sub-steps per internal step that the stiffest element needs", &[], |v| v.substeps as f64);
+        o.add(
+            "x",
+            real,
+            "m",
+            "lateral position of the bit (BitRock.fmu x)",
+            &[],
+            |v| v.bit.x,
+        );
+        o.add(
+            "y",
+            real,
+            "m",
+            "lateral position of the bit (BitRock.fmu y)",
+            &[],
+            |v| v.bit.y,
+        );
+        o.add(
+            "z",
+            real,
+            "m",
+            "axial position of the bit, down (BitRock.fmu z)",
+            &[],
+            |v| v.bit.z,
+        );
+        o.add(
+            "theta",
+            real,
+            "rad",
+            "rotation angle of the bit (BitRock.fmu theta)",
+            &[],
+            |v| v.bit.theta,
+        );
+        o.add("vx", real, "m/s", "lateral velocity of the bit", &[], |v| {
+            v.bit.vx
+        });
+        o.add("vy", real, "m/s", "lateral velocity of the bit", &[], |v| {
+            v.bit.vy
+        });
+        o.add("vz", real, "m/s", "axial velocity of the bit", &[], |v| {
+            v.bit.vz
+        });
+        o.add(
+            "omega",
+            real,
+            "rad/s",
+            "angular velocity of the bit",
+            &[],
+            |v| v.bit.omega,
+        )
+        .display_unit = Some(RPM_UNIT);
+        o.add(
+            "F_drive",
+            real,
+            "N",
+            "axial force of the string on the bit, down, W0 included (BitRock.fmu F_drive)",
+            &[V0, W0],
+            |v| v.drive.0,
+        );
+        o.add(
+            "T_drive",
+            real,
+            "N.m",
+            "torque of the string on the bit (BitRock.fmu T_drive)",
+            &[OMEGA0],
+            |v| v.drive.1,
+        );
+        o.add(
+            "top_torque",
+            real,
+            "N.m",
+            "torque the string takes from the top drive",
+            &[OMEGA0],
+            |v| v.top_torque,
+        );
+        o.add(
+            "hook_force",
+            real,
+            "N",
+            "force of the string on the hook, down",
+            &[V0],
+            |v| v.hook_force,
+        );
+        o.add("rpm", real, RPM_UNIT, "bit speed", &[], |v| {
+            v.bit.omega * 30.0 / std::f64::consts::PI
+        });
+        o.add(
+            "stuck",
+            ScalarType::Boolean,
+            "1",
+            "the bit's rotation is at rest",
+            &[],
+            |v| (v.bit.omega == 0.0) as u8 as f64,
+        );
+        o.add(
+            "substeps",
+            ScalarType::Integer,
+            "1",
+            "sub-steps per internal step that the stiffest element needs",
+            &[],
+            |v| v.substeps as f64,
+        );
         o
     })
 }

@@ -481,4 +481,3 @@ impl Instance {
 pub fn point_tolerance(t: f64, h: f64) -> f64 {
     1e-6 * h + 4.0 * time_spacing(t)
 }
-
