@@ -11,6 +11,7 @@ import tempfile
 import numpy as np
 import pytest
 from fmpy import extract, read_model_description
+from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
@@ -177,3 +178,83 @@ def ssi(omega, dt, omega0):
     n = len(omega) // per
     spans = [np.ptp(omega[i * per:(i + 1) * per]) for i in range(n)]
     return float(np.mean(spans)) / (2 * omega0)
+
+
+# Checks every FMU's tests share (test_misuse.py, test_state.py, test_drill_string_fmu.py).
+
+ERR = FMICallException
+
+
+def run_rows(s, names, n, h=1e-3):
+    """Steps `s` n times by h; the values of `names` after each step, one row a step."""
+    rows = []
+    for _ in range(n):
+        s.step(h)
+        rows.append(s.reals(names))
+    return np.array(rows)
+
+
+def serialized(s):
+    """The serialized FMU state of `s` now."""
+    st = s.fmu.getFMUstate()
+    data = s.fmu.serializeFMUstate(st)
+    s.fmu.freeFMUstate(st)
+    return data
+
+
+def assert_call_order_enforced(s, **params_after_reset):
+    """A fresh instance `s` refuses calls out of order (before, during and after a run)
+    and runs again after fmi2Reset, initialized with `params_after_reset`."""
+    with pytest.raises(ERR):
+        s.fmu.doStep(0.0, 1e-3)  # before initialization
+    with pytest.raises(ERR):
+        s.fmu.exitInitializationMode()
+    with pytest.raises(ERR):
+        s.fmu.terminate()
+    s.init()
+    with pytest.raises(ERR):
+        s.fmu.setupExperiment(startTime=0.0)
+    with pytest.raises(ERR):
+        s.fmu.enterInitializationMode()
+    s.step(1e-3)
+    s.fmu.terminate()
+    with pytest.raises(ERR):
+        s.fmu.doStep(s.t, 1e-3)
+    s.fmu.reset()  # back to instantiated: a new run works
+    s.init(**params_after_reset)
+    s.step(1e-3)
+
+
+def assert_restore_reproduces(s, names, n):
+    """Saves the state of `s`, runs n steps, restores and runs them again: bitwise equal."""
+    state = s.fmu.getFMUstate()
+    t0 = s.t
+    a = run_rows(s, names, n)
+    s.fmu.setFMUstate(state)
+    s.t = t0
+    b = run_rows(s, names, n)
+    s.fmu.freeFMUstate(state)
+    assert np.array_equal(a, b)
+
+
+def assert_state_moves_to(s, fresh, names, n):
+    """The serialized state of `s`, read into `fresh` (an instance of the same FMU never
+    initialized: the state carries the phase), runs the next n steps bitwise as `s` does."""
+    data = serialized(s)
+    t0 = s.t
+    a = run_rows(s, names, n)
+    st = fresh.fmu.deSerializeFMUstate(data)
+    fresh.fmu.setFMUstate(st)
+    fresh.fmu.freeFMUstate(st)
+    fresh.t = t0
+    assert np.array_equal(a, run_rows(fresh, names, n))
+
+
+def assert_states_refused(s, names, bad_states):
+    """Each of `bad_states` (bytes) is refused by `s`, which stays as it was and steps on."""
+    before = s.reals(names)
+    for bad in bad_states:
+        with pytest.raises(ERR):
+            s.fmu.deSerializeFMUstate(bytes(bad))
+    assert s.reals(names) == before
+    s.step(1e-3)

@@ -10,12 +10,12 @@ import textwrap
 
 import numpy as np
 import pytest
-from fmpy.fmi1 import FMICallException
 
-from conftest import BITROCK, FMU_DIR, ROOT, Slave
+from conftest import (BITROCK, ERR, FMU_DIR, ROOT, assert_call_order_enforced,
+                      assert_restore_reproduces, assert_state_moves_to, assert_states_refused,
+                      run_rows, serialized)
 
 STRING = FMU_DIR / "DrillString.fmu"
-ERR = FMICallException
 KIN = ["x", "y", "z", "theta", "vx", "vy", "vz", "omega", "F_drive", "T_drive", "top_torque"]
 # Loads of a bit drilling steadily (BitRock.fmu's start values of the string's inputs).
 LOADS = dict(Fz=4.5e4, TOB=3.0e3, held_rotation=False, held_axial=False)
@@ -33,29 +33,12 @@ def string(slave_factory):
 
 
 def _run(s, n, h=1e-3):
-    rows = []
-    for _ in range(n):
-        s.step(h)
-        rows.append(s.reals(KIN))
-    return np.array(rows)
+    return run_rows(s, KIN, n, h)
 
 
 def test_wrong_call_order(slave_factory):
     s = slave_factory(STRING)
-    with pytest.raises(ERR):
-        s.fmu.doStep(0.0, 1e-3)  # before initialization
-    with pytest.raises(ERR):
-        s.fmu.exitInitializationMode()
-    s.init()
-    with pytest.raises(ERR):
-        s.fmu.enterInitializationMode()
-    s.step(1e-3)
-    s.fmu.terminate()
-    with pytest.raises(ERR):
-        s.fmu.doStep(1e-3, 1e-3)
-    s.fmu.reset()  # back to instantiated: a new run works
-    s.init(n_elements=5)
-    s.step(1e-3)
+    assert_call_order_enforced(s, n_elements=5)
     assert all(math.isfinite(v) for v in s.reals(KIN))
 
 
@@ -101,50 +84,23 @@ def test_bad_values_and_references(slave_factory):
 def test_get_set_state_reproduces_bitwise(string):
     s = string(build=1, n_elements=20)
     _run(s, 200)
-    state = s.fmu.getFMUstate()
-    t0 = s.t
-    a = _run(s, 300)
-    s.fmu.setFMUstate(state)
-    s.t = t0
-    b = _run(s, 300)
-    assert np.array_equal(a, b)
-    s.fmu.freeFMUstate(state)
+    assert_restore_reproduces(s, KIN, 300)
 
 
 def test_serialize_into_a_fresh_instance_reproduces_bitwise(string, slave_factory):
     s = string("a", build=1, n_elements=20)
     _run(s, 200)
-    state = s.fmu.getFMUstate()
-    data = s.fmu.serializeFMUstate(state)
-    s.fmu.freeFMUstate(state)
-    t0 = s.t
-    a = _run(s, 300)
-    fresh = slave_factory(STRING, "b")  # never initialized: the state carries the phase
-    st = fresh.fmu.deSerializeFMUstate(data)
-    fresh.fmu.setFMUstate(st)
-    fresh.fmu.freeFMUstate(st)
-    fresh.t = t0
-    b = _run(fresh, 300)
-    assert np.array_equal(a, b)
+    assert_state_moves_to(s, slave_factory(STRING, "b"), KIN, 300)
 
 
 def test_foreign_and_damaged_states_are_refused(string, slave_factory):
     s = string(n_elements=3)
     _run(s, 10)
-    before = s.reals(KIN)
     bit = slave_factory(BITROCK, "bit")
     bit.init()
-    st = bit.fmu.getFMUstate()
-    foreign = bit.fmu.serializeFMUstate(st)
-    bit.fmu.freeFMUstate(st)
-    with pytest.raises(ERR):
-        s.fmu.deSerializeFMUstate(foreign)
-    own = s.fmu.serializeFMUstate(s.fmu.getFMUstate())
-    for bad in (own[:-1], own + b"\0", own[:20] + bytes([own[20] ^ 1]) + own[21:]):
-        with pytest.raises(ERR):
-            s.fmu.deSerializeFMUstate(bad)
-    assert s.reals(KIN) == before  # nothing changed
-    s.step(1e-3)
+    own = serialized(s)
+    assert_states_refused(s, KIN, (serialized(bit), own[:-1], own + b"\0",
+                                   own[:20] + bytes([own[20] ^ 1]) + own[21:]))
 
 
 def test_a_failed_step_is_discarded_and_the_saved_state_restores(string):

@@ -4,35 +4,14 @@ import ctypes
 import math
 
 import pytest
-from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2CallbackAllocateMemoryTYPE, \
     fmi2CallbackFreeMemoryTYPE
 
-from conftest import BITROCK, DBTD
-
-ERR = FMICallException
+from conftest import BITROCK, DBTD, ERR, assert_call_order_enforced
 
 
 def test_wrong_call_order(slave_factory):
-    s = slave_factory(DBTD)
-    with pytest.raises(ERR):
-        s.fmu.doStep(0.0, 1e-3)  # before initialization
-    with pytest.raises(ERR):
-        s.fmu.exitInitializationMode()
-    with pytest.raises(ERR):
-        s.fmu.terminate()
-    s.init()
-    with pytest.raises(ERR):
-        s.fmu.setupExperiment(startTime=0.0)
-    with pytest.raises(ERR):
-        s.fmu.enterInitializationMode()
-    s.step(1e-3)
-    s.fmu.terminate()
-    with pytest.raises(ERR):
-        s.fmu.doStep(1e-3, 1e-3)
-    s.fmu.reset()  # back to instantiated: a new run works
-    s.init()
-    s.step(1e-3)
+    assert_call_order_enforced(slave_factory(DBTD))
 
 
 def test_bad_values_and_references(slave_factory):
