@@ -225,6 +225,22 @@ def assert_call_order_enforced(s, **params_after_reset):
     s.step(1e-3)
 
 
+def assert_bad_values_refused(s, parameter, inp, output):
+    """In initialization mode, `s` refuses an unknown value reference, a Real `parameter`
+    set through fmi2SetInteger, NaN for the input `inp`, infinity for `parameter` and any
+    value for the `output`."""
+    with pytest.raises(ERR):
+        s.fmu.setReal([999999], [1.0])  # unknown value reference
+    with pytest.raises(ERR):
+        s.fmu.setInteger(s.vr([parameter]), [1])  # Real through SetInteger
+    with pytest.raises(ERR):
+        s.fmu.setReal(s.vr([inp]), [math.nan])
+    with pytest.raises(ERR):
+        s.fmu.setReal(s.vr([parameter]), [math.inf])
+    with pytest.raises(ERR):
+        s.fmu.setReal(s.vr([output]), [1.0])
+
+
 def assert_restore_reproduces(s, names, n):
     """Saves the state of `s`, runs n steps, restores and runs them again: bitwise equal."""
     state = s.fmu.getFMUstate()

@@ -11,9 +11,9 @@ import textwrap
 import numpy as np
 import pytest
 
-from conftest import (BITROCK, ERR, FMU_DIR, ROOT, assert_call_order_enforced,
-                      assert_restore_reproduces, assert_state_moves_to, assert_states_refused,
-                      run_rows, serialized)
+from conftest import (BITROCK, ERR, FMU_DIR, ROOT, assert_bad_values_refused,
+                      assert_call_order_enforced, assert_restore_reproduces,
+                      assert_state_moves_to, assert_states_refused, run_rows, serialized)
 
 STRING = FMU_DIR / "DrillString.fmu"
 KIN = ["x", "y", "z", "theta", "vx", "vy", "vz", "omega", "F_drive", "T_drive", "top_torque"]
@@ -46,16 +46,7 @@ def test_bad_values_and_references(slave_factory):
     s = slave_factory(STRING)
     s.fmu.setupExperiment(startTime=0.0)
     s.fmu.enterInitializationMode()
-    with pytest.raises(ERR):
-        s.fmu.setReal([999999], [1.0])  # unknown value reference
-    with pytest.raises(ERR):
-        s.fmu.setInteger(s.vr(["pipe_od"]), [1])  # Real through SetInteger
-    with pytest.raises(ERR):
-        s.fmu.setReal(s.vr(["TOB"]), [math.nan])
-    with pytest.raises(ERR):
-        s.fmu.setReal(s.vr(["pipe_length"]), [math.inf])
-    with pytest.raises(ERR):
-        s.fmu.setReal(s.vr(["F_drive"]), [1.0])  # output
+    assert_bad_values_refused(s, "pipe_length", "TOB", "F_drive")
     with pytest.raises(ERR):
         s.set(n_elements=0)
     with pytest.raises(ERR):

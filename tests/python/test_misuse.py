@@ -7,7 +7,7 @@ import pytest
 from fmpy.fmi2 import fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, fmi2CallbackAllocateMemoryTYPE, \
     fmi2CallbackFreeMemoryTYPE
 
-from conftest import BITROCK, DBTD, ERR, assert_call_order_enforced
+from conftest import BITROCK, DBTD, ERR, assert_bad_values_refused, assert_call_order_enforced
 
 
 def test_wrong_call_order(slave_factory):
@@ -18,16 +18,7 @@ def test_bad_values_and_references(slave_factory):
     s = slave_factory(DBTD)
     s.fmu.setupExperiment(startTime=0.0)
     s.fmu.enterInitializationMode()
-    with pytest.raises(ERR):
-        s.fmu.setReal([999999], [1.0])  # unknown value reference
-    with pytest.raises(ERR):
-        s.fmu.setInteger(s.vr(["m"]), [1])  # Real variable through SetInteger
-    with pytest.raises(ERR):
-        s.fmu.setReal(s.vr(["omega0"]), [math.nan])
-    with pytest.raises(ERR):
-        s.fmu.setReal(s.vr(["m"]), [math.inf])
-    with pytest.raises(ERR):
-        s.fmu.setReal(s.vr(["WOB"]), [1.0])  # output
+    assert_bad_values_refused(s, "m", "omega0", "WOB")
     s.set(n_blades=0)  # accepted as a value, refused by the physics at exit
     with pytest.raises(ERR):
         s.fmu.exitInitializationMode()
