@@ -37,6 +37,9 @@ pub struct View {
     pub n_blades: usize,
 }
 
+/// A kinematic output: name, unit, description, getter.
+type KinRow = (&'static str, &'static str, &'static str, fn(&View) -> f64);
+
 /// The outputs, each with its getter.
 pub fn outputs() -> &'static OutputTable<View> {
     static T: OnceLock<OutputTable<View>> = OnceLock::new();
@@ -44,7 +47,7 @@ pub fn outputs() -> &'static OutputTable<View> {
         use ScalarType::*;
         use dbtd_in::*;
         let mut o = OutputTable::<View>::new();
-        let kin: [(&str, &str, &str, fn(&View) -> f64); 8] = [
+        let kin: [KinRow; 8] = [
             (
                 "x",
                 "m",
