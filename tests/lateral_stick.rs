@@ -115,7 +115,19 @@ fn a_stuck_centre_stays_exactly_still_and_is_released_with_the_rotation() {
 #[test]
 fn a_state_saved_while_stuck_steps_on_bitwise() {
     let mut m = Model::new(stick(40.0)).unwrap();
-    until_stuck(&mut m, 200_000);
+    // A stick that lasts: the first one held for at least 50 steps, saved in its middle.
+    loop {
+        until_stuck(&mut m, 200_000);
+        let mut probe = m.clone();
+        let lasts = (0..100).all(|_| {
+            probe.step().unwrap();
+            probe.stuck_lateral()
+        });
+        if lasts {
+            break;
+        }
+        m.step().unwrap();
+    }
     for _ in 0..50 {
         m.step().unwrap();
     }
