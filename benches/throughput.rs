@@ -218,14 +218,14 @@ fn main() {
         let mut acc = 0.0;
         for i in 0..reps {
             let th = kin.theta + (i % 64) as f64 * 1e-4;
-            acc += lat.depth([kin.x, kin.y], black_box(th), e, kin.theta);
+            acc += lat.depth([kin.x, kin.y], black_box(th), e, kin.theta, 0);
         }
         let fast = t.elapsed().as_secs_f64() * 1e9 / reps as f64;
         let reps_b = 200;
         let t = Instant::now();
         for i in 0..reps_b {
             let th = kin.theta + (i % 64) as f64 * 1e-4;
-            acc += lat.depth_brute([kin.x, kin.y], black_box(th), e);
+            acc += lat.depth_brute([kin.x, kin.y], black_box(th), e, 0);
         }
         let slow = t.elapsed().as_secs_f64() * 1e9 / reps_b as f64;
         black_box(acc);

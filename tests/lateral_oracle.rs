@@ -11,7 +11,10 @@
 //! (k, k+1) of any blade with `k_now - lag_max <= k` and `k + 1 <= k_now - lag_min`,
 //! `k_now = floor(theta / delta)`, `lag_min` = half a blade spacing, `lag_max` = s blade
 //! spacings plus a half; minus infinity where it meets none. Before the start every centre
-//! sat on the hole axis.
+//! sat on the hole axis. With blade angles (blade j at the node nearest its angle,
+//! `2 pi j / N` replaced by that node's angle) the window is blade i's own: `lag_min` half
+//! its leading gap (to the next blade ahead), `lag_max` the sum of the s leading gaps from
+//! blade i on plus half the next one.
 
 use dbtd::model::{Kinematics, MAX_BLADES, Model, Params, RPM};
 use std::f64::consts::TAU;
@@ -21,8 +24,10 @@ struct Trajectories {
     r: f64,
     n: usize,
     delta: f64,
-    lag_min: i64,
-    lag_max: i64,
+    /// Angle of each blade from the first, rad.
+    angles: Vec<f64>,
+    /// Each blade's window (lag_min, lag_max), nodes.
+    windows: Vec<(i64, i64)>,
     first: i64,
     /// Tips of the blades at node `first + i`.
     tips: Vec<[[f64; 2]; MAX_BLADES]>,
@@ -34,16 +39,50 @@ impl Trajectories {
         let per_rev = p.angular_nodes as i64;
         let per_blade = per_rev / p.n_blades as i64;
         let delta = TAU / per_rev as f64;
-        let lag_min = (per_blade / 2).max(1);
-        let lag_max = p.regen_order as i64 * per_blade + per_blade / 2;
+        let n = p.n_blades as usize;
+        let given = p.blade_angles_deg[1..n].iter().any(|&a| a != 0.0);
+        let nodes: Vec<i64> = (0..n)
+            .map(|j| {
+                if given {
+                    (p.blade_angles_deg[j] * per_rev as f64 / 360.0).round() as i64
+                } else {
+                    j as i64 * per_blade
+                }
+            })
+            .collect();
+        let angles = (0..n)
+            .map(|j| {
+                if given {
+                    nodes[j] as f64 * delta
+                } else {
+                    TAU * j as f64 / n as f64
+                }
+            })
+            .collect();
+        let gap = |j: usize| {
+            let j = j % n;
+            if j + 1 < n {
+                nodes[j + 1] - nodes[j]
+            } else {
+                per_rev - nodes[j]
+            }
+        };
+        let s = p.regen_order as usize;
+        let windows: Vec<(i64, i64)> = (0..n)
+            .map(|i| {
+                let passes: i64 = (i..i + s).map(gap).sum();
+                ((gap(i) / 2).max(1), passes + gap(i + s) / 2)
+            })
+            .collect();
+        let widest = windows.iter().map(|w| w.1).max().unwrap();
         let k0 = (m.state().kin.theta / delta).floor() as i64;
         let mut t = Trajectories {
             r: p.r,
-            n: p.n_blades as usize,
+            n,
             delta,
-            lag_min,
-            lag_max,
-            first: k0 - lag_max - 2,
+            angles,
+            windows,
+            first: k0 - widest - 2,
             tips: Vec::new(),
         };
         for k in t.first..=k0 {
@@ -55,7 +94,7 @@ impl Trajectories {
     fn put(&mut self, k: i64, centre: [f64; 2], pull: &[f64; MAX_BLADES]) {
         let mut tips = [[0.0; 2]; MAX_BLADES];
         for (j, tip) in tips.iter_mut().enumerate().take(self.n) {
-            let angle = k as f64 * self.delta + TAU * j as f64 / self.n as f64;
+            let angle = k as f64 * self.delta + self.angles[j];
             let reach = self.r - pull[j];
             *tip = [
                 centre[0] + reach * angle.cos(),
@@ -87,11 +126,12 @@ impl Trajectories {
         self.tips[(k - self.first) as usize][j]
     }
 
-    /// Lateral depth of the ray from `c` along `e` with the bit at angle `theta`.
-    fn depth(&self, c: [f64; 2], theta: f64, e: [f64; 2]) -> f64 {
+    /// Lateral depth of blade `blade`'s ray from `c` along `e` with the bit at angle `theta`.
+    fn depth(&self, c: [f64; 2], theta: f64, e: [f64; 2], blade: usize) -> f64 {
         let k_now = (theta / self.delta).floor() as i64;
+        let (lag_min, lag_max) = self.windows[blade];
         let mut farthest = f64::NEG_INFINITY;
-        for k in k_now - self.lag_max..k_now - self.lag_min {
+        for k in k_now - lag_max..k_now - lag_min {
             for j in 0..self.n {
                 if let Some(rho) = crossing(c, e, self.tip(k, j), self.tip(k + 1, j)) {
                     farthest = farthest.max(rho);
@@ -123,12 +163,22 @@ fn agree(have: f64, want: f64) -> bool {
 
 #[test]
 fn lateral_depths_match_an_independent_oracle() {
-    for (rpm, s) in [(40.0, 12), (120.0, 3), (270.0, 48)] {
-        let p = Params {
+    let unequal = [0.0, 85.0, 180.0, 275.0];
+    for (rpm, s, angles) in [
+        (40.0, 12, None),
+        (120.0, 3, None),
+        (270.0, 48, None),
+        (120.0, 3, Some(unequal)),
+        (270.0, 12, Some(unequal)),
+    ] {
+        let mut p = Params {
             regen_order: s,
             omega0: rpm * RPM,
             ..Params::default()
         };
+        if let Some(a) = angles {
+            p.blade_angles_deg[..4].copy_from_slice(&a);
+        }
         let mut m = Model::new(p).unwrap();
         let n = p.n_blades as usize;
         let mut oracle = Trajectories::new(&m);
@@ -146,18 +196,18 @@ fn lateral_depths_match_an_independent_oracle() {
             let d_l = m.outputs().d_l;
             let history = m.bit_rock().lateral().expect("lateral cutting is on");
             for (b, &depth) in d_l.iter().enumerate().take(n) {
-                let phi = kin.theta + TAU * b as f64 / n as f64;
+                let phi = kin.theta + oracle.angles[b];
                 let e = [phi.cos(), phi.sin()];
                 // The blade at the bit's own centre, as the model evaluates it.
-                let want = oracle.depth([kin.x, kin.y], kin.theta, e);
+                let want = oracle.depth([kin.x, kin.y], kin.theta, e, b);
                 assert!(
                     agree(depth, want),
                     "{rpm} r/min s={s} t={}: blade {b} depth {depth} m, oracle {want} m",
                     m.time()
                 );
                 // The same ray from the hole axis (a centred bit) through the public query.
-                let centred = history.depth([0.0, 0.0], kin.theta, e, phi);
-                let want_centred = oracle.depth([0.0, 0.0], kin.theta, e);
+                let centred = history.depth([0.0, 0.0], kin.theta, e, phi, b);
+                let want_centred = oracle.depth([0.0, 0.0], kin.theta, e, b);
                 assert!(
                     agree(centred, want_centred),
                     "{rpm} r/min s={s} t={}: centred ray {b}: {centred} m, oracle {want_centred} m",
@@ -168,7 +218,9 @@ fn lateral_depths_match_an_independent_oracle() {
                 walls += want_centred.is_finite() as u32;
             }
         }
-        eprintln!("{rpm} r/min s={s}: {compared} depths compared, {touching} in contact");
+        eprintln!(
+            "{rpm} r/min s={s} angles {angles:?}: {compared} depths compared, {touching} in contact"
+        );
         assert!(
             compared > 1000 && touching > 10 && walls > 100,
             "{rpm} r/min: {compared} comparisons, {touching} in contact, {walls} walls"

@@ -238,9 +238,21 @@ fn old_versions_are_read_or_refused_with_the_version_status() {
     .unwrap();
     m.advance(0.3).unwrap();
     let payload = postcard::to_stdvec(&m).unwrap();
-    // Versions 2 (1.2) and 1 (1.1, with zeta_p) lack axial_drive (one byte) and
+    // Versions 4 and 3 lack the blade angles (an empty list of one byte for equally
+    // spaced blades): read, the same model.
+    let v4_layout = without_param_tail(&m, 1);
+    for version in [3, 4] {
+        let back = Model::load_state(&wrap(1, version, &v4_layout)).unwrap();
+        assert_eq!(back.save_state(), m.save_state(), "version {version}");
+    }
+    // The current layout labelled as version 4 is not version 4's: refused as such.
+    assert!(matches!(
+        Model::load_state(&wrap(1, 4, &payload)).unwrap_err(),
+        SnapshotError::Version { found: 4, .. }
+    ));
+    // Versions 2 (1.2) and 1 (1.1, with zeta_p) also lack axial_drive (one byte) and
     // omega_kick (eight): read, the same model, stepping on bitwise.
-    let v2_layout = without_param_tail(&m, 9);
+    let v2_layout = without_param_tail(&m, 10);
     for version in [1, 2] {
         let old = wrap(1, version, &v2_layout);
         let mut back = Model::load_state(&old).unwrap();
@@ -263,7 +275,7 @@ fn old_versions_are_read_or_refused_with_the_version_status() {
             .windows(p_len)
             .position(|w| w == postcard::to_stdvec(b.params()).unwrap().as_slice())
             .unwrap();
-        [&bp[..at + p_len - 9], &bp[at + p_len..]].concat()
+        [&bp[..at + p_len - 10], &bp[at + p_len..]].concat()
     });
     let back = BitRock::load_state(&b_old).unwrap();
     assert_eq!(back.params().omega_kick, 0.0);
@@ -275,7 +287,7 @@ fn old_versions_are_read_or_refused_with_the_version_status() {
         Model::load_state(&v3_as_2).unwrap_err(),
         SnapshotError::Version { found: 2, .. }
     ));
-    let v1_0 = wrap(1, 1, &without_param_tail(&m, 17));
+    let v1_0 = wrap(1, 1, &without_param_tail(&m, 18));
     corpus("model-version-1-0-refuse.bin", &v1_0);
     let e = Model::load_state(&v1_0).unwrap_err();
     assert!(
@@ -294,7 +306,7 @@ fn old_versions_are_read_or_refused_with_the_version_status() {
     ));
     // What this library writes is the current version, and reads back.
     assert_eq!(&m.save_state()[8..12], &FORMAT_VERSION.to_le_bytes());
-    assert_eq!(FORMAT_VERSION, 4);
+    assert_eq!(FORMAT_VERSION, 5);
     // SAFETY: a valid buffer and out-pointer.
     let s = unsafe {
         let bytes = m.save_state();
@@ -312,15 +324,16 @@ fn a_state_with_a_bad_drive_or_kick_is_refused() {
     let m = model();
     let payload = postcard::to_stdvec(&m).unwrap();
     let p_len = postcard::to_stdvec(m.params()).unwrap().len();
-    // The drive's byte sits before the kick's eight at the end of the parameters.
+    // The drive's byte sits before the kick's eight, then the (empty) list of blade
+    // angles, at the end of the parameters.
     let mut bad_drive = payload.clone();
-    assert_eq!(bad_drive[p_len - 9], 0);
-    bad_drive[p_len - 9] = 7;
+    assert_eq!(bad_drive[p_len - 10], 0);
+    bad_drive[p_len - 10] = 7;
     let e = Model::load_state(&wrap(1, FORMAT_VERSION, &bad_drive)).unwrap_err();
     assert!(matches!(e, SnapshotError::Invalid(_)), "{e:?}");
     for (name, kick) in [("kick-huge", 5.0), ("kick-nan", f64::NAN)] {
         let mut bytes = payload.clone();
-        bytes[p_len - 8..p_len].copy_from_slice(&kick.to_le_bytes());
+        bytes[p_len - 9..p_len - 1].copy_from_slice(&kick.to_le_bytes());
         refused(
             &format!("model-omega-{name}-refuse.bin"),
             &wrap(1, FORMAT_VERSION, &bytes),

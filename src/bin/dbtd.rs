@@ -13,7 +13,7 @@ mod params_io;
 mod recorder;
 
 use clap::{Parser, Subcommand, ValueEnum};
-use dbtd::model::{AxialDrive, M_PER_H, ModelKind, Params, RPM};
+use dbtd::model::{AxialDrive, M_PER_H, MAX_BLADES, ModelKind, Params, RPM};
 use dbtd::plot::{RunFigure, SweepFigure};
 use dbtd::provenance::{Provenance, short};
 use dbtd::run::{RunConfig, Summary, simulate};
@@ -87,6 +87,10 @@ struct CaseArgs {
     /// (wob) [default: rop].
     #[arg(long, value_enum)]
     axial: Option<AxialArg>,
+    /// Blade angles from the first blade, degrees, one per blade (e.g. 0,85,180,275 for
+    /// four unequally spaced blades) [default: equal spacing].
+    #[arg(long, value_name = "DEG,DEG,...")]
+    blade_angles: Option<String>,
     /// Output sample interval for the CSV and the indices, s.
     #[arg(long, default_value_t = 1e-3)]
     sample: f64,
@@ -273,6 +277,9 @@ fn build_params(
         origins.note(name, flag.to_string(), scale, unit);
         p.set(name, v * scale).map_err(|e| origins.explain(&e))?;
     }
+    if let Some(list) = &case.blade_angles {
+        p.blade_angles_deg = parse_blade_angles(list)?;
+    }
     if case.literal {
         p.c_contact = 0.0;
         p.zeta_p = 0.0;
@@ -292,6 +299,24 @@ fn build_params(
         ));
     }
     Ok(p)
+}
+
+/// `--blade-angles A,B,...`: one angle per blade, degrees (the rules are the model's).
+fn parse_blade_angles(list: &str) -> Result<[f64; MAX_BLADES], String> {
+    let mut out = [0.0; MAX_BLADES];
+    let items: Vec<&str> = list.split(',').map(str::trim).collect();
+    if items.len() > MAX_BLADES {
+        return Err(format!(
+            "--blade-angles {list:?}: {} angles, more than the {MAX_BLADES} blades a bit may have",
+            items.len()
+        ));
+    }
+    for (slot, item) in out.iter_mut().zip(&items) {
+        *slot = item
+            .parse()
+            .map_err(|_| format!("--blade-angles {list:?}: {item:?} is not a number of degrees"))?;
+    }
+    Ok(out)
 }
 
 /// Checks an output path's extension against what the option writes.

@@ -39,7 +39,10 @@ impl From<ParamError> for Failure {
             ParamError::NotFinite { .. } => dbtd_status::ParamNotFinite,
             ParamError::NotPositive { .. } => dbtd_status::ParamNotPositive,
             ParamError::Negative { .. } => dbtd_status::ParamNegative,
-            ParamError::OutOfRange { .. } => dbtd_status::ParamOutOfRange,
+            // A blade angle out of its order or range, or a count other than n_blades.
+            ParamError::OutOfRange { .. }
+            | ParamError::BladeAngle { .. }
+            | ParamError::BladeAngleCount { .. } => dbtd_status::ParamOutOfRange,
             ParamError::NotMultipleOfBlades { .. } => dbtd_status::ParamNotMultipleOfBlades,
             ParamError::NotInteger { .. } => dbtd_status::ParamNotInteger,
             ParamError::UnknownName(_) => dbtd_status::UnknownParameter,

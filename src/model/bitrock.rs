@@ -7,6 +7,7 @@
 //! the interaction at the new position and counts the lateral contact events, so that the
 //! model, BitRock.fmu and the C handle count the same events for the same motion.
 
+use super::blades::BladeLayout;
 use super::contact::{AxialBlade, Contact, Kinematics, penalty_damping};
 use super::delay::DelayLine;
 use super::lateral::LateralHistory;
@@ -125,6 +126,12 @@ pub struct BitRock {
     /// Blade offsets (cos, sin)(theta_i), derived.
     #[serde(skip)]
     offsets: Vec<[f64; 2]>,
+    /// Blade angles theta_i as the lateral queries add them to theta, rad (derived).
+    #[serde(skip)]
+    phis: Vec<f64>,
+    /// Where the blades sit (derived from the parameters).
+    #[serde(skip)]
+    layout: BladeLayout,
     /// Penalty damping coefficient [`penalty_damping`], N s/m (derived).
     #[serde(skip)]
     c_pen: f64,
@@ -134,15 +141,26 @@ pub struct BitRock {
     max_theta: f64,
 }
 
-/// Rock's axial force (N) and torque (N m) of steady drilling at depth of cut `d` (m) per
-/// blade: Eq. 2 and Eq. 8 without vibration, the penalty of Eq. 9 beyond `d_ac`.
+/// Rock's axial force (N) and torque (N m) of steady drilling at the mean depth of cut `d`
+/// (m) per blade: Eq. 2 and Eq. 8 without vibration, the penalty of Eq. 9 beyond `d_ac`.
+/// Each blade cuts the advance over its leading gap, `d` times the gap in blade spacings.
 fn steady_loads(p: &Params, d: f64) -> (f64, f64) {
-    let n = p.n_blades as f64;
-    let cut = d.min(p.d_ac);
-    let la = (p.kappa * d).min(p.l_am);
-    let fz = n * (p.zeta * p.eps * p.r * cut + p.r * la * p.sigma + p.k_p * (d - p.d_ac).max(0.0));
-    let tb = n * (0.5 * p.eps * p.r * p.r * cut + 0.5 * p.gamma * p.mu * p.sigma * la * p.r * p.r);
-    (fz, tb)
+    let one = |d: f64| {
+        let cut = d.min(p.d_ac);
+        let la = (p.kappa * d).min(p.l_am);
+        let fz = p.zeta * p.eps * p.r * cut + p.r * la * p.sigma + p.k_p * (d - p.d_ac).max(0.0);
+        let tb = 0.5 * p.eps * p.r * p.r * cut + 0.5 * p.gamma * p.mu * p.sigma * la * p.r * p.r;
+        (fz, tb)
+    };
+    let layout = BladeLayout::of(p);
+    if layout.is_equal() {
+        let n = p.n_blades as f64;
+        let (fz, tb) = one(d);
+        return (n * fz, n * tb);
+    }
+    (0..layout.n())
+        .map(|i| one(d * layout.gap_in_spacings(i)))
+        .fold((0.0, 0.0), |(f, t), (fi, ti)| (f + fi, t + ti))
 }
 
 /// Depth of cut per blade (m) at which steady drilling carries the axial force `w` (N): the
@@ -178,8 +196,9 @@ fn mask_since_v4<'de, D: serde::Deserializer<'de>>(d: D) -> Result<u32, D::Error
     super::persist::field_since(d, 4, 0)
 }
 
-/// Steady (non-vibrating) drilling at the nominal inputs: depth of cut per blade (m), the
-/// rock's axial force (N) and torque (N m). With the imposed-ROP drive the depth follows
+/// Steady (non-vibrating) drilling at the nominal inputs: mean depth of cut per blade (m;
+/// blade i cuts it times its leading gap in blade spacings), the rock's axial force (N) and
+/// torque (N m). With the imposed-ROP drive the depth follows
 /// from v0, with the imposed-WOB drive from W0 (the rock then carries W0).
 pub fn steady_drilling(p: &Params) -> (f64, f64, f64) {
     if p.omega0 <= 0.0 {
@@ -210,6 +229,7 @@ impl BitRock {
     pub fn new(params: Params, theta0: f64, z0: f64) -> BitRock {
         let p = params;
         let grid = AngleGrid::new(p.angular_nodes, p.n_blades);
+        let layout = BladeLayout::of(&p);
         let steady = p.start == StartMode::Steady && p.omega0 > 0.0;
         let v_steady = steady_rop(&p);
         // Axial position at which the bit stood when it was at rotation angle theta.
@@ -223,21 +243,32 @@ impl BitRock {
         let k0 = grid.floor(theta0);
         let axial = match p.model {
             ModelKind::Rgd => {
-                AxialHistory::Delay(DelayLine::new(grid, k0, |k| z_at(grid.angle(k))))
+                AxialHistory::Delay(DelayLine::new(grid, layout.max_gap_nodes(), k0, |k| {
+                    z_at(grid.angle(k))
+                }))
             }
             ModelKind::Dbtd => {
                 // Global node a was last crossed by the blade with the smallest rotation
                 // since, at rotation angle theta0 minus that lag.
                 let spacing = TAU / p.n_blades as f64;
-                AxialProfile::new(grid, p.n_blades, |a| {
-                    let lag = (theta0 - grid.angle(a)).rem_euclid(spacing);
+                let angles: Vec<f64> = layout.nodes().iter().map(|&o| grid.angle(o)).collect();
+                AxialProfile::new(grid, &layout, |a| {
+                    let lag = if layout.is_equal() {
+                        (theta0 - grid.angle(a)).rem_euclid(spacing)
+                    } else {
+                        let since = |t: f64| (theta0 + t - grid.angle(a)).rem_euclid(TAU);
+                        angles
+                            .iter()
+                            .map(|&t| since(t))
+                            .fold(f64::INFINITY, f64::min)
+                    };
                     z_at(theta0 - lag)
                 })
                 .into()
             }
         };
         let lateral = (p.model == ModelKind::Dbtd && p.lateral_cutting)
-            .then(|| LateralHistory::new(grid, p.n_blades, p.r, p.regen_order, k0));
+            .then(|| LateralHistory::new(grid, &layout, p.r, p.regen_order, k0));
         let mut b = BitRock {
             params,
             axial,
@@ -245,6 +276,8 @@ impl BitRock {
             contact_events: 0,
             in_contact: 0,
             offsets: Vec::new(),
+            phis: Vec::new(),
+            layout,
             c_pen: 0.0,
             max_theta: 0.0,
         };
@@ -254,25 +287,36 @@ impl BitRock {
 
     /// Recomputes the derived data after deserialization.
     pub fn rebuild(&mut self) {
+        self.layout = BladeLayout::of(&self.params);
         self.derive_offsets();
-        if let AxialHistory::Delay(line) = &mut self.axial {
-            line.rebuild();
+        match &mut self.axial {
+            AxialHistory::Delay(line) => line.rebuild(),
+            AxialHistory::Profile(u) => u.rebuild(&self.layout),
         }
         if let Some(l) = &mut self.lateral {
-            l.rebuild();
+            l.rebuild(&self.layout, self.params.regen_order);
         }
     }
 
     fn derive_offsets(&mut self) {
         self.c_pen = penalty_damping(&self.params);
         self.max_theta = self.theta_range();
-        let n = self.params.n_blades as usize;
-        self.offsets = (0..n)
+        let l = self.layout;
+        let spacing = TAU / l.n() as f64;
+        self.offsets = (0..l.n())
             .map(|i| {
-                let (s, c) = (TAU * i as f64 / n as f64).sin_cos();
+                let (s, c) = l.angle(i).sin_cos();
                 [c, s]
             })
             .collect();
+        self.phis = (0..l.n())
+            .map(|i| l.position_in_spacings(i) * spacing)
+            .collect();
+    }
+
+    /// Where the blades sit.
+    pub fn layout(&self) -> &BladeLayout {
+        &self.layout
     }
 
     /// The parameters.
@@ -311,7 +355,10 @@ impl BitRock {
             };
         }
         match &self.axial {
-            AxialHistory::Delay(line) => self.rgd_into(kin, kin.z - line.delayed_z(kin.theta), out),
+            AxialHistory::Delay(line) if self.layout.is_equal() => {
+                self.rgd_into(kin, kin.z - line.delayed_z(kin.theta), out)
+            }
+            AxialHistory::Delay(line) => self.rgd_blades_into(kin, line, out),
             AxialHistory::Profile(u) => {
                 let mut dirs = [[0.0; 2]; MAX_BLADES];
                 self.directions(kin.theta, &mut dirs);
@@ -319,9 +366,8 @@ impl BitRock {
                 match &self.lateral {
                     Some(lat) => {
                         let c = [kin.x, kin.y];
-                        let spacing = std::f64::consts::TAU / n as f64;
                         for (i, (d, e)) in out.d_l[..n].iter_mut().zip(&dirs).enumerate() {
-                            *d = lat.depth(c, kin.theta, *e, kin.theta + i as f64 * spacing);
+                            *d = lat.depth(c, kin.theta, *e, kin.theta + self.phis[i], i);
                         }
                     }
                     None => out.d_l[..n].fill(f64::NEG_INFINITY),
@@ -354,6 +400,29 @@ impl BitRock {
         }
     }
 
+    /// RGD with blade angles: blade i's depth is the advance over its own leading gap
+    /// (per-blade delays), each blade with its own law, summed; no lateral forces.
+    fn rgd_blades_into(&self, kin: &Kinematics, line: &DelayLine, c: &mut Contact) {
+        let n = c.n;
+        for i in 0..n {
+            c.d_a[i] = kin.z - line.delayed_z_by(kin.theta, self.layout.gap(i));
+        }
+        c.d_l[..n].fill(f64::NEG_INFINITY);
+        c.pull[..n].fill(0.0);
+        (c.t_lat, c.f_fixed, c.f_cut, c.f_fric) = (0.0, [0.0; 2], [0.0; 2], [0.0; 2]);
+        (c.fz_cut, c.fz_pen, c.fz_fric, c.t_cut, c.t_fric) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        let p = &self.params;
+        for i in 0..n {
+            if let Some(a) = AxialBlade::new(p, c.d_a[i], kin.vz, self.c_pen) {
+                c.fz_cut += a.fz_cut;
+                c.fz_pen += a.fz_pen;
+                c.fz_fric += a.fz_fric;
+                c.t_cut += a.t_cut;
+                c.t_fric += a.t_fric;
+            }
+        }
+    }
+
     /// Lateral depths by the brute-force scan (test oracle); minus infinity when lateral
     /// cutting is off.
     pub fn lateral_depths_brute(&self, kin: &Kinematics) -> [f64; MAX_BLADES] {
@@ -362,7 +431,7 @@ impl BitRock {
         let mut d_l = [f64::NEG_INFINITY; MAX_BLADES];
         if let Some(lat) = &self.lateral {
             for i in 0..n {
-                d_l[i] = lat.depth_brute([kin.x, kin.y], kin.theta, dirs[i]);
+                d_l[i] = lat.depth_brute([kin.x, kin.y], kin.theta, dirs[i], i);
             }
         }
         d_l
@@ -585,9 +654,11 @@ impl BitRock {
 
 /// Bitwise equality of two parameter sets (so that -0.0 and 0.0 differ and no NaN hides).
 pub(crate) fn same_params(a: &Params, b: &Params) -> bool {
+    let bits = |p: &Params| p.blade_angles_deg.map(f64::to_bits);
     super::params::PARAMETERS
         .iter()
         .all(|i| (i.get)(a).to_bits() == (i.get)(b).to_bits())
+        && bits(a) == bits(b)
 }
 
 impl From<AxialProfile> for AxialHistory {

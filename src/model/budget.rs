@@ -23,21 +23,28 @@ pub const MEMORY_LIMIT: u64 = 1 << 30;
 const ENTRY_BYTES: u64 = 16;
 
 /// Estimated bytes held by the history buffers (and their derived index) of a model with
-/// parameters `p`. Uses only `n_blades`, `regen_order`, `angular_nodes`, `model` and
-/// `lateral_cutting`, computed in u128 so that no value overflows.
+/// parameters `p`. Uses only `n_blades`, `blade_angles_deg`, `regen_order`,
+/// `angular_nodes`, `model` and `lateral_cutting`, computed in u128 so that no value overflows.
 pub fn history_bytes(p: &Params) -> u128 {
     let n = p.n_blades.max(1) as u128;
     let per_rev = p.angular_nodes as u128;
     let per_blade = (per_rev / n).max(1);
     let s = p.regen_order as u128;
+    // Largest leading gap and largest lateral window end, nodes ([`super::blades`]).
+    let layout = super::blades::BladeLayout::of(p);
+    let (max_gap, lag_max) = if layout.is_equal() {
+        (per_blade, s * per_blade + per_blade / 2)
+    } else {
+        let lag_max = layout.lag_bounds(p.regen_order).1;
+        (layout.max_gap_nodes() as u128, lag_max.max(0) as u128)
+    };
     match p.model {
-        ModelKind::Rgd => (2 * per_blade + 8) * 8,
+        ModelKind::Rgd => (max_gap + per_blade + 8) * 8,
         ModelKind::Dbtd => {
             let profile = per_rev * 8;
             if !p.lateral_cutting {
                 return profile;
             }
-            let lag_max = s * per_blade + per_blade / 2;
             let slots = lag_max + per_blade + 4;
             // Centre (16) per slot; pull (8), tip (16), angle bounds (16), radius (8) per
             // slot and blade.

@@ -1,10 +1,13 @@
-//! RGD single delay: d = z(t) - z(t - tau) with theta(t) - theta(t - tau) = 2 pi / N.
+//! RGD delay: d = z(t) - z(t - tau) with theta(t) - theta(t - tau) = 2 pi / N for equally
+//! spaced blades; with blade angles, one delay per blade, d_i = z(t) - z(t - tau_i) with
+//! theta(t) - theta(t - tau_i) the leading gap of blade i ([`super::blades`]).
 //!
 //! The axial position is recorded at every rotation-angle node the bit crosses (the latest
 //! crossing wins after a backward rotation), and z(t - tau) is the linear interpolation of
-//! that record at theta(t) - 2 pi / N. The ring holds two blade spacings plus a margin, so
-//! the memory is fixed; if the bit has turned backwards by more than a blade spacing the
-//! query is clamped to the oldest node held.
+//! that record at theta(t) minus the delay angle. The ring holds the largest leading gap
+//! and a blade spacing plus a margin (two spacings for equal blades), so the memory is
+//! fixed; if the bit has turned backwards by more than a blade spacing the query is
+//! clamped to the oldest node held.
 
 use super::nodes::{AngleGrid, NodeRing};
 use serde::{Deserialize, Serialize};
@@ -29,10 +32,16 @@ fn blade_spacing(grid: &AngleGrid) -> f64 {
     std::f64::consts::TAU / (grid.per_rev / grid.per_blade) as f64
 }
 
+/// Nodes a delay line holds for a largest leading gap of `max_gap` nodes.
+fn capacity(grid: &AngleGrid, max_gap: i64) -> usize {
+    (max_gap + grid.per_blade + 8) as usize
+}
+
 impl DelayLine {
-    /// A record ending at node `k_hi`, node k holding `z(k)`.
-    pub fn new(grid: AngleGrid, k_hi: i64, z: impl Fn(i64) -> f64) -> Self {
-        let cap = (2 * grid.per_blade + 8) as usize;
+    /// A record ending at node `k_hi`, node k holding `z(k)`, for delays of up to
+    /// `max_gap` nodes of rotation.
+    pub fn new(grid: AngleGrid, max_gap: i64, k_hi: i64, z: impl Fn(i64) -> f64) -> Self {
+        let cap = capacity(&grid, max_gap);
         DelayLine {
             grid,
             ring: NodeRing::new(cap, k_hi, z),
@@ -46,7 +55,8 @@ impl DelayLine {
         self.spacing = blade_spacing(&self.grid);
     }
 
-    /// Delayed axial position z(t - tau) for the bit at angle `theta`, m.
+    /// Delayed axial position z(t - tau) for the bit at angle `theta`, m, one blade
+    /// spacing back (equally spaced blades).
     #[inline]
     pub fn delayed_z(&self, theta: f64) -> f64 {
         let spacing = if self.spacing.is_nan() {
@@ -54,7 +64,14 @@ impl DelayLine {
         } else {
             self.spacing
         };
-        let q = theta - spacing;
+        self.delayed_z_by(theta, spacing)
+    }
+
+    /// Delayed axial position (m) for the bit at angle `theta` when it stood `lag` rad of
+    /// rotation earlier (a blade's leading gap, at most the largest the line was made for).
+    #[inline]
+    pub fn delayed_z_by(&self, theta: f64, lag: f64) -> f64 {
+        let q = theta - lag;
         let x = q / self.grid.delta;
         let mut k = super::nodes::floor_i64(x);
         let mut frac = x - k as f64;
@@ -85,7 +102,10 @@ impl DelayLine {
     /// positions.
     pub(crate) fn check(&self, p: &super::params::Params) -> Result<(), String> {
         self.grid.check(p.angular_nodes, p.n_blades)?;
-        let cap = (2 * self.grid.per_blade + 8) as usize;
+        let cap = capacity(
+            &self.grid,
+            super::blades::BladeLayout::of(p).max_gap_nodes(),
+        );
         self.ring
             .check(cap.max(2), |z| z.is_finite())
             .map_err(|e| format!("delay line: {e}"))

@@ -2,17 +2,20 @@
 //!
 //! At every rotation-angle node k the bit crosses, the tip of each blade j is recorded at
 //! `C_k + (r - e_kj) (cos, sin)(theta_k + theta_j)`, where `C_k` is the bit centre at the
-//! crossing and `e_kj` the part of that blade's penetration beyond d_lc (not cut, Eq. 9).
+//! crossing, `theta_j` the blade's angle on the grid ([`super::blades`]) and `e_kj` the part
+//! of that blade's penetration beyond d_lc (not cut, Eq. 9).
 //! Blade j's trajectory is the polyline through its tips at consecutive nodes.
 //!
 //! The lateral depth of blade i is `r - rho`, where rho is the largest distance from the
 //! current bit centre at which the blade's ray (direction theta + theta_i) meets a
-//! trajectory segment of the window. A segment (k, k+1) belongs to the window when
-//! `k >= k_now - lag_max` and `k + 1 <= k_now - lag_min` with `k_now = floor(theta/delta)`,
-//! `lag_min` = half a blade spacing (this excludes the blade's own current pass, which lies
-//! at radius r and would hide every earlier cut) and `lag_max` = s blade spacings plus half
-//! a spacing (so the s-th earlier pass is held whole). Where no segment meets the ray the
-//! depth is minus infinity: no wall, no contact.
+//! trajectory segment of blade i's window. A segment (k, k+1) belongs to the window when
+//! `k >= k_now - lag_max_i` and `k + 1 <= k_now - lag_min_i` with `k_now = floor(theta/delta)`.
+//! The lags are rotation angles, in nodes: `lag_min_i` is half the blade's leading gap
+//! (this excludes the blade's own current pass, which lies at radius r and would hide
+//! every earlier cut) and `lag_max_i` lies halfway between the s-th and the (s+1)-th
+//! earlier pass of a blade over blade i's position (so the s-th earlier pass is held
+//! whole). For equally spaced blades these are half a spacing and s spacings and a half.
+//! Where no segment meets the ray the depth is minus infinity: no wall, no contact.
 //!
 //! Query cost. Segments are filed in buckets by the polar angle (about the hole axis) that
 //! they span, each bucket sorted by the largest distance of its segments from the axis. A
@@ -26,6 +29,7 @@
 //! window with its own geometry (tips recomputed from the records, Cramer's rule) and
 //! agrees with the index to round-off (tested to 1e-12 m on every query of recorded runs).
 
+use super::blades::BladeLayout;
 use super::nodes::AngleGrid;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{PI, TAU};
@@ -97,6 +101,10 @@ struct Index {
     /// The derived per-node arrays (tips, radii, offsets) are a ring of a power-of-two
     /// length: node k lives in slot `k & ring_mask` (no division).
     ring_mask: usize,
+    /// Node offset of each blade from the first.
+    blade_nodes: Vec<usize>,
+    /// Each blade's window `(lag_min_i, lag_max_i)`, nodes.
+    windows: Vec<(i64, i64)>,
 }
 
 /// The trajectory history of all blades.
@@ -105,7 +113,9 @@ pub struct LateralHistory {
     grid: AngleGrid,
     n: usize,
     r: f64,
+    /// Smallest `lag_min_i` of the blades, nodes.
     lag_min: i64,
+    /// Largest `lag_max_i` of the blades, nodes.
     lag_max: i64,
     cap: i64,
     /// Highest node written.
@@ -199,12 +209,10 @@ const RAY_RADIUS_SLACK: f64 = 1e-9;
 
 impl LateralHistory {
     /// A history whose wall is the circle of radius r about the hole axis (every centre
-    /// at the origin), with nodes up to `k_hi` written.
-    pub fn new(grid: AngleGrid, n_blades: u32, r: f64, regen_order: u32, k_hi: i64) -> Self {
-        let n = n_blades as usize;
-        let lag_min = (grid.per_blade / 2).max(1);
-        let lag_max = regen_order as i64 * grid.per_blade + grid.per_blade / 2;
-        let cap = lag_max + grid.per_blade + 4;
+    /// at the origin), with nodes up to `k_hi` written, for the blades of `layout`.
+    pub fn new(grid: AngleGrid, layout: &BladeLayout, r: f64, regen_order: u32, k_hi: i64) -> Self {
+        let n = layout.n();
+        let (lag_min, lag_max, cap) = Self::sizes(&grid, layout, regen_order);
         let slots = cap as usize;
         let mut h = LateralHistory {
             grid,
@@ -221,8 +229,14 @@ impl LateralHistory {
             radius: Vec::new(),
             index: Index::default(),
         };
-        h.rebuild();
+        h.rebuild(layout, regen_order);
         h
+    }
+
+    /// Smallest and largest lag of the blades' windows and the ring length, nodes.
+    fn sizes(grid: &AngleGrid, layout: &BladeLayout, regen_order: u32) -> (i64, i64, i64) {
+        let (lag_min, lag_max) = layout.lag_bounds(regen_order);
+        (lag_min, lag_max, lag_max + grid.per_blade + 4)
     }
 
     /// Slot of node k in the serialized records.
@@ -249,20 +263,30 @@ impl LateralHistory {
         self.k_hi - self.lag_max - self.grid.per_blade
     }
 
-    /// The first segments (k, k+1) of the window for the bit at node `k_now`: k runs over
-    /// `lo..end`. Both nodes of each are held.
+    /// The first segments (k, k+1) of blade `blade`'s window for the bit at node `k_now`:
+    /// k runs over `lo..end`. Both nodes of each are held.
     #[inline]
-    fn window(&self, k_now: i64) -> (i64, i64) {
-        let lo = (k_now - self.lag_max)
+    fn window(&self, k_now: i64, blade: usize) -> (i64, i64) {
+        let (lag_min, lag_max) = self.index.windows[blade];
+        let lo = (k_now - lag_max)
             .max(self.k_oldest())
             .max(self.k_hi - self.cap + 1);
-        let end = (k_now - self.lag_min).min(self.k_hi);
+        let end = (k_now - lag_min).min(self.k_hi);
         (lo, end)
     }
 
-    /// Recomputes the derived tips and the search index from the recorded nodes (after
-    /// deserialization, or to reset the bounds).
-    pub fn rebuild(&mut self) {
+    /// Global node of blade `blade` given the first blade's global node `a0`.
+    #[inline]
+    fn blade_node(&self, a0: usize, blade: usize) -> usize {
+        let a = a0 + self.index.blade_nodes[blade];
+        let per_rev = self.grid.per_rev as usize;
+        if a >= per_rev { a - per_rev } else { a }
+    }
+
+    /// Recomputes the derived tips and the search index from the recorded nodes, for the
+    /// blades of `layout` and regeneration order `regen_order` (after deserialization, or
+    /// to reset the bounds).
+    pub fn rebuild(&mut self, layout: &BladeLayout, regen_order: u32) {
         let per_rev = self.grid.per_rev as usize;
         let unit = (0..per_rev)
             .map(|a| {
@@ -298,6 +322,10 @@ impl LateralHistory {
             r_lo: 0.0,
             inv_width: n_buckets as f64 / TAU,
             ring_mask: ring - 1,
+            blade_nodes: layout.nodes().iter().map(|&o| o as usize).collect(),
+            windows: (0..layout.n())
+                .map(|i| layout.lag_window(i, regen_order))
+                .collect(),
         };
         self.tips = vec![[0.0; 2]; ring * self.n];
         self.tip_offset = vec![[0.0; 2]; ring * self.n];
@@ -315,13 +343,14 @@ impl LateralHistory {
         let c = self.centre[s];
         let per_rev = self.grid.per_rev as usize;
         let (last_k, last_a) = self.index.last_derived;
-        let mut a = if k == last_k.wrapping_add(1) {
+        let a0 = if k == last_k.wrapping_add(1) {
             if last_a + 1 == per_rev { 0 } else { last_a + 1 }
         } else {
             k.rem_euclid(self.grid.per_rev) as usize
         };
-        self.index.last_derived = (k, a);
+        self.index.last_derived = (k, a0);
         for j in 0..self.n {
+            let a = self.blade_node(a0, j);
             let u = self.index.unit[a];
             let rr = self.r - self.pull[s * self.n + j];
             let p = [c[0] + rr * u[0], c[1] + rr * u[1]];
@@ -344,10 +373,6 @@ impl LateralHistory {
                 [-PI, PI]
             };
             self.radius[i] = (p[0] * p[0] + p[1] * p[1]).sqrt();
-            a += self.grid.per_blade as usize;
-            if a >= per_rev {
-                a -= per_rev;
-            }
         }
     }
 
@@ -415,7 +440,7 @@ impl LateralHistory {
             let mut hi = 0.0f64;
             let (mut lo, mut top) = (f64::INFINITY, f64::NEG_INFINITY);
             let mut prev_lo = f64::NAN;
-            let nominal0 = base + (j as i64 * self.grid.per_blade) as f64 * self.grid.delta;
+            let nominal0 = base + self.index.blade_nodes[j] as f64 * self.grid.delta;
             for (step, k) in (k0..=k0 + CHUNK).enumerate() {
                 let i = self.at(k, j);
                 hi = hi.max(self.radius[i]);
@@ -568,10 +593,10 @@ impl LateralHistory {
         }
     }
 
-    /// Lateral depth (m) of a blade whose ray leaves the bit centre `c` (m) along the unit
-    /// vector `e` of polar angle `phi` (unwrapped, rad), with the bit at rotation angle
-    /// `theta` (rad), by the index. Minus infinity where no history meets the ray.
-    pub fn depth(&self, c: [f64; 2], theta: f64, e: [f64; 2], phi: f64) -> f64 {
+    /// Lateral depth (m) of blade `blade`, whose ray leaves the bit centre `c` (m) along
+    /// the unit vector `e` of polar angle `phi` (unwrapped, rad), with the bit at rotation
+    /// angle `theta` (rad), by the index. Minus infinity where no history meets the ray.
+    pub fn depth(&self, c: [f64; 2], theta: f64, e: [f64; 2], phi: f64, blade: usize) -> f64 {
         let k_now = self.grid.floor(theta);
         let ix = &self.index;
         let r_hi = self.r + ix.c_max;
@@ -579,9 +604,9 @@ impl LateralHistory {
         let cc = c[0] * c[0] + c[1] * c[1];
         let ce = c[0] * e[0] + c[1] * e[1];
         if r_lo * r_lo <= cc {
-            return self.depth_brute(c, theta, e);
+            return self.depth_brute(c, theta, e, blade);
         }
-        let (k_lo, k_end) = self.window(k_now);
+        let (k_lo, k_end) = self.window(k_now, blade);
         // At distance R from the axis the ray's polar angle is phi + asin(x), x = (e x c) / R,
         // and asin(x) lies between x and x / sqrt(1 - x^2).
         let across = e[0] * c[1] - e[1] * c[0];
@@ -689,24 +714,26 @@ impl LateralHistory {
 
     /// The same depth by scanning every segment of the window (test oracle), written from
     /// the definition alone: the tips are computed afresh from the recorded centres and
-    /// pull-backs (with the grid's table of unit vectors), the window is taken literally
-    /// node by node, and each segment is met by solving the 2 x 2 system of ray and segment.
-    pub fn depth_brute(&self, c: [f64; 2], theta: f64, e: [f64; 2]) -> f64 {
+    /// pull-backs (with the grid's table of unit vectors), blade `blade`'s window is taken
+    /// literally node by node, and each segment is met by solving the 2 x 2 system of ray
+    /// and segment.
+    pub fn depth_brute(&self, c: [f64; 2], theta: f64, e: [f64; 2], blade: usize) -> f64 {
         let k_now = (theta / self.grid.delta).floor() as i64;
         let held = |k: i64| k <= self.k_hi && k > self.k_hi - self.cap;
         // The unit vectors of the grid angles: the table of (cos, sin)(a delta).
         let unit = &self.index.unit;
         let tip = |k: i64, j: usize| {
             let s = k.rem_euclid(self.cap) as usize;
-            let a = (k + j as i64 * self.grid.per_blade).rem_euclid(self.grid.per_rev);
+            let a = (k + self.index.blade_nodes[j] as i64).rem_euclid(self.grid.per_rev);
             let [cos, sin] = unit[a as usize];
             let rr = self.r - self.pull[s * self.n + j];
             [self.centre[s][0] + rr * cos, self.centre[s][1] + rr * sin]
         };
         // Oldest node a window may reach: one blade spacing of backward rotation.
         let oldest = self.k_hi - self.lag_max - self.grid.per_blade;
+        let (lag_min, lag_max) = self.index.windows[blade];
         let mut best = f64::NEG_INFINITY;
-        for k in k_now - self.lag_max..=k_now - self.lag_min - 1 {
+        for k in k_now - lag_max..=k_now - lag_min - 1 {
             if k < oldest || !held(k) || !held(k + 1) {
                 continue;
             }
@@ -718,7 +745,8 @@ impl LateralHistory {
         }
         depth_from_hit(self.r, best)
     }
-    /// Number of segments of the window (what the brute-force scan tests per blade).
+    /// Number of segments of the widest window, of all blades' trajectories (what the
+    /// brute-force scan tests per query at most).
     pub fn window_segments(&self) -> usize {
         (self.lag_max - self.lag_min) as usize * self.n
     }
@@ -741,10 +769,8 @@ impl LateralHistory {
     /// makes them, a newest node within range, centres finite, pull-backs in [0, r].
     pub(crate) fn check(&self, p: &super::params::Params) -> Result<(), String> {
         self.grid.check(p.angular_nodes, p.n_blades)?;
-        let per_blade = self.grid.per_blade;
-        let lag_min = (per_blade / 2).max(1);
-        let lag_max = p.regen_order as i64 * per_blade + per_blade / 2;
-        let cap = lag_max + per_blade + 4;
+        let layout = BladeLayout::of(p);
+        let (lag_min, lag_max, cap) = Self::sizes(&self.grid, &layout, p.regen_order);
         let sizes = (self.n, self.lag_min, self.lag_max, self.cap);
         if sizes != (p.n_blades as usize, lag_min, lag_max, cap) {
             return Err(format!(

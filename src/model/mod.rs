@@ -7,6 +7,7 @@
 
 pub mod bit_node;
 pub mod bitrock;
+pub mod blades;
 pub mod budget;
 pub mod contact;
 pub mod delay;
@@ -27,8 +28,8 @@ pub use bitrock::{
 pub use contact::{Contact, Kinematics, Loads};
 pub use drill_string::{BitLoads, DrillString, DrillStringError, Section, StringConfig};
 pub use params::{
-    AxialDrive, Bound, M_PER_H, MAX_BLADES, ModelKind, PARAMETERS, ParamError, ParamInfo,
-    ParamKind, Params, RPM, StartMode,
+    AxialDrive, BLADE_ANGLE_NAMES, Bound, M_PER_H, MAX_BLADES, ModelKind, PARAMETERS, ParamError,
+    ParamInfo, ParamKind, Params, RPM, StartMode,
 };
 pub use persist::SnapshotError;
 pub use stepper::{BitState, Inputs, Model, ModelError, Outputs};

@@ -96,7 +96,7 @@ pub struct Params {
     /// velocity while the lateral depth is positive. Not in the paper (an option); the
     /// default 0 keeps Eq. 4 as printed.
     pub c_contact: f64,
-    /// Number of blades, 1..=16, equally spaced.
+    /// Number of blades, 1..=16 (equally spaced unless `blade_angles_deg` places them).
     pub n_blades: u32,
     /// Regeneration order s: lateral passes kept in the trajectory history, >= 1.
     pub regen_order: u32,
@@ -133,6 +133,61 @@ pub struct Params {
     /// that the onset of stick-slip is set by the physics, not by round-off.
     #[serde(deserialize_with = "omega_kick_since_v3")]
     pub omega_kick: f64,
+    /// Angle of each blade from the first, in the direction of rotation, degrees (Eq. 6's
+    /// theta_i; entry i is blade i + 1). All zero (the default): equally spaced blades.
+    /// Otherwise the first `n_blades` entries are the angles (the first 0, strictly
+    /// increasing, below 360) and the rest are 0; each is taken at the nearest angular
+    /// node ([`super::blades`]). Serialized as the list of the angles given (empty for
+    /// equal spacing).
+    #[serde(with = "blade_angles_serde")]
+    pub blade_angles_deg: [f64; 16],
+}
+
+/// `blade_angles_deg` as the list of the angles given: came with snapshot format 5 (older
+/// states had equally spaced blades); at most [`MAX_BLADES`] entries are read.
+mod blade_angles_serde {
+    use super::MAX_BLADES;
+    use serde::de::{Deserializer, Error, SeqAccess, Visitor};
+    use serde::ser::{SerializeSeq, Serializer};
+
+    pub fn serialize<S: Serializer>(a: &[f64; MAX_BLADES], s: S) -> Result<S::Ok, S::Error> {
+        let given = a.iter().rposition(|&x| x != 0.0).map_or(0, |i| i + 1);
+        let mut seq = s.serialize_seq(Some(given))?;
+        for x in &a[..given] {
+            seq.serialize_element(x)?;
+        }
+        seq.end()
+    }
+
+    struct Angles;
+
+    impl<'de> Visitor<'de> for Angles {
+        type Value = [f64; MAX_BLADES];
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            write!(f, "a list of at most {MAX_BLADES} blade angles in degrees")
+        }
+        fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
+            let mut out = [0.0; MAX_BLADES];
+            let mut i = 0;
+            while let Some(x) = seq.next_element::<f64>()? {
+                if i == MAX_BLADES {
+                    return Err(A::Error::custom(format!(
+                        "more than {MAX_BLADES} blade angles"
+                    )));
+                }
+                out[i] = x;
+                i += 1;
+            }
+            Ok(out)
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; MAX_BLADES], D::Error> {
+        if crate::model::persist::decoding_before(5) {
+            return Ok([0.0; MAX_BLADES]);
+        }
+        d.deserialize_seq(Angles)
+    }
 }
 
 /// `axial_drive` came with snapshot format 3: older states drove the hook speed.
@@ -194,6 +249,7 @@ impl Default for Params {
             zeta_p: 1.0,
             axial_drive: AxialDrive::Rop,
             omega_kick: OMEGA_KICK,
+            blade_angles_deg: [0.0; MAX_BLADES],
         }
     }
 }
@@ -233,6 +289,15 @@ pub enum ParamError {
         regen_order: u32,
         angular_nodes: u32,
     },
+    /// A blade angle breaks the layout rules (first 0, strictly increasing, below 360
+    /// degrees, one angular node per blade): `rule` says which, in words.
+    BladeAngle {
+        name: &'static str,
+        value: f64,
+        rule: String,
+    },
+    /// `blade_angles_deg` gives another number of angles than `n_blades`.
+    BladeAngleCount { given: usize, n_blades: u32 },
     /// `dt` is at or above the stability limit of the integration scheme for the mode
     /// named ([`crate::model::stability`]).
     UnstableStep {
@@ -291,6 +356,14 @@ impl fmt::Display for ParamError {
                     gib(*limit)
                 )
             }
+            ParamError::BladeAngle { name, value, rule } => {
+                write!(f, "parameter {name} = {value} deg {rule}")
+            }
+            ParamError::BladeAngleCount { given, n_blades } => write!(
+                f,
+                "parameter blade_angles_deg gives {given} blade angles (blade_angle_deg[1..={given}]) \
+                 for n_blades = {n_blades}: give one angle per blade, or none (all 0) for equal spacing"
+            ),
             ParamError::UnstableStep {
                 dt,
                 max_dt,
@@ -591,6 +664,30 @@ pub static PARAMETERS: &[ParamInfo] = &[
 /// Largest blade count supported (per-blade outputs are sized for it).
 pub const MAX_BLADES: usize = 16;
 
+// `Params::blade_angles_deg` holds one angle per blade slot (its length is written out:
+// a named constant there trips a compiler bug in clippy's MIR check of its users).
+const _: () = assert!(MAX_BLADES == 16);
+
+/// Names of the blade angles, blade 1 first (the FMUs' and the C API's per-blade names).
+pub const BLADE_ANGLE_NAMES: [&str; MAX_BLADES] = [
+    "blade_angle_deg[1]",
+    "blade_angle_deg[2]",
+    "blade_angle_deg[3]",
+    "blade_angle_deg[4]",
+    "blade_angle_deg[5]",
+    "blade_angle_deg[6]",
+    "blade_angle_deg[7]",
+    "blade_angle_deg[8]",
+    "blade_angle_deg[9]",
+    "blade_angle_deg[10]",
+    "blade_angle_deg[11]",
+    "blade_angle_deg[12]",
+    "blade_angle_deg[13]",
+    "blade_angle_deg[14]",
+    "blade_angle_deg[15]",
+    "blade_angle_deg[16]",
+];
+
 impl ParamInfo {
     /// Checks a raw value against this parameter's kind before it is stored.
     fn check_kind(&self, value: f64) -> Result<(), ParamError> {
@@ -672,6 +769,7 @@ impl Params {
                 n_blades: self.n_blades,
             });
         }
+        self.validate_blade_angles()?;
         for (name, value) in [("x0", self.x0), ("y0", self.y0)] {
             if value.abs() >= self.d_lc {
                 let max = self.d_lc;
@@ -681,6 +779,75 @@ impl Params {
                     min: -max,
                     max,
                 });
+            }
+        }
+        Ok(())
+    }
+
+    /// The blade-angle rules: none given (equal spacing) or one per blade, the first 0,
+    /// strictly increasing, below 360 degrees, and no two on the same angular node.
+    fn validate_blade_angles(&self) -> Result<(), ParamError> {
+        let a = &self.blade_angles_deg;
+        if let Some(i) = a.iter().position(|x| !x.is_finite()) {
+            return Err(ParamError::NotFinite {
+                name: BLADE_ANGLE_NAMES[i],
+                value: a[i],
+            });
+        }
+        let given = super::blades::angles_given(self);
+        if given == 0 {
+            return Ok(());
+        }
+        if given != self.n_blades as usize {
+            return Err(ParamError::BladeAngleCount {
+                given,
+                n_blades: self.n_blades,
+            });
+        }
+        let rule = |i: usize, rule: String| ParamError::BladeAngle {
+            name: BLADE_ANGLE_NAMES[i],
+            value: a[i],
+            rule,
+        };
+        if a[0] != 0.0 {
+            return Err(rule(
+                0,
+                "must be 0: the blade angles are measured from the first blade".into(),
+            ));
+        }
+        for i in 1..given {
+            if a[i] <= a[i - 1] {
+                return Err(rule(
+                    i,
+                    format!(
+                        "must be greater than {} = {} deg: the blade angles increase strictly",
+                        BLADE_ANGLE_NAMES[i - 1],
+                        a[i - 1]
+                    ),
+                ));
+            }
+            if a[i] >= 360.0 {
+                return Err(rule(
+                    i,
+                    "must be below 360 deg (an angle from the first blade)".into(),
+                ));
+            }
+            let node = |x: f64| super::blades::node_of_angle(x, self.angular_nodes);
+            if node(a[i]) == node(a[i - 1]) || node(a[i]) == self.angular_nodes as i64 {
+                return Err(rule(
+                    i,
+                    format!(
+                        "lies on the same angular node as {}: with angular_nodes = {} the \
+                         blades must be at least {} deg apart",
+                        if node(a[i]) == self.angular_nodes as i64 {
+                            BLADE_ANGLE_NAMES[0]
+                        } else {
+                            BLADE_ANGLE_NAMES[i - 1]
+                        },
+                        self.angular_nodes,
+                        360.0 / self.angular_nodes as f64
+                    ),
+                ));
             }
         }
         Ok(())

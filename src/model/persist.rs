@@ -15,7 +15,10 @@
 //! to the model's. Only then are the derived buffers (sized by those checked parameters)
 //! rebuilt.
 //!
-//! Versions: 4 is the current layout, in which a bit-rock interaction carries its record
+//! Versions: 5 is the current layout, in which the parameters end with the blade angles
+//! `blade_angles_deg` (the list of the angles given, empty for equally spaced blades).
+//! Version 4 is version 5 without that list: it is read as equally spaced blades, the only
+//! layout it could hold. In version 4 a bit-rock interaction carries its record
 //! of lateral contacts; a whole model's layout is the same as in version 3 (which had the
 //! record in the model, where the interaction's fields now end). Version 3 is version 4
 //! for whole models; a version-3 (or older) bit-rock state lacks the record, does not
@@ -52,6 +55,12 @@ impl Drop for Decoding {
     }
 }
 
+/// Whether the snapshot being decoded on this thread is older than `version` (false
+/// outside a snapshot decode: parameter files and the current format read every field).
+pub(crate) fn decoding_before(version: u32) -> bool {
+    DECODING.with(|v| v.get()) < version
+}
+
 /// Deserializes a field the snapshot format gained in `version`: from an older snapshot
 /// nothing is read and the field is `old`, the value that version behaved as. Any other
 /// deserialization (a parameter file, the current format) reads the field as usual.
@@ -86,8 +95,9 @@ pub(crate) fn field_until<'de, D: Deserializer<'de>, T: Deserialize<'de>>(
 pub const MAGIC: &[u8; 8] = b"DBTDSNAP";
 /// Version of the snapshot format; bumped whenever the serialized state changes (2: the
 /// parameters carry `zeta_p`; 3: they carry `axial_drive` and `omega_kick`; 4: the
-/// bit-rock interaction carries its contact record).
-pub const FORMAT_VERSION: u32 = 4;
+/// bit-rock interaction carries its contact record; 5: the parameters carry
+/// `blade_angles_deg`).
+pub const FORMAT_VERSION: u32 = 5;
 /// The oldest version still read (version 1 with `zeta_p`, as written by 1.1).
 pub const OLDEST_VERSION: u32 = 1;
 const HEADER: usize = 8 + 4 + 4 + 8;

@@ -1,13 +1,16 @@
 //! Axial cutting profile U(Phi) (Eqs. 10-11): the bottom-hole height at each global angle.
 //!
 //! `U[a]` is the deepest axial position (z, positive down, m) cut so far at the global
-//! angle node `a` (a = 0..angular_nodes). A blade's axial depth of cut is `z - U` read at
+//! angle node `a` (a = 0..angular_nodes). Blade i stands at the global node `k + node_i`
+//! with the bit at rotation node k (`node_i` its offset from the first blade,
+//! [`super::blades`]). A blade's axial depth of cut is `z - U` read at
 //! the next node ahead of it in the direction of rotation, which that blade has not yet
 //! crossed on its current pass: the value left by the passes before. When a blade crosses a
 //! node (during an accepted step, in either direction) the node is raised to the blade's
 //! height at the crossing, but by no more than `d_ac` per crossing: penetration beyond the
 //! cutter exposure makes a penalty force and is not cut (Eq. 9).
 
+use super::blades::BladeLayout;
 use super::nodes::AngleGrid;
 use serde::{Deserialize, Serialize};
 
@@ -18,23 +21,43 @@ pub struct AxialProfile {
     n_blades: i64,
     /// Bottom height per global angle node, m (z positive down).
     u: Vec<f64>,
+    /// Node offset of each blade from the first (derived from the parameters; set by
+    /// [`Self::rebuild`] after deserialization).
+    #[serde(skip)]
+    offsets: Vec<usize>,
 }
 
 impl AxialProfile {
-    /// A profile from `height(a)` for every global node a.
-    pub fn new(grid: AngleGrid, n_blades: u32, height: impl Fn(i64) -> f64) -> Self {
+    /// A profile from `height(a)` for every global node a, for the blades of `layout`.
+    pub fn new(grid: AngleGrid, layout: &BladeLayout, height: impl Fn(i64) -> f64) -> Self {
         let u = (0..grid.per_rev).map(height).collect();
-        AxialProfile {
+        let mut p = AxialProfile {
             grid,
-            n_blades: n_blades as i64,
+            n_blades: layout.n() as i64,
             u,
-        }
+            offsets: Vec::new(),
+        };
+        p.rebuild(layout);
+        p
+    }
+
+    /// Derives the blade offsets again (after deserialization).
+    pub fn rebuild(&mut self, layout: &BladeLayout) {
+        self.offsets = layout.nodes().iter().map(|&o| o as usize).collect();
     }
 
     /// Global node index of blade `i` standing at rotation node `k`.
     #[inline]
-    fn node(&self, k: i64, blade: i64) -> usize {
-        (k + blade * self.grid.per_blade).rem_euclid(self.grid.per_rev) as usize
+    fn node(&self, k: i64, blade: usize) -> usize {
+        (k + self.offsets[blade] as i64).rem_euclid(self.grid.per_rev) as usize
+    }
+
+    /// Global node of blade `blade` given the first blade's global node `a0`.
+    #[inline]
+    fn node_after_first(&self, a0: usize, blade: usize) -> usize {
+        let a = a0 + self.offsets[blade];
+        let per_rev = self.grid.per_rev as usize;
+        if a >= per_rev { a - per_rev } else { a }
     }
 
     /// Axial depth of cut of blade `i` with the bit at rotation angle `theta` (rad) and
@@ -42,24 +65,20 @@ impl AxialProfile {
     #[inline]
     pub fn depth(&self, theta: f64, z: f64, blade: usize) -> f64 {
         let k = self.grid.floor(theta) + 1;
-        z - self.u[self.node(k, blade as i64)]
+        z - self.u[self.node(k, blade)]
     }
 
     /// Commits an accepted step: the bit turned from `theta0` to `theta1` while moving
     /// axially from `z0` to `z1`; every node each blade crossed is cut (limited to d_ac).
     pub fn commit(&mut self, theta0: f64, theta1: f64, z0: f64, z1: f64, d_ac: f64) {
-        let (per_rev, per_blade) = (self.grid.per_rev as usize, self.grid.per_blade as usize);
         for (k, lambda) in self.grid.crossings(theta0, theta1) {
             let z = z0 + lambda * (z1 - z0);
-            let mut a = self.node(k, 0);
-            for _ in 0..self.n_blades {
+            let a0 = self.node(k, 0);
+            for blade in 0..self.offsets.len() {
+                let a = self.node_after_first(a0, blade);
                 let u = self.u[a];
                 if z > u {
                     self.u[a] = z.min(u + d_ac);
-                }
-                a += per_blade;
-                if a >= per_rev {
-                    a -= per_rev;
                 }
             }
         }
@@ -68,14 +87,9 @@ impl AxialProfile {
     /// Axial depths of cut of the first `out.len()` blades (as [`Self::depth`]), m.
     #[inline]
     pub fn depths(&self, theta: f64, z: f64, out: &mut [f64]) {
-        let (per_rev, per_blade) = (self.grid.per_rev as usize, self.grid.per_blade as usize);
-        let mut a = self.node(self.grid.floor(theta) + 1, 0);
-        for d in out {
-            *d = z - self.u[a];
-            a += per_blade;
-            if a >= per_rev {
-                a -= per_rev;
-            }
+        let a0 = self.node(self.grid.floor(theta) + 1, 0);
+        for (blade, d) in out.iter_mut().enumerate() {
+            *d = z - self.u[self.node_after_first(a0, blade)];
         }
     }
 

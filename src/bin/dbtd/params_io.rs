@@ -2,7 +2,7 @@
 //! listings of `dbtd params` (a table, a complete TOML template, JSON for tools).
 
 use crate::names::{self, ALIASES, Origins};
-use dbtd::model::{PARAMETERS, ParamKind, Params};
+use dbtd::model::{MAX_BLADES, PARAMETERS, ParamKind, Params};
 use std::path::Path;
 
 /// Reads a TOML or JSON parameter file over `p`, noting the origins of the values set by
@@ -32,6 +32,11 @@ pub fn read_file(path: &Path, p: &mut Params, origins: &mut Origins) -> Result<(
         if let Some(first) = seen.iter().find(|s| **s == param) {
             return Err(bad(format!("{key} sets {first} a second time")));
         }
+        if key == "blade_angles_deg" {
+            p.blade_angles_deg = blade_angles(v).map_err(bad)?;
+            seen.push("blade_angles_deg");
+            continue;
+        }
         let value = match (key.as_str(), v) {
             (_, serde_json::Value::Number(n)) => n.as_f64().unwrap_or(f64::NAN),
             (_, serde_json::Value::Bool(b)) => f64::from(u8::from(*b)),
@@ -57,6 +62,33 @@ pub fn read_file(path: &Path, p: &mut Params, origins: &mut Origins) -> Result<(
         }
     }
     Ok(())
+}
+
+/// What `blade_angles_deg` holds, for the listings.
+const BLADE_ANGLES_DESCRIPTION: &str = "blade angles from the first blade, one per blade, the first 0, \
+     increasing, below 360 ([] = equally spaced)";
+
+/// `blade_angles_deg = [0, 85, 180, 275]`: one angle per blade, degrees ([] for equal
+/// spacing); the rules are the model's.
+fn blade_angles(v: &serde_json::Value) -> Result<[f64; MAX_BLADES], String> {
+    let serde_json::Value::Array(items) = v else {
+        return Err(format!(
+            "blade_angles_deg = {v}: expected a list of angles in degrees, e.g. [0, 85, 180, 275]"
+        ));
+    };
+    if items.len() > MAX_BLADES {
+        return Err(format!(
+            "blade_angles_deg holds {} angles, more than the {MAX_BLADES} blades a bit may have",
+            items.len()
+        ));
+    }
+    let mut out = [0.0; MAX_BLADES];
+    for (slot, item) in out.iter_mut().zip(items) {
+        *slot = item
+            .as_f64()
+            .ok_or_else(|| format!("blade_angles_deg: {item} is not a number of degrees"))?;
+    }
+    Ok(out)
 }
 
 /// A parameter's value as TOML would have it (switches and enumerations by name).
@@ -86,6 +118,10 @@ pub fn print_table() {
             info.description
         );
     }
+    println!(
+        "{:<16} {:>14}  {:<10} {BLADE_ANGLES_DESCRIPTION} (--blade-angles, a list in files)",
+        "blade_angles_deg", "[]", "deg"
+    );
     println!();
     println!("Also taken by --set and parameter files, in the command line's units:");
     for (alias, param, _, unit) in ALIASES {
@@ -112,6 +148,9 @@ pub fn print_toml() {
             toml_value(info.name, (info.get)(&p), info.kind)
         );
     }
+    println!();
+    println!("# {BLADE_ANGLES_DESCRIPTION} [deg], e.g. [0, 85, 180, 275]");
+    println!("blade_angles_deg = []");
 }
 
 /// `dbtd params --json`: every parameter with its unit, kind, default and description,
@@ -145,7 +184,14 @@ pub fn print_json() {
             serde_json::json!({"name": a, "unit": unit, "sets": param, "si_per_unit": scale})
         })
         .collect();
-    let doc = serde_json::json!({"parameters": params, "aliases": aliases});
+    let lists = serde_json::json!([{
+        "name": "blade_angles_deg",
+        "unit": "deg",
+        "kind": "list of real",
+        "default": [],
+        "description": BLADE_ANGLES_DESCRIPTION,
+    }]);
+    let doc = serde_json::json!({"parameters": params, "lists": lists, "aliases": aliases});
     println!(
         "{}",
         serde_json::to_string_pretty(&doc).expect("listing serializes")
