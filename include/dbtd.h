@@ -58,7 +58,7 @@
  * Minor version of the C API: bumped when functions, status codes or struct fields are
  * appended.
  */
-#define DBTD_VERSION_MINOR 3
+#define DBTD_VERSION_MINOR 4
 
 /**
  * Patch version of the C API: bumped for fixes that change no declaration.
@@ -69,7 +69,7 @@
  * The version as one number, `major * 1000000 + minor * 1000 + patch`, as returned by
  * `dbtd_version()`.
  */
-#define DBTD_VERSION 1003000
+#define DBTD_VERSION 1004000
 
 /**
  * Largest top-drive speed `dbtd_model_set_inputs` accepts, rad/s (the bound of the
@@ -424,7 +424,7 @@ typedef struct dbtd_params {
      */
     double c_contact;
     /**
-     * Number of equally spaced blades, 1..16.
+     * Number of blades, 1..16 (equally spaced unless `blade_angle_deg` places them).
      */
     uint32_t n_blades;
     /**
@@ -490,6 +490,15 @@ typedef struct dbtd_params {
      * unperturbed start that version had.
      */
     double omega_kick;
+    /**
+     * Angle of each blade from blade 1 in the direction of rotation, degrees (element i
+     * is blade i + 1, the parameter `blade_angle_deg[i + 1]`). All 0 (the default):
+     * equally spaced blades. Otherwise the first `n_blades` elements are the angles (the
+     * first 0, strictly increasing, below 360, each taken at the nearest angular node) and
+     * the rest are 0. Appended in 1.4: a caller built against 1.3 passes `struct_size =
+     * offsetof(dbtd_params, blade_angle_deg)` and gets equally spaced blades.
+     */
+    double blade_angle_deg[16];
 } dbtd_params;
 
 /**
@@ -755,7 +764,7 @@ uint32_t dbtd_version(void);
 
 /**
  * The C API version and the library's package version as static text, e.g.
- * `"1.3.0 (dbtd 0.1.0)"`. The pointer is valid for the life of the process.
+ * `"1.4.0 (dbtd 0.1.0)"`. The pointer is valid for the life of the process.
  *
  * # Safety
  * Always safe to call; do not free the result.

@@ -664,6 +664,53 @@ fn orbit<DB: DrawingBackend>(
     Ok(())
 }
 
+/// One orbit panel of [`plot_orbits`]: its title, the bit centre's samples (mm) and the
+/// top-drive speed (rad/s, for the sense of rotation).
+pub struct OrbitPanel {
+    /// Panel title (the case).
+    pub title: String,
+    /// Bit centre x, mm.
+    pub x: Vec<f64>,
+    /// Bit centre y, mm.
+    pub y: Vec<f64>,
+    /// Top-drive speed, rad/s.
+    pub omega0: f64,
+}
+
+/// Draws orbits of the bit centre side by side, `cols` per row, each as a run's figure
+/// draws its orbit (equal aspect, largest offset, direction of travel, whirl), under a
+/// common title.
+pub fn plot_orbits(
+    path: &Path,
+    title: &str,
+    panels: &[OrbitPanel],
+    cols: usize,
+) -> Result<(), String> {
+    let cols = cols.max(1);
+    let rows = panels.len().div_ceil(cols).max(1);
+    let size = (620 * cols as u32, 560 * rows as u32 + 50);
+    fn draw<DB: DrawingBackend>(
+        root: DrawingArea<DB, Shift>,
+        title: &str,
+        panels: &[OrbitPanel],
+        rows: usize,
+        cols: usize,
+    ) -> Result<(), String> {
+        let body = root.titled(title, ("sans-serif", 24)).map_err(err)?;
+        for (area, p) in body.split_evenly((rows, cols)).iter().zip(panels) {
+            let inner = area.titled(&p.title, ("sans-serif", 20)).map_err(err)?;
+            orbit(&inner, &p.x, &p.y, p.omega0)?;
+        }
+        Ok(())
+    }
+    with_backend(
+        path,
+        size,
+        |r| draw(r, title, panels, rows, cols),
+        |r| draw(r, title, panels, rows, cols),
+    )
+}
+
 /// Draws a run's figure: bit speed, axial velocity and their spectra; for DBTD also the
 /// lateral position and its spectrum, the depths of cut and the orbit.
 pub fn plot_run(s: &Series, fig: &RunFigure, path: &Path) -> Result<(), String> {

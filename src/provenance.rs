@@ -4,7 +4,7 @@
 //! `map.meta.json`; figures take their title and window from it, and a resumed sweep is
 //! refused when it differs.
 
-use crate::model::{BLADE_ANGLE_NAMES, M_PER_H, MAX_BLADES, ModelKind, PARAMETERS, Params, RPM};
+use crate::model::{M_PER_H, ModelKind, PARAMETERS, Params, RPM};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -50,14 +50,10 @@ pub struct Provenance {
 /// its per-blade name `blade_angle_deg[i]`).
 pub fn changed_parameters(p: &Params) -> BTreeMap<String, f64> {
     let d = Params::default();
-    let angles = (0..MAX_BLADES)
-        .filter(|&i| p.blade_angles_deg[i].to_bits() != d.blade_angles_deg[i].to_bits())
-        .map(|i| (BLADE_ANGLE_NAMES[i].to_string(), p.blade_angles_deg[i]));
     PARAMETERS
         .iter()
         .filter(|i| (i.get)(p).to_bits() != (i.get)(&d).to_bits())
         .map(|i| (i.name.to_string(), (i.get)(p)))
-        .chain(angles)
         .collect()
 }
 

@@ -291,6 +291,11 @@ fn c_program_built_against_the_1_2_params_layout_keeps_its_results() {
 }
 
 #[test]
+fn c_program_built_against_the_1_3_params_layout_keeps_equal_blades() {
+    run_checks("tests/c/abi_1_3.c", &[]);
+}
+
+#[test]
 fn c_save_restore_is_bitwise() {
     run_checks("tests/c/state.c", &[]);
 }

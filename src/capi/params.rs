@@ -112,7 +112,7 @@ pub struct dbtd_params {
     /// Extra lateral contact damping, N s/m (an added option; the default 0 keeps the
     /// paper's Eq. 4).
     pub c_contact: f64,
-    /// Number of equally spaced blades, 1..16.
+    /// Number of blades, 1..16 (equally spaced unless `blade_angle_deg` places them).
     pub n_blades: u32,
     /// Regeneration order s of the lateral history, >= 1.
     pub regen_order: u32,
@@ -149,7 +149,17 @@ pub struct dbtd_params {
     /// Appended in 1.3 (default 0.05); a struct of an earlier layout reads as 0, the
     /// unperturbed start that version had.
     pub omega_kick: f64,
+    /// Angle of each blade from blade 1 in the direction of rotation, degrees (element i
+    /// is blade i + 1, the parameter `blade_angle_deg[i + 1]`). All 0 (the default):
+    /// equally spaced blades. Otherwise the first `n_blades` elements are the angles (the
+    /// first 0, strictly increasing, below 360, each taken at the nearest angular node) and
+    /// the rest are 0. Appended in 1.4: a caller built against 1.3 passes `struct_size =
+    /// offsetof(dbtd_params, blade_angle_deg)` and gets equally spaced blades.
+    pub blade_angle_deg: [f64; 16],
 }
+
+// `blade_angle_deg` holds one angle per blade slot.
+const _: () = assert!(crate::model::MAX_BLADES == 16);
 
 // SAFETY: repr(C), first field usize struct_size, only f64 and u32 fields.
 unsafe impl SizedStruct for dbtd_params {
@@ -213,6 +223,7 @@ impl dbtd_params {
                 AxialDrive::Wob => dbtd_axial_drive::Wob as u32,
             },
             omega_kick: p.omega_kick,
+            blade_angle_deg: p.blade_angles_deg,
         }
     }
 
@@ -254,6 +265,7 @@ impl dbtd_params {
             w0: c.w0,
             zeta_p: c.zeta_p,
             omega_kick: c.omega_kick,
+            blade_angles_deg: c.blade_angle_deg,
             ..Params::default()
         };
         p.set("model", c.model as f64)?;

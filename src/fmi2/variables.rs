@@ -275,6 +275,13 @@ pub static UNITS: &[UnitDef] = &[
         display: &[],
     },
     UnitDef {
+        // Degrees, as Modelica's unit library spells them (the blade angles).
+        name: "deg",
+        exponents: [0, 0, 0, 1],
+        factor: std::f64::consts::PI / 180.0,
+        display: &[],
+    },
+    UnitDef {
         name: "m/s",
         exponents: [0, 1, -1, 0],
         factor: 1.0,

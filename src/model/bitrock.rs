@@ -654,11 +654,9 @@ impl BitRock {
 
 /// Bitwise equality of two parameter sets (so that -0.0 and 0.0 differ and no NaN hides).
 pub(crate) fn same_params(a: &Params, b: &Params) -> bool {
-    let bits = |p: &Params| p.blade_angles_deg.map(f64::to_bits);
     super::params::PARAMETERS
         .iter()
         .all(|i| (i.get)(a).to_bits() == (i.get)(b).to_bits())
-        && bits(a) == bits(b)
 }
 
 impl From<AxialProfile> for AxialHistory {

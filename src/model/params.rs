@@ -493,6 +493,25 @@ macro_rules! integer {
     };
 }
 
+/// The entry of blade `$n`'s angle (1-based), `blade_angles_deg[$i]` with `$i = $n - 1`.
+macro_rules! blade_angle {
+    ($i:literal, $n:literal) => {
+        ParamInfo {
+            name: concat!("blade_angle_deg[", stringify!($n), "]"),
+            unit: "deg",
+            description: concat!(
+                "angle of blade ",
+                stringify!($n),
+                " from blade 1 in the direction of rotation, below 360 (all 0: equally spaced blades)"
+            ),
+            kind: ParamKind::Real,
+            bound: Range(0.0, 360.0),
+            get: |p| p.blade_angles_deg[$i],
+            set: |p, v| p.blade_angles_deg[$i] = v,
+        }
+    };
+}
+
 use Bound::{Finite, NonNegative, Positive, PositiveAtMost, Range};
 
 /// Largest regeneration order s.
@@ -546,7 +565,7 @@ pub static PARAMETERS: &[ParamInfo] = &[
     integer!(
         n_blades,
         Range(1.0, MAX_BLADES as f64),
-        "number of equally spaced blades, 1..16"
+        "number of blades, 1..16 (equally spaced unless blade_angle_deg[i] places them)"
     ),
     integer!(
         regen_order,
@@ -659,6 +678,22 @@ pub static PARAMETERS: &[ParamInfo] = &[
         Range(-MAX_OMEGA_KICK, MAX_OMEGA_KICK),
         "start perturbation of the bit speed, added to omega0 at a steady start"
     ),
+    blade_angle!(0, 1),
+    blade_angle!(1, 2),
+    blade_angle!(2, 3),
+    blade_angle!(3, 4),
+    blade_angle!(4, 5),
+    blade_angle!(5, 6),
+    blade_angle!(6, 7),
+    blade_angle!(7, 8),
+    blade_angle!(8, 9),
+    blade_angle!(9, 10),
+    blade_angle!(10, 11),
+    blade_angle!(11, 12),
+    blade_angle!(12, 13),
+    blade_angle!(13, 14),
+    blade_angle!(14, 15),
+    blade_angle!(15, 16),
 ];
 
 /// Largest blade count supported (per-blade outputs are sized for it).
@@ -851,5 +886,27 @@ impl Params {
             }
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_blade_angle_entries_are_the_named_slots_in_order() {
+        let first = PARAMETERS
+            .iter()
+            .position(|i| i.name == BLADE_ANGLE_NAMES[0])
+            .unwrap();
+        let mut p = Params::default();
+        for (k, name) in BLADE_ANGLE_NAMES.iter().enumerate() {
+            let info = &PARAMETERS[first + k];
+            assert_eq!(info.name, *name);
+            (info.set)(&mut p, 10.0 + k as f64);
+            assert_eq!(p.blade_angles_deg[k], 10.0 + k as f64);
+            assert_eq!((info.get)(&p), 10.0 + k as f64);
+        }
+        assert_eq!(first + MAX_BLADES, PARAMETERS.len());
     }
 }

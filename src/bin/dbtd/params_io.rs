@@ -64,6 +64,12 @@ pub fn read_file(path: &Path, p: &mut Params, origins: &mut Origins) -> Result<(
     Ok(())
 }
 
+/// Whether `name` is one blade's angle `blade_angle_deg[i]` (listed as the one list
+/// `blade_angles_deg` by the table and the TOML template).
+fn is_blade_angle(name: &str) -> bool {
+    name.starts_with("blade_angle_deg[")
+}
+
 /// What `blade_angles_deg` holds, for the listings.
 const BLADE_ANGLES_DESCRIPTION: &str = "blade angles from the first blade, one per blade, the first 0, \
      increasing, below 360 ([] = equally spaced)";
@@ -109,7 +115,7 @@ pub fn print_table() {
         "{:<16} {:>14}  {:<10} description",
         "name", "default", "unit"
     );
-    for info in PARAMETERS {
+    for info in PARAMETERS.iter().filter(|i| !is_blade_angle(i.name)) {
         println!(
             "{:<16} {:>14}  {:<10} {}",
             info.name,
@@ -119,7 +125,8 @@ pub fn print_table() {
         );
     }
     println!(
-        "{:<16} {:>14}  {:<10} {BLADE_ANGLES_DESCRIPTION} (--blade-angles, a list in files)",
+        "{:<16} {:>14}  {:<10} {BLADE_ANGLES_DESCRIPTION} (--blade-angles, a list in files; \
+         one blade: --set blade_angle_deg[i]=DEG, i = 1..{MAX_BLADES})",
         "blade_angles_deg", "[]", "deg"
     );
     println!();
@@ -139,7 +146,7 @@ pub fn print_toml() {
         "# The command line's names may replace the SI ones: rpm (r/min) for omega0,\n\
          # rop_m_per_h (m/h) for v0, wob_kn (kN) or wob_n (N) for w0."
     );
-    for info in PARAMETERS {
+    for info in PARAMETERS.iter().filter(|i| !is_blade_angle(i.name)) {
         println!();
         println!("# {} [{}]", info.description, info.unit);
         println!(

@@ -1,0 +1,95 @@
+//! Whirl of a four-bladed bit with equal and unequal blade spacing at 120 and 270 r/min:
+//! the bit centre's orbit over the summary window (the second half of the run) for blades
+//! at 0/90/180/270 and at 0/85/180/275 degrees. Prints a Markdown table and draws
+//! `docs/figures/blade_whirl.png` (or the path given as the first argument).
+//!
+//! `cargo run --release --example blade_whirl [-- FIGURE.png [DURATION_S]]`
+
+use dbtd::model::{MAX_BLADES, Params, RPM};
+use dbtd::plot::{OrbitPanel, whirl_words};
+use dbtd::run::{RunConfig, simulate};
+use std::path::PathBuf;
+
+fn main() -> Result<(), String> {
+    let mut args = std::env::args().skip(1);
+    let path = PathBuf::from(
+        args.next()
+            .unwrap_or_else(|| "docs/figures/blade_whirl.png".into()),
+    );
+    let duration: f64 = match args.next() {
+        Some(d) => d
+            .parse()
+            .map_err(|_| format!("duration {d:?} is not a number"))?,
+        None => 60.0,
+    };
+    let layouts: [(&str, [f64; 4]); 2] = [
+        ("equal 0/90/180/270", [0.0, 90.0, 180.0, 270.0]),
+        ("unequal 0/85/180/275", [0.0, 85.0, 180.0, 275.0]),
+    ];
+    let cases: Vec<(f64, usize)> = [120.0, 270.0]
+        .iter()
+        .flat_map(|&rpm| (0..layouts.len()).map(move |l| (rpm, l)))
+        .collect();
+    // Every case on its own thread (four cases).
+    let results: Vec<Result<dbtd::run::Run, String>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = cases
+            .iter()
+            .map(|&(rpm, l)| {
+                scope.spawn(move || {
+                    let mut p = Params {
+                        omega0: rpm * RPM,
+                        ..Params::default()
+                    };
+                    p.blade_angles_deg = [0.0; MAX_BLADES];
+                    p.blade_angles_deg[..4].copy_from_slice(&layouts[l].1);
+                    simulate(p, RunConfig::new(duration), None, |_| {}).map_err(|e| e.to_string())
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("no case panics"))
+            .collect()
+    });
+    println!("Whirl, DBTD, {duration} s, summary over the second half");
+    println!();
+    println!(
+        "| r/min | blades | whirl | turns/s | f_lateral Hz | largest offset mm | LVII | stuck % |"
+    );
+    println!("|---|---|---|---|---|---|---|---|");
+    let mut panels = Vec::new();
+    for (&(rpm, l), r) in cases.iter().zip(&results) {
+        let run = r
+            .as_ref()
+            .map_err(|e| format!("{rpm} r/min {}: {e}", layouts[l].0))?;
+        let s = &run.summary;
+        println!(
+            "| {rpm} | {} | {} | {:.3} | {:.2} | {:.2} | {:.2} | {:.1} |",
+            layouts[l].0,
+            whirl_words(s.whirl),
+            s.whirl_rate_turns_per_s,
+            s.f_lateral_hz,
+            s.max_lateral_mm,
+            s.lvii,
+            100.0 * s.stick_fraction
+        );
+        panels.push(OrbitPanel {
+            title: format!(
+                "{rpm} r/min, blades {}: {:.2} turns/s",
+                layouts[l].0, s.whirl_rate_turns_per_s
+            ),
+            x: run.series.x.iter().map(|v| v * 1e3).collect(),
+            y: run.series.y.iter().map(|v| v * 1e3).collect(),
+            omega0: rpm * RPM,
+        });
+    }
+    dbtd::plot::plot_orbits(
+        &path,
+        &format!(
+            "Bit-centre orbits, DBTD, equal and unequal blade spacing ({}-{duration} s)",
+            duration / 2.0
+        ),
+        &panels,
+        2,
+    )
+}
