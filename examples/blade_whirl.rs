@@ -1,6 +1,7 @@
 //! Whirl of a four-bladed bit with equal and unequal blade spacing at 120 and 270 r/min:
 //! the bit centre's orbit over the summary window (the second half of the run) for blades
-//! at 0/90/180/270 and at 0/85/180/275 degrees. Prints a Markdown table and draws
+//! at 0/90/180/270 and at 0/85/180/275 degrees (a run whose lateral motion runs away is
+//! shown over its last ten seconds before it stopped). Prints a Markdown table and draws
 //! `docs/figures/blade_whirl.png` (or the path given as the first argument).
 //!
 //! `cargo run --release --example blade_whirl [-- FIGURE.png [DURATION_S]]`
@@ -30,8 +31,10 @@ fn main() -> Result<(), String> {
         .iter()
         .flat_map(|&rpm| (0..layouts.len()).map(move |l| (rpm, l)))
         .collect();
-    // Every case on its own thread (four cases).
-    let results: Vec<Result<dbtd::run::Run, String>> = std::thread::scope(|scope| {
+    // Every case on its own thread (four cases), its samples kept as CSV for a run that
+    // stops early.
+    type Outcome = (Result<dbtd::run::Run, String>, Vec<u8>);
+    let results: Vec<Outcome> = std::thread::scope(|scope| {
         let handles: Vec<_> = cases
             .iter()
             .map(|&(rpm, l)| {
@@ -42,7 +45,10 @@ fn main() -> Result<(), String> {
                     };
                     p.blade_angles_deg = [0.0; MAX_BLADES];
                     p.blade_angles_deg[..4].copy_from_slice(&layouts[l].1);
-                    simulate(p, RunConfig::new(duration), None, |_| {}).map_err(|e| e.to_string())
+                    let mut csv = Vec::new();
+                    let r = simulate(p, RunConfig::new(duration), Some(&mut csv), |_| {})
+                        .map_err(|e| e.to_string());
+                    (r, csv)
                 })
             })
             .collect();
@@ -58,10 +64,29 @@ fn main() -> Result<(), String> {
     );
     println!("|---|---|---|---|---|---|---|---|");
     let mut panels = Vec::new();
-    for (&(rpm, l), r) in cases.iter().zip(&results) {
-        let run = r
-            .as_ref()
-            .map_err(|e| format!("{rpm} r/min {}: {e}", layouts[l].0))?;
+    for (&(rpm, l), (r, csv)) in cases.iter().zip(&results) {
+        let run = match r {
+            Ok(run) => run,
+            Err(e) => {
+                let (t, x, y) = last_samples(csv, 10.0)?;
+                let stop = t.last().copied().unwrap_or(0.0);
+                let why = e.split(':').next().unwrap_or(e);
+                println!(
+                    "| {rpm} | {} | stopped at {stop:.1} s: {why} | | | | | |",
+                    layouts[l].0
+                );
+                panels.push(OrbitPanel {
+                    title: format!(
+                        "{rpm} r/min, blades {}: runs away, stops at {stop:.1} s",
+                        layouts[l].0
+                    ),
+                    x,
+                    y,
+                    omega0: rpm * RPM,
+                });
+                continue;
+            }
+        };
         let s = &run.summary;
         println!(
             "| {rpm} | {} | {} | {:.3} | {:.2} | {:.2} | {:.2} | {:.1} |",
@@ -92,4 +117,27 @@ fn main() -> Result<(), String> {
         &panels,
         2,
     )
+}
+
+/// Samples of a run: times (s), bit centre x and y (mm).
+type Track = (Vec<f64>, Vec<f64>, Vec<f64>);
+
+/// The samples of the last `span` seconds of a run's CSV.
+fn last_samples(csv: &[u8], span: f64) -> Result<Track, String> {
+    let text = std::str::from_utf8(csv).map_err(|e| e.to_string())?;
+    let rows: Vec<[f64; 3]> = text
+        .lines()
+        .skip(1)
+        .filter_map(|l| {
+            let mut f = l.split(',').map(|v| v.parse::<f64>().ok());
+            Some([f.next()??, f.next()??, f.next()??])
+        })
+        .collect();
+    let end = rows.last().map_or(0.0, |r| r[0]);
+    let kept: Vec<&[f64; 3]> = rows.iter().filter(|r| r[0] >= end - span).collect();
+    Ok((
+        kept.iter().map(|r| r[0]).collect(),
+        kept.iter().map(|r| r[1] * 1e3).collect(),
+        kept.iter().map(|r| r[2] * 1e3).collect(),
+    ))
 }

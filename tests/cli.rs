@@ -435,12 +435,15 @@ fn params_templates_round_trip_and_files_take_the_cli_names() {
     let dir = scratch("tpl");
     let (ok, toml, _) = dbtd(&["params", "--toml"]);
     assert!(ok);
+    // Every parameter, the blade angles as their one list (a TOML key cannot be
+    // `blade_angle_deg[i]` unquoted).
     for info in dbtd::model::PARAMETERS {
-        assert!(
-            toml.contains(&format!("\n{} = ", info.name)),
-            "{}",
-            info.name
-        );
+        let line = if info.name.starts_with("blade_angle_deg[") {
+            "\nblade_angles_deg = []".to_string()
+        } else {
+            format!("\n{} = ", info.name)
+        };
+        assert!(toml.contains(&line), "{}", info.name);
     }
     std::fs::write(dir.join("p.toml"), &toml).unwrap();
     let (ok, json, _) = dbtd(&["params", "--json"]);

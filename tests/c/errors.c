@@ -218,7 +218,7 @@ static void check_parameters(void) {
     /* The table: every name can be read back, in struct order. */
     size_t count = 0;
     CHECK_OK(dbtd_param_count(&count));
-    CHECK(count == 37);
+    CHECK(count == 53); /* 37 up to 1.3, and the 16 blade angles of 1.4 */
     dbtd_param_info info = {.struct_size = sizeof info};
     for (size_t i = 0; i < count; i++) {
         CHECK_OK(dbtd_param_info_at(i, &info));
@@ -229,6 +229,8 @@ static void check_parameters(void) {
     CHECK(strcmp(info.name, "m") == 0 && strcmp(info.unit, "kg") == 0 && info.kind == DBTD_PARAM_KIND_REAL);
     CHECK_OK(dbtd_param_info_at(22, &info));
     CHECK(strcmp(info.name, "n_blades") == 0 && info.kind == DBTD_PARAM_KIND_INTEGER);
+    CHECK_OK(dbtd_param_info_at(38, &info));
+    CHECK(strcmp(info.name, "blade_angle_deg[2]") == 0 && strcmp(info.unit, "deg") == 0);
     CHECK_ERROR(dbtd_param_info_at(count, &info), DBTD_STATUS_INVALID_ARGUMENT, "out of range");
 
     /* Validation: one distinct status per kind of core error, naming the parameter. */

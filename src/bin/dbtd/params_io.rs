@@ -64,8 +64,8 @@ pub fn read_file(path: &Path, p: &mut Params, origins: &mut Origins) -> Result<(
     Ok(())
 }
 
-/// Whether `name` is one blade's angle `blade_angle_deg[i]` (listed as the one list
-/// `blade_angles_deg` by the table and the TOML template).
+/// Whether `name` is one blade's angle `blade_angle_deg[i]` (written as the one list
+/// `blade_angles_deg` by the TOML template: a TOML key cannot hold brackets unquoted).
 fn is_blade_angle(name: &str) -> bool {
     name.starts_with("blade_angle_deg[")
 }
@@ -115,7 +115,7 @@ pub fn print_table() {
         "{:<16} {:>14}  {:<10} description",
         "name", "default", "unit"
     );
-    for info in PARAMETERS.iter().filter(|i| !is_blade_angle(i.name)) {
+    for info in PARAMETERS {
         println!(
             "{:<16} {:>14}  {:<10} {}",
             info.name,
@@ -126,7 +126,7 @@ pub fn print_table() {
     }
     println!(
         "{:<16} {:>14}  {:<10} {BLADE_ANGLES_DESCRIPTION} (--blade-angles, a list in files; \
-         one blade: --set blade_angle_deg[i]=DEG, i = 1..{MAX_BLADES})",
+         the same as blade_angle_deg[1..={MAX_BLADES}])",
         "blade_angles_deg", "[]", "deg"
     );
     println!();
