@@ -53,7 +53,8 @@ impl RunConfig {
     }
 }
 
-/// Samples kept for the summary (the window only).
+/// Sampled series of a run (the columns a run figure draws), as `dbtd plot` reads them
+/// back from a run CSV and `dbtd simulate --plot` records them.
 #[derive(Clone, Debug, Default)]
 pub struct Series {
     /// Sample interval, s.
@@ -76,6 +77,49 @@ pub struct Series {
     pub d_l: Vec<f64>,
     /// Bit speed, r/min.
     pub rpm: Vec<f64>,
+}
+
+impl Series {
+    /// Appends one sample: the same values a CSV row of `o` reads back as (every number
+    /// is written in its shortest round-trip form; a lateral depth without wall is NaN).
+    pub fn push(&mut self, o: &Outputs) {
+        self.t.push(o.time);
+        self.omega.push(o.kin.omega);
+        self.vx.push(o.kin.vx);
+        self.rpm.push(o.rpm);
+        self.vz.push(o.kin.vz);
+        self.d_a.push(o.d_a[0]);
+        self.d_l.push(if o.d_l[0].is_finite() {
+            o.d_l[0]
+        } else {
+            f64::NAN
+        });
+        self.x.push(o.kin.x);
+        self.y.push(o.kin.y);
+    }
+
+    /// Sets the sample interval from the first and last times (1 s for fewer than two).
+    pub fn with_mean_interval(mut self) -> Series {
+        let n = self.t.len();
+        self.dt = if n > 1 {
+            (self.t[n - 1] - self.t[0]) / (n - 1) as f64
+        } else {
+            1.0
+        };
+        self
+    }
+}
+
+/// The window's samples the summary's axial and lateral spectra are taken over (all the
+/// summary keeps per sample).
+#[derive(Clone, Debug, Default)]
+pub struct WindowSamples {
+    /// Sample interval, s.
+    pub dt: f64,
+    /// Axial speed, m/s.
+    pub vz: Vec<f64>,
+    /// Lateral speed, m/s.
+    pub vx: Vec<f64>,
 }
 
 /// The summary of a run (the keys of `dbtd simulate --summary`). Every index except the
@@ -164,8 +208,8 @@ pub struct Summary {
 pub struct Run {
     /// The model at the end of the run.
     pub model: Model,
-    /// The samples of the summary window.
-    pub series: Series,
+    /// The samples of the summary window that its spectra are taken over.
+    pub samples: WindowSamples,
     /// The summary.
     pub summary: Summary,
 }
@@ -187,8 +231,17 @@ pub fn csv_header(n_blades: usize) -> String {
 
 /// One CSV row of outputs.
 pub fn csv_row(o: &Outputs, n_blades: usize) -> String {
+    let mut row = Vec::new();
+    write_csv_row(&mut row, o, n_blades).expect("writing to memory");
+    String::from_utf8(row).expect("numbers are ASCII")
+}
+
+/// Writes one CSV row of outputs and its newline to `w` (the text of [`csv_row`]),
+/// without building a string per number.
+pub fn write_csv_row(w: &mut impl Write, o: &Outputs, n_blades: usize) -> std::io::Result<()> {
     let k = &o.kin;
-    let mut s = format!(
+    write!(
+        w,
         "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
         o.time,
         k.x,
@@ -207,18 +260,81 @@ pub fn csv_row(o: &Outputs, n_blades: usize) -> String {
         o.top_torque,
         o.stuck as u8,
         o.contact_events
-    );
+    )?;
     for d in &o.d_a[..n_blades.min(MAX_BLADES)] {
-        s.push_str(&format!(",{d}"));
+        write!(w, ",{d}")?;
     }
     for d in &o.d_l[..n_blades.min(MAX_BLADES)] {
         if d.is_finite() {
-            s.push_str(&format!(",{d}"));
+            write!(w, ",{d}")?;
         } else {
-            s.push(',');
+            w.write_all(b",")?;
         }
     }
-    s
+    w.write_all(b"\n")
+}
+
+/// Where a run's output samples go besides its summary: [`simulate_into`] hands it the
+/// model at every sample instant (the start included, every `sample_interval`).
+pub trait Recorder {
+    /// Before the first sample (a CSV writes its header here).
+    fn start(&mut self, _params: &Params) -> std::io::Result<()> {
+        Ok(())
+    }
+
+    /// At a sample instant.
+    fn sample(&mut self, model: &Model) -> std::io::Result<()>;
+
+    /// After the last sample, also when a step failed (a buffered writer flushes here).
+    fn finish(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+/// Records nothing.
+pub struct NoRecord;
+
+impl Recorder for NoRecord {
+    fn sample(&mut self, _model: &Model) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+/// Streams the samples to a CSV (header with units, then one row per sample) through a
+/// buffer: nothing of the series is kept in memory.
+pub struct CsvRecorder<W: Write> {
+    out: std::io::BufWriter<W>,
+    n_blades: usize,
+}
+
+impl<W: Write> CsvRecorder<W> {
+    /// A recorder writing to `out`.
+    pub fn new(out: W) -> CsvRecorder<W> {
+        CsvRecorder {
+            out: std::io::BufWriter::with_capacity(1 << 16, out),
+            n_blades: 0,
+        }
+    }
+
+    /// Writes one sample of outputs.
+    pub fn row(&mut self, o: &Outputs) -> std::io::Result<()> {
+        write_csv_row(&mut self.out, o, self.n_blades)
+    }
+}
+
+impl<W: Write> Recorder for CsvRecorder<W> {
+    fn start(&mut self, params: &Params) -> std::io::Result<()> {
+        self.n_blades = params.n_blades as usize;
+        writeln!(self.out, "{}", csv_header(self.n_blades))
+    }
+
+    fn sample(&mut self, model: &Model) -> std::io::Result<()> {
+        self.row(&model.outputs())
+    }
+
+    fn finish(&mut self) -> std::io::Result<()> {
+        self.out.flush()
+    }
 }
 
 /// Running statistics over the window, fed at every internal step.
@@ -321,12 +437,25 @@ impl WindowStats {
 pub fn simulate(
     params: Params,
     cfg: RunConfig,
-    mut csv: Option<&mut dyn Write>,
-    mut progress: impl FnMut(f64),
+    csv: Option<&mut dyn Write>,
+    progress: impl FnMut(f64),
+) -> Result<Run, RunError> {
+    match csv {
+        Some(w) => simulate_into(params, cfg, &mut CsvRecorder::new(w), progress),
+        None => simulate_into(params, cfg, &mut NoRecord, progress),
+    }
+}
+
+/// [`simulate`] handing every sample to `recorder` (which is finished, flushed, also when
+/// a step fails).
+pub fn simulate_into(
+    params: Params,
+    cfg: RunConfig,
+    recorder: &mut dyn Recorder,
+    progress: impl FnMut(f64),
 ) -> Result<Run, RunError> {
     let started = std::time::Instant::now();
-    let mut model = Model::new(params)?;
-    let dt = params.dt;
+    let model = Model::new(params)?;
     if !(cfg.duration.is_finite() && cfg.duration > 0.0) {
         return Err(RunError::Model(ModelError::BadDuration {
             value: cfg.duration,
@@ -340,28 +469,65 @@ pub fn simulate(
             duration: cfg.duration,
         });
     }
-    if cfg.duration / dt > crate::model::stepper::MAX_STEPS_PER_CALL {
+    if cfg.duration / params.dt > crate::model::stepper::MAX_STEPS_PER_CALL {
         return Err(RunError::Model(ModelError::TooManySteps {
             duration: cfg.duration,
-            dt,
+            dt: params.dt,
         }));
     }
+    let stepped = step_and_sample(model, &cfg, (w_start, w_end), recorder, progress);
+    let flushed = recorder.finish();
+    let (model, stats, samples, first_stick, total) = stepped?;
+    flushed?;
+    let summary = summarise(
+        &params,
+        &cfg,
+        &model,
+        stats,
+        &samples,
+        first_stick,
+        total,
+        started,
+    );
+    Ok(Run {
+        model,
+        samples,
+        summary,
+    })
+}
+
+/// The stepping loop of [`simulate_into`]: the final model, the window's statistics and
+/// samples, the first stuck time and the steps taken.
+type Stepped = (Model, WindowStats, WindowSamples, Option<f64>, u64);
+
+fn step_and_sample(
+    mut model: Model,
+    cfg: &RunConfig,
+    (w_start, w_end): (f64, f64),
+    recorder: &mut dyn Recorder,
+    mut progress: impl FnMut(f64),
+) -> Result<Stepped, RunError> {
+    let params = *model.params();
+    let dt = params.dt;
     let every = ((cfg.sample_interval / dt).round() as u64).max(1);
     let total = (cfg.duration / dt).round() as u64;
-    let n = params.n_blades as usize;
-    let mut series = Series {
-        dt: every as f64 * dt,
-        ..Default::default()
-    };
-    if let Some(w) = csv.as_deref_mut() {
-        writeln!(w, "{}", csv_header(n))?;
-    }
+    recorder.start(&params)?;
     let tol = 1e-6 * dt;
     let in_window = |t: f64| t + tol >= w_start && t <= w_end + tol;
     let window_points = ((w_end - w_start) / dt).round() as u64 + 1;
     let mut stats = WindowStats::new(window_points, dt);
+    // Room for the window's samples at once (no regrowth, which would hold two copies).
+    let room = (window_points / every + 2) as usize;
+    let mut samples = WindowSamples {
+        dt: every as f64 * dt,
+        vz: Vec::with_capacity(room),
+        vx: Vec::with_capacity(room),
+    };
     let mut first_stick = None;
     let mut was_in = false;
+    // Countdowns to the next sample and progress report (no division per step).
+    let (mut to_sample, mut to_report) = (0u64, 0u64);
+    const REPORT_STEPS: u64 = 100_000;
     for i in 0..=total {
         if i > 0 {
             model.step()?;
@@ -376,47 +542,23 @@ pub fn simulate(
             stats.push(&model, was_in);
         }
         was_in = now_in;
-        if i % every == 0 {
-            let o = model.outputs();
-            if let Some(w) = csv.as_deref_mut() {
-                writeln!(w, "{}", csv_row(&o, n))?;
-            }
+        if to_sample == 0 {
+            to_sample = every;
+            recorder.sample(&model)?;
             if now_in {
-                series.t.push(o.time);
-                series.omega.push(o.kin.omega);
-                series.vz.push(o.kin.vz);
-                series.x.push(o.kin.x);
-                series.y.push(o.kin.y);
-                series.vx.push(o.kin.vx);
-                series.d_a.push(o.d_a[0]);
-                series.d_l.push(if o.d_l[0].is_finite() {
-                    o.d_l[0]
-                } else {
-                    f64::NAN
-                });
-                series.rpm.push(o.rpm);
+                samples.vz.push(k.vz);
+                samples.vx.push(k.vx);
             }
         }
-        if i % 100_000 == 0 {
+        to_sample -= 1;
+        if to_report == 0 {
+            to_report = REPORT_STEPS;
             progress(i as f64 / total.max(1) as f64);
         }
+        to_report -= 1;
     }
     progress(1.0);
-    let summary = summarise(
-        &params,
-        &cfg,
-        &model,
-        stats,
-        &series,
-        first_stick,
-        total,
-        started,
-    );
-    Ok(Run {
-        model,
-        series,
-        summary,
-    })
+    Ok((model, stats, samples, first_stick, total))
 }
 
 /// The summary from the window's running statistics and sampled series.
@@ -426,7 +568,7 @@ fn summarise(
     cfg: &RunConfig,
     model: &Model,
     mut st: WindowStats,
-    series: &Series,
+    samples: &WindowSamples,
     first_stick_s: Option<f64>,
     steps: u64,
     started: std::time::Instant,
@@ -518,8 +660,8 @@ fn summarise(
         lvii: indices::lvii(events, window, f_t),
         contact_events: events,
         f_torsional_hz: f_t,
-        f_axial_hz: indices::dominant_frequency_with(&mut planner, &series.vz, series.dt),
-        f_lateral_hz: indices::dominant_frequency_with(&mut planner, &series.vx, series.dt),
+        f_axial_hz: indices::dominant_frequency_with(&mut planner, &samples.vz, samples.dt),
+        f_lateral_hz: indices::dominant_frequency_with(&mut planner, &samples.vx, samples.dt),
         whirl: st.winding.classify(omega0),
         whirl_rate_turns_per_s: mean(st.winding.turns()),
         whirl_turns: st.winding.turns(),

@@ -16,7 +16,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use dbtd::model::{AxialDrive, M_PER_H, ModelKind, Params, RPM};
 use dbtd::plot::{RunFigure, SweepFigure};
 use dbtd::provenance::{Provenance, short};
-use dbtd::run::{RunConfig, Summary, simulate};
+use dbtd::run::{RunConfig, Summary, simulate_into};
 use names::Origins;
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -377,7 +377,7 @@ fn run_simulate(args: SimulateArgs) -> Result<(), String> {
     let mut tee = recorder::Recorder::new(csv_file, args.plot.is_some());
     let bar = progress_bar(args.quiet, &params, duration);
     let started = std::time::Instant::now();
-    let result = simulate(params, cfg, Some(&mut tee as &mut dyn Write), |f| {
+    let result = simulate_into(params, cfg, &mut tee, |f| {
         if let Some(b) = &bar {
             if started.elapsed().as_secs_f64() > 1.0 {
                 b.set_position((f * 1000.0) as u64);

@@ -1,9 +1,10 @@
-//! A writer between `simulate` and the CSV: it passes the time series on to the file (or
-//! stdout) and reads back what a figure needs, so that `simulate --plot` draws from the
-//! same rows as `dbtd plot run.csv`, and a failed run knows when it stopped.
+//! What `dbtd simulate` records of a run besides its summary: the time series streamed to
+//! the CSV (or stdout) through a buffer, the figure's columns if a figure is asked for
+//! (the values the CSV reads back as, so `simulate --plot` draws what `dbtd plot run.csv`
+//! draws), and the time of the last sample, so that a failed run knows when it stopped.
 
-use dbtd::plot::RunReader;
-use dbtd::run::Series;
+use dbtd::model::{Model, Params};
+use dbtd::run::{CsvRecorder, Series};
 use std::io::Write;
 
 /// The rows kept and the time of the last one.
@@ -14,65 +15,77 @@ pub struct Recorded {
     pub last_time: f64,
 }
 
-/// Passes rows on and reads them back.
+/// Streams rows out and keeps what the figure needs.
 pub struct Recorder {
-    out: Option<Box<dyn Write>>,
-    reader: RunReader,
-    line: Vec<u8>,
+    csv: Option<CsvRecorder<Box<dyn Write>>>,
+    keep: bool,
+    series: Series,
+    last_time: f64,
+    /// The first error of the output, reported once the run is over.
+    error: Option<String>,
 }
 
 impl Recorder {
     /// Writes to `out` if given; keeps the figure's columns if `keep`.
     pub fn new(out: Option<Box<dyn Write>>, keep: bool) -> Recorder {
         Recorder {
-            out,
-            reader: RunReader::new(keep),
-            line: Vec::new(),
+            csv: out.map(CsvRecorder::new),
+            keep,
+            series: Series::default(),
+            last_time: 0.0,
+            error: None,
         }
     }
 
-    /// Flushes the output; the rows read and the flush error, if any.
-    pub fn finish(mut self) -> (Recorded, Option<String>) {
-        let error = self
-            .out
-            .as_mut()
-            .and_then(|w| w.flush().err())
-            .map(|e| e.to_string());
-        let last_time = self.reader.last_time();
+    /// The rows kept and the output's error, if any.
+    pub fn finish(self) -> (Recorded, Option<String>) {
         (
             Recorded {
-                series: self.reader.finish(),
-                last_time,
+                series: self.series.with_mean_interval(),
+                last_time: self.last_time,
             },
-            error,
+            self.error,
         )
+    }
+
+    fn note(&mut self, r: std::io::Result<()>) -> std::io::Result<()> {
+        if let Err(e) = &r {
+            self.error.get_or_insert_with(|| e.to_string());
+        }
+        r
     }
 }
 
-impl Write for Recorder {
-    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        if let Some(w) = self.out.as_mut() {
-            w.write_all(buf)?;
-        }
-        for &b in buf {
-            if b == b'\n' {
-                let text = String::from_utf8_lossy(&self.line);
-                // The rows come from `simulate` itself: a row it cannot read back is a bug.
-                self.reader
-                    .line(&text)
-                    .map_err(|e| std::io::Error::other(format!("reading back a row: {e}")))?;
-                self.line.clear();
-            } else {
-                self.line.push(b);
-            }
-        }
-        Ok(buf.len())
+impl dbtd::run::Recorder for Recorder {
+    fn start(&mut self, params: &Params) -> std::io::Result<()> {
+        let r = match self.csv.as_mut() {
+            Some(csv) => csv.start(params),
+            None => Ok(()),
+        };
+        self.note(r)
     }
 
-    fn flush(&mut self) -> std::io::Result<()> {
-        match self.out.as_mut() {
-            Some(w) => w.flush(),
-            None => Ok(()),
+    fn sample(&mut self, model: &Model) -> std::io::Result<()> {
+        self.last_time = model.time();
+        if self.csv.is_none() && !self.keep {
+            return Ok(());
         }
+        let o = model.outputs();
+        if self.keep {
+            self.series.push(&o);
+        }
+        let r = match self.csv.as_mut() {
+            Some(csv) => csv.row(&o),
+            None => Ok(()),
+        };
+        self.note(r)
+    }
+
+    fn finish(&mut self) -> std::io::Result<()> {
+        let r = match self.csv.as_mut() {
+            Some(csv) => dbtd::run::Recorder::finish(csv),
+            None => Ok(()),
+        };
+        self.note(r)
     }
 }
