@@ -44,11 +44,17 @@ const _: () = assert!(super::params::MAX_BLADES <= 1 << BLADE_BITS);
 /// for the negative chunks of a bit turned back before its start). A node rewritten after a backward rotation files its segments again; the
 /// stale entries stay until purged, which is harmless: a query always tests the current
 /// geometry, and the fresh entry carries the current bound.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default)]
 struct Entry {
     /// Largest distance of the segment from the hole axis when filed, m.
     hi: f64,
     key: i64,
+    /// Polar-angle range of the chunk's first segment, relative to the lower boundary of
+    /// the bucket this copy is filed in (rad, rounded outwards): segment `k0 + i` lies
+    /// within `[seg_lo, seg_hi] + i delta`, so a query passes over the segments whose range
+    /// misses the ray's part inside the bucket without touching their tips.
+    seg_lo: f32,
+    seg_hi: f32,
 }
 
 impl Entry {
@@ -89,6 +95,10 @@ struct Index {
     r_lo: f64,
     /// 1 / bucket_width, rad^-1.
     inv_width: f64,
+    /// Bucket width, rad.
+    width: f64,
+    /// 1 / node spacing, rad^-1.
+    inv_delta: f64,
     /// Unit vector of each bucket's lower boundary (polar angle b * bucket_width).
     bound_unit: Vec<[f64; 2]>,
     /// The last node whose tips were derived and its global angle node (k mod
@@ -186,6 +196,12 @@ fn touch(slice: &[Entry]) {
         std::hint::black_box(e.hi);
     }
 }
+
+/// Widening (rad) of an entry's segment ranges when filed: above the rounding of the
+/// angles (unwrapped angles of up to 1e6 rad are exact to 1e-10 rad) and of their f32
+/// storage (a few 1e-7 rad for the ranges of up to 2 pi + 1 that occur), far below the
+/// node spacing.
+const SEG_PAD: f64 = 1e-5;
 
 /// Margin (m) by which a bound must lie below the best hit's distance from the axis before
 /// it is skipped: far above the round-off of the radii (about 1e-17 m), so the query
@@ -285,7 +301,7 @@ impl LateralHistory {
             bound_unit,
             last_derived: (i64::MIN, 0),
             unit,
-            entries: vec![Entry { hi: 0.0, key: 0 }; n_buckets * bucket_cap],
+            entries: vec![Entry::default(); n_buckets * bucket_cap],
             lens: vec![0; n_buckets],
             purge_at: vec![(bucket_cap as u32 * 2) / 3; n_buckets],
             n_buckets,
@@ -297,6 +313,8 @@ impl LateralHistory {
             bounds_at: self.k_hi,
             r_lo: 0.0,
             inv_width: n_buckets as f64 / TAU,
+            width: TAU / n_buckets as f64,
+            inv_delta: 1.0 / self.grid.delta,
             ring_mask: ring - 1,
         };
         self.tips = vec![[0.0; 2]; ring * self.n];
@@ -415,12 +433,15 @@ impl LateralHistory {
             let mut hi = 0.0f64;
             let (mut lo, mut top) = (f64::INFINITY, f64::NEG_INFINITY);
             let mut prev_lo = f64::NAN;
+            let (mut o_lo, mut o_hi) = (f64::INFINITY, f64::NEG_INFINITY);
             let nominal0 = base + (j as i64 * self.grid.per_blade) as f64 * self.grid.delta;
             for (step, k) in (k0..=k0 + CHUNK).enumerate() {
                 let i = self.at(k, j);
                 hi = hi.max(self.radius[i]);
                 let nominal = nominal0 + step as f64 * self.grid.delta;
                 let [olo, ohi] = self.tip_offset[i];
+                o_lo = o_lo.min(olo);
+                o_hi = o_hi.max(ohi);
                 let (a_lo, a_hi) = (nominal + olo, nominal + ohi);
                 if prev_lo.is_finite() {
                     self.index.span_max = self.index.span_max.max(a_hi - prev_lo);
@@ -430,11 +451,23 @@ impl LateralHistory {
                 top = top.max(a_hi);
             }
             let pad = 1e-9;
-            let entry = Entry {
-                hi,
-                key: (c << BLADE_BITS) | j as i64,
-            };
-            self.for_buckets(lo - pad, top + pad, |h, b| h.insert(b, entry));
+            let key = (c << BLADE_BITS) | j as i64;
+            // Segment i of the chunk lies within [nominal0 + i delta + o_lo, nominal0 +
+            // (i + 1) delta + o_hi] for the chunk's smallest and largest tip offsets.
+            let (first_lo, first_hi) = (nominal0 + o_lo, nominal0 + self.grid.delta + o_hi);
+            let width = self.index.width;
+            self.for_buckets(lo - pad, top + pad, |h, b, unwrapped| {
+                let origin = unwrapped as f64 * width;
+                h.insert(
+                    b,
+                    Entry {
+                        hi,
+                        key,
+                        seg_lo: (first_lo - origin - SEG_PAD) as f32,
+                        seg_hi: (first_hi - origin + SEG_PAD) as f32,
+                    },
+                )
+            });
         }
     }
 
@@ -446,13 +479,13 @@ impl LateralHistory {
 
     /// Calls `f` for every bucket overlapping the polar-angle range [lo, top] (rad).
     #[inline]
-    fn for_buckets(&mut self, lo: f64, top: f64, mut f: impl FnMut(&mut Self, usize)) {
+    fn for_buckets(&mut self, lo: f64, top: f64, mut f: impl FnMut(&mut Self, usize, i64)) {
         let nb = self.index.n_buckets;
         let b0 = self.bucket_of(lo);
         let b1 = self.bucket_of(top);
         let mut b = b0.rem_euclid(nb as i64) as usize;
-        for _ in b0..=b1.min(b0 + nb as i64 - 1) {
-            f(self, b);
+        for unwrapped in b0..=b1.min(b0 + nb as i64 - 1) {
+            f(self, b, unwrapped);
             b += 1;
             if b == nb {
                 b = 0;
@@ -507,7 +540,7 @@ impl LateralHistory {
     fn grow(&mut self) {
         let ix = &mut self.index;
         let cap = ix.bucket_cap * 2;
-        let mut entries = vec![Entry { hi: 0.0, key: 0 }; ix.n_buckets * cap];
+        let mut entries = vec![Entry::default(); ix.n_buckets * cap];
         for b in 0..ix.n_buckets {
             let len = ix.lens[b] as usize;
             let (from, to) = (b * ix.bucket_cap, b * cap);
@@ -594,6 +627,7 @@ impl LateralHistory {
         }
         let pad = 1e-9;
         let (lo, top) = (phi + lo - pad, phi + top + pad);
+        let (width, inv_delta) = (ix.width, ix.inv_delta);
         let nb = ix.n_buckets;
         let (b0, b1) = (self.bucket_of(lo), self.bucket_of(top));
         let count = b1.min(b0 + nb as i64 - 1) - b0 + 1;
@@ -632,6 +666,7 @@ impl LateralHistory {
         // The blades sweep forward: warm the next buckets for the coming steps.
         touch(self.bucket(((b1 + 1).rem_euclid(nb as i64)) as usize));
         let mut r_outer = f64::INFINITY;
+        let mut unwrapped = start;
         for i in 0..count {
             if r_outer * (1.0 + RAY_RADIUS_SLACK) <= prune {
                 break;
@@ -644,12 +679,24 @@ impl LateralHistory {
             let list = self.bucket(b);
             // Within this bucket the ray lies at least r_inner from the axis.
             let floor = r_inner * (1.0 - RAY_RADIUS_SLACK);
+            // The ray's polar angles inside this bucket, relative to its lower boundary (a
+            // hit lies in the bucket of its polar angle, whose list holds its segment).
+            let origin = unwrapped as f64 * width;
+            let clip = 1e-7;
+            let (t_lo, t_top) = ((lo - origin).max(-clip), (top - origin).min(width + clip));
             for entry in list.iter().rev() {
                 if entry.hi <= prune.max(floor) {
                     break;
                 }
                 let k0 = entry.chunk() * CHUNK;
-                let (first, end) = (k0.max(k_lo), (k0 + CHUNK).min(k_end));
+                // The chunk's segments whose polar-angle range meets the ray's.
+                let s_lo = ((t_lo - entry.seg_hi as f64) * inv_delta).ceil().max(0.0);
+                let s_end = ((t_top - entry.seg_lo as f64) * inv_delta).floor() + 1.0;
+                if !(s_lo < s_end) {
+                    continue;
+                }
+                let s_end = s_end.min(CHUNK as f64);
+                let (first, end) = ((k0 + s_lo as i64).max(k_lo), (k0 + s_end as i64).min(k_end));
                 if first >= end {
                     continue;
                 }
@@ -676,6 +723,7 @@ impl LateralHistory {
                 }
             }
             r_outer = r_inner;
+            unwrapped += step;
             b = if step > 0 {
                 if b + 1 == nb { 0 } else { b + 1 }
             } else if b == 0 {
