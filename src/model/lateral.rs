@@ -689,14 +689,16 @@ impl LateralHistory {
                     break;
                 }
                 let k0 = entry.chunk() * CHUNK;
-                // The chunk's segments whose polar-angle range meets the ray's.
-                let s_lo = ((t_lo - entry.seg_hi as f64) * inv_delta).ceil().max(0.0);
-                let s_end = ((t_top - entry.seg_lo as f64) * inv_delta).floor() + 1.0;
-                if !(s_lo < s_end) {
+                // The chunk's segments whose polar-angle range meets the ray's: i from
+                // ceil(a) to floor(b), widened to the truncations (no libm call; one more
+                // segment at most is tested, none missed).
+                let a = (t_lo - entry.seg_hi as f64) * inv_delta;
+                let b = (t_top - entry.seg_lo as f64) * inv_delta;
+                if !(b >= 0.0) {
                     continue;
                 }
-                let s_end = s_end.min(CHUNK as f64);
-                let (first, end) = ((k0 + s_lo as i64).max(k_lo), (k0 + s_end as i64).min(k_end));
+                let (s_lo, s_end) = (a.max(0.0) as i64, (b as i64 + 1).min(CHUNK));
+                let (first, end) = ((k0 + s_lo).max(k_lo), (k0 + s_end).min(k_end));
                 if first >= end {
                     continue;
                 }
