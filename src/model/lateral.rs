@@ -694,7 +694,7 @@ impl LateralHistory {
                 // segment at most is tested, none missed).
                 let a = (t_lo - entry.seg_hi as f64) * inv_delta;
                 let b = (t_top - entry.seg_lo as f64) * inv_delta;
-                if !(b >= 0.0) {
+                if b.is_nan() || b < 0.0 {
                     continue;
                 }
                 let (s_lo, s_end) = (a.max(0.0) as i64, (b as i64 + 1).min(CHUNK));
