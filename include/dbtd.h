@@ -146,7 +146,8 @@ typedef enum dbtd_status {
      */
     DBTD_STATUS_PARAM_NOT_INTEGER = 11,
     /**
-     * A duration is not positive, or a target time lies before the model's time.
+     * A duration is not positive, a target time lies before the model's time, or the call
+     * would take more than 2^27 internal steps (split it into shorter calls).
      */
     DBTD_STATUS_BAD_DURATION = 12,
     /**

@@ -340,7 +340,7 @@ pub fn simulate(
             duration: cfg.duration,
         });
     }
-    if cfg.duration / dt > crate::model::stepper::MAX_STEPS_PER_CALL {
+    if cfg.duration / dt > crate::model::stepper::MAX_STEPS_PER_RUN {
         return Err(RunError::Model(ModelError::TooManySteps {
             duration: cfg.duration,
             dt,

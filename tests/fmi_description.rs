@@ -215,7 +215,7 @@ fn parameter_bounds_are_the_ones_validate_checks() {
             let strict = limit == 0.0
                 && matches!(
                     info.bound,
-                    dbtd::model::Bound::Positive | dbtd::model::Bound::PositiveAtMost(_)
+                    dbtd::model::Bound::Positive | dbtd::model::Bound::PositiveWithin(..)
                 );
             assert_eq!(
                 info.bound.check(info.name, limit).is_err(),

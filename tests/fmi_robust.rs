@@ -77,6 +77,8 @@ fn unstable_parameters_and_tiny_steps_finish_or_are_refused() {
             Err(e) => assert!(!e.to_string().is_empty()),
         }
     }
+    // A dt below the smallest is refused by name (before the lower bound, dt = 1e-300 was
+    // caught only by the step count; dt = 1e-12 passed and a 2 ms step ran for an hour).
     let p = Params {
         dt: 1e-300,
         ..Params::default()
@@ -84,12 +86,19 @@ fn unstable_parameters_and_tiny_steps_finish_or_are_refused() {
     let err = simulate(p, cfg(1e-6), None, |_| {})
         .map(|_| ())
         .unwrap_err();
+    assert!(err.to_string().contains("parameter dt"), "{err}");
+    assert!(Model::new(p).is_err());
+    // At the smallest dt a run too long for the step counter is refused before it starts,
+    // and the core's own advance is bounded per call.
+    let p = Params {
+        dt: dbtd::model::MIN_DT,
+        ..Params::default()
+    };
+    let err = simulate(p, cfg(1e5), None, |_| {}).map(|_| ()).unwrap_err();
     assert!(err.to_string().contains("internal steps"), "{err}");
-    // The core's own advance is bounded the same way.
-    if let Ok(mut m) = Model::new(p) {
-        let e = m.advance(1e-6).unwrap_err();
-        assert!(matches!(e, ModelError::TooManySteps { .. }), "{e}");
-    }
+    let mut m = Model::new(p).unwrap();
+    let e = m.advance(10.0).unwrap_err();
+    assert!(matches!(e, ModelError::TooManySteps { .. }), "{e}");
 }
 
 #[test]

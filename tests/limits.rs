@@ -188,3 +188,87 @@ fn the_c_api_never_reports_a_non_finite_value_with_ok() {
     assert!(h.is_null());
     assert_eq!(s, dbtd_status::OutputNotFinite, "{}", last_error());
 }
+
+/// A tiny dt made a short advance run for hours (dt = 1e-12 s: a 2 ms step is 2e9 internal
+/// steps; a crafted saved state carrying it held the state fuzzer past its watchdog). dt has a
+/// lower bound now, in the core, the C API, the CLI and the drill string alike, and one call's
+/// work is bounded.
+#[test]
+fn a_time_step_below_the_smallest_is_refused_everywhere() {
+    use dbtd::model::MIN_DT;
+    use dbtd::model::drill_string::{DrillString, StringConfig};
+    for dt in [1e-12, 0.5 * MIN_DT, 0.0, -1e-4] {
+        let p = Params {
+            dt,
+            ..Params::default()
+        };
+        let e = p.validate().unwrap_err();
+        assert!(
+            matches!(
+                e,
+                ParamError::OutOfRange { name: "dt", .. }
+                    | ParamError::NotPositive { name: "dt", .. }
+            ),
+            "{dt}: {e:?}"
+        );
+        assert!(e.to_string().contains("dt"), "{e}");
+        assert!(Model::new(p).is_err());
+        let mut c = c_defaults();
+        set(&mut c, "dt", dt);
+        let (s, h) = create(&c);
+        assert_ne!(s, dbtd_status::Ok, "dt = {dt} created");
+        assert!(h.is_null());
+        assert!(last_error().contains("dt"), "{}", last_error());
+        let mut cfg = StringConfig::from_params(&Params::default(), 1);
+        cfg.dt = dt;
+        let Err(e) = DrillString::new(cfg) else {
+            panic!("a string with dt = {dt} was built")
+        };
+        assert!(e.to_string().contains("dt"), "{e}");
+    }
+    let out = Command::new(env!("CARGO_BIN_EXE_dbtd"))
+        .args(["simulate", "--duration", "0.01", "--set", "dt=1e-12", "-q"])
+        .output()
+        .unwrap();
+    assert!(!out.status.success(), "dt = 1e-12 ran");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("dt"));
+    // The smallest dt itself is accepted and a 2 ms step is a bounded amount of work.
+    let mut m = Model::new(Params {
+        dt: MIN_DT,
+        ..Params::default()
+    })
+    .unwrap();
+    m.advance(2e-5).unwrap();
+}
+
+/// One call may take at most MAX_STEPS_PER_CALL internal steps (a few minutes of work);
+/// a longer one is refused at once with the model where it was.
+#[test]
+fn one_call_s_work_is_bounded() {
+    use dbtd::model::stepper::MAX_STEPS_PER_CALL;
+    use dbtd::model::{MIN_DT, ModelError};
+    let mut m = Model::new(Params {
+        dt: MIN_DT,
+        ..Params::default()
+    })
+    .unwrap();
+    let before = m.save_state();
+    let e = m.advance(1.01 * MAX_STEPS_PER_CALL * MIN_DT).unwrap_err();
+    assert!(matches!(e, ModelError::TooManySteps { .. }), "{e}");
+    assert!(e.to_string().contains("split it"), "{e}");
+    assert_eq!(m.save_state(), before);
+    // Through the C API the same request is refused with the model intact.
+    let mut c = c_defaults();
+    set(&mut c, "dt", MIN_DT);
+    let (s, h) = create(&c);
+    assert_eq!(s, dbtd_status::Ok);
+    // SAFETY: a live handle.
+    let st = unsafe { dbtd_model_advance(h, 1.01 * MAX_STEPS_PER_CALL * MIN_DT) };
+    assert_ne!(st, dbtd_status::Ok);
+    let mut t = f64::NAN;
+    // SAFETY: a live handle and a local out-pointer.
+    assert_eq!(unsafe { dbtd_model_time(h, &mut t) }, dbtd_status::Ok);
+    assert_eq!(t, 0.0);
+    // SAFETY: owned here.
+    unsafe { dbtd_model_free(h) };
+}

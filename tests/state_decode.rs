@@ -337,3 +337,22 @@ fn a_payload_above_the_memory_budget_is_refused_from_its_header() {
     let e = Model::load_state(&bytes).unwrap_err();
     assert!(e.to_string().contains("memory budget"), "{e}");
 }
+
+/// A saved state whose parameters carry dt = 1e-12 s (both copies, the model's and the bit-
+/// rock's) decoded, and the next 2 ms advance ran for over an hour: the state fuzzer's random
+/// seeds found it. dt below the core's MIN_DT is refused by the one validation both faces use.
+#[test]
+fn a_state_with_a_tiny_time_step_is_refused() {
+    let m = model();
+    let mut toks = tokens(&m);
+    let at = find(&toks, Tok::F64(small().dt));
+    assert_eq!(at.len(), 2, "{at:?}");
+    for i in at {
+        toks[i] = Tok::F64(1e-12);
+    }
+    refused(
+        "model-dt-1e-12-refuse.bin",
+        &wrap(1, FORMAT_VERSION, &emit(&toks)),
+        "dt",
+    );
+}

@@ -64,7 +64,8 @@ pub enum dbtd_status {
     /// An integer or switch parameter is not a whole number, or a switch is not 0 or 1
     /// (core: `ParamError::NotInteger`).
     ParamNotInteger = 11,
-    /// A duration is not positive, or a target time lies before the model's time.
+    /// A duration is not positive, a target time lies before the model's time, or the call
+    /// would take more than 2^27 internal steps (split it into shorter calls).
     BadDuration = 12,
     /// A step would have made the state non-finite; the model was kept at the time of the
     /// last good step (which `dbtd_model_time` reports).

@@ -30,7 +30,7 @@
 
 use super::bit_node::{self, BitNode, LateralSupport, NodeLoads};
 use super::contact::{Kinematics, Loads};
-use super::params::{Params, StartMode};
+use super::params::{MIN_DT, Params, StartMode};
 use super::persist::{self, SnapshotError, SnapshotKind};
 use super::stepper::{Clock, Inputs, MAX_STEPS_PER_CALL};
 use serde::{Deserialize, Serialize};
@@ -380,8 +380,12 @@ impl StringConfig {
         non_negative("c_lateral", self.c_lateral)?;
         non_negative("lateral_mass", self.lateral_mass)?;
         positive("dt", self.dt)?;
-        if self.dt > 1.0 {
-            return bad("dt".into(), self.dt, "must be at most 1 s");
+        if !(MIN_DT..=1.0).contains(&self.dt) {
+            return bad(
+                "dt".into(),
+                self.dt,
+                "must be at least 1e-8 s (the core's MIN_DT) and at most 1 s",
+            );
         }
         let s = &self.start;
         for (name, v) in [
@@ -600,7 +604,11 @@ pub enum DrillStringError {
     /// bounce that grows without bound; the string was kept at `time`.
     AxialRunaway { time: f64, stretch: f64 },
     /// A call would take more internal steps than one call may.
-    TooManySteps { duration: f64, dt: f64 },
+    TooManySteps {
+        duration: f64,
+        dt: f64,
+        substeps: u32,
+    },
     /// The step produced a non-finite state; the string was kept at `time`.
     NonFinite { time: f64, variable: &'static str },
     /// A snapshot was refused.
@@ -638,10 +646,15 @@ impl fmt::Display for DrillStringError {
                  static stretch: the bit bounce grows without bound (an unstable coupling? take smaller \
                  communication steps); the state was kept"
             ),
-            DrillStringError::TooManySteps { duration, dt } => write!(
+            DrillStringError::TooManySteps {
+                duration,
+                dt,
+                substeps,
+            } => write!(
                 f,
-                "advancing the drill string {duration} s at dt = {dt} s needs {:e} internal steps, more than the {MAX_STEPS_PER_CALL:e} one call may take",
-                duration / dt
+                "advancing the drill string {duration} s at dt = {dt} s needs {:e} sub-steps ({substeps} per internal step), \
+                 more than the {MAX_STEPS_PER_CALL:e} one call may take (split it into shorter calls)",
+                duration / dt * *substeps as f64
             ),
             DrillStringError::NonFinite { time, variable } => write!(
                 f,
@@ -1051,10 +1064,13 @@ impl DrillString {
         }
         let dt = self.config.dt;
         let tol = 1e-6 * dt;
-        if (t_end - now) / dt > MAX_STEPS_PER_CALL {
+        // Each internal step is `substeps` sub-steps of the string: bound the work, not the
+        // count of internal steps alone.
+        if (t_end - now) / dt * self.substeps as f64 > MAX_STEPS_PER_CALL {
             return Err(DrillStringError::TooManySteps {
                 duration: t_end - now,
                 dt,
+                substeps: self.substeps,
             });
         }
         let mut held = (loads.held_rotation, loads.held_axial);

@@ -27,7 +27,7 @@ pub use bitrock::{
 pub use contact::{Contact, Kinematics, Loads};
 pub use drill_string::{BitLoads, DrillString, DrillStringError, Section, StringConfig};
 pub use params::{
-    AxialDrive, Bound, M_PER_H, MAX_BLADES, ModelKind, PARAMETERS, ParamError, ParamInfo,
+    AxialDrive, Bound, M_PER_H, MAX_BLADES, MIN_DT, ModelKind, PARAMETERS, ParamError, ParamInfo,
     ParamKind, Params, RPM, StartMode,
 };
 pub use persist::SnapshotError;

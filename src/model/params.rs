@@ -296,6 +296,17 @@ impl fmt::Display for ParamError {
                 max_dt,
                 mode,
                 from,
+            } if *max_dt < MIN_DT => write!(
+                f,
+                "parameter dt = {dt} s is too large for the {mode} mode (set by {from}): the \
+                 integration would be unstable; the largest stable dt, {max_dt:.3e} s, is below \
+                 the smallest dt allowed ({MIN_DT:e} s): make {from} less extreme"
+            ),
+            ParamError::UnstableStep {
+                dt,
+                max_dt,
+                mode,
+                from,
             } => write!(
                 f,
                 "parameter dt = {dt} s is too large for the {mode} mode (set by {from}): the \
@@ -329,8 +340,9 @@ pub enum Bound {
     Positive,
     /// Zero or more.
     NonNegative,
-    /// Greater than zero and at most the given value.
-    PositiveAtMost(f64),
+    /// Within `min..=max` with `min > 0`: zero or less is refused as not positive (the
+    /// status a C caller sees for `dt = 0`), anything else outside as out of range.
+    PositiveWithin(f64, f64),
     /// Within `min..=max`.
     Range(f64, f64),
 }
@@ -342,8 +354,7 @@ impl Bound {
         match self {
             Bound::Finite => (None, None),
             Bound::Positive | Bound::NonNegative => (Some(0.0), None),
-            Bound::PositiveAtMost(max) => (Some(0.0), Some(max)),
-            Bound::Range(min, max) => (Some(min), Some(max)),
+            Bound::PositiveWithin(min, max) | Bound::Range(min, max) => (Some(min), Some(max)),
         }
     }
 
@@ -351,17 +362,13 @@ impl Bound {
     pub fn check(self, name: &'static str, value: f64) -> Result<(), ParamError> {
         match self {
             Bound::Finite => Ok(()),
-            Bound::Positive | Bound::PositiveAtMost(_) if value <= 0.0 => {
+            Bound::Positive | Bound::PositiveWithin(..) if value <= 0.0 => {
                 Err(ParamError::NotPositive { name, value })
             }
-            Bound::PositiveAtMost(max) if value > max => Err(ParamError::OutOfRange {
-                name,
-                value,
-                min: 0.0,
-                max,
-            }),
             Bound::NonNegative if value < 0.0 => Err(ParamError::Negative { name, value }),
-            Bound::Range(min, max) if !(min..=max).contains(&value) => {
+            Bound::PositiveWithin(min, max) | Bound::Range(min, max)
+                if !(min..=max).contains(&value) =>
+            {
                 Err(ParamError::OutOfRange {
                     name,
                     value,
@@ -420,7 +427,7 @@ macro_rules! integer {
     };
 }
 
-use Bound::{Finite, NonNegative, Positive, PositiveAtMost, Range};
+use Bound::{Finite, NonNegative, Positive, PositiveWithin, Range};
 
 /// Largest regeneration order s.
 pub const MAX_REGEN_ORDER: u32 = 1000;
@@ -428,6 +435,10 @@ pub const MAX_REGEN_ORDER: u32 = 1000;
 pub const ANGULAR_NODES_RANGE: (u32, u32) = (64, 1_000_000);
 /// Largest internal time step, s.
 pub const MAX_DT: f64 = 0.01;
+/// Smallest internal time step, s (0.01 us, 20,000 times finer than the default): below it
+/// a short communication step alone would need millions of internal steps (dt = 1e-12 s made
+/// a 2 ms advance run for over an hour), and no stiffness of this model needs it.
+pub const MIN_DT: f64 = 1e-8;
 /// Largest nominal top-drive speed magnitude, rad/s.
 pub const MAX_OMEGA0: f64 = 100.0;
 
@@ -485,7 +496,12 @@ pub static PARAMETERS: &[ParamInfo] = &[
         Range(ANGULAR_NODES_RANGE.0 as f64, ANGULAR_NODES_RANGE.1 as f64),
         "angular nodes per revolution of the histories (a multiple of n_blades)"
     ),
-    real!(dt, "s", PositiveAtMost(MAX_DT), "internal fixed time step"),
+    real!(
+        dt,
+        "s",
+        PositiveWithin(MIN_DT, MAX_DT),
+        "internal fixed time step"
+    ),
     ParamInfo {
         name: "model",
         unit: "1",

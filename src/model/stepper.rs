@@ -131,9 +131,15 @@ impl Clock {
     }
 }
 
-/// The most internal steps one call may take (2^40, about 1.1e12: days of computing);
-/// a longer request is refused at once rather than run.
-pub const MAX_STEPS_PER_CALL: f64 = (1u64 << 40) as f64;
+/// The most internal steps one call (`advance`, `advance_to`, an FMI `fmi2DoStep`, a C API
+/// advance) may take: 2^27, about 1.3e8, i.e. 7.5 hours simulated at the default dt and a few
+/// minutes of computing at 1-4 us a step. A longer request is refused at once rather than run,
+/// so that no single call keeps its host for longer; split it into shorter calls.
+pub const MAX_STEPS_PER_CALL: f64 = (1u64 << 27) as f64;
+
+/// The most internal steps one command-line run may take (2^40, about 1.1e12): the run loop
+/// steps one at a time and reports progress, so only nonsense durations are refused.
+pub const MAX_STEPS_PER_RUN: f64 = (1u64 << 40) as f64;
 
 /// Largest spacing of doubles at the start time, as a fraction of dt: below it the
 /// communication points near the start time can still express a step. Beyond it (e.g.
@@ -198,7 +204,7 @@ impl fmt::Display for ModelError {
             }
             ModelError::TooManySteps { duration, dt } => write!(
                 f,
-                "advancing {duration} s at dt = {dt} s needs {:e} internal steps, more than the {MAX_STEPS_PER_CALL:e} one call may take",
+                "advancing {duration} s at dt = {dt} s needs {:e} internal steps, more than the {MAX_STEPS_PER_CALL:e} one call may take (split it into shorter calls)",
                 duration / dt
             ),
             ModelError::StartTime { start, dt } => write!(
