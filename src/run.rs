@@ -469,7 +469,7 @@ pub fn simulate_into(
             duration: cfg.duration,
         });
     }
-    if cfg.duration / params.dt > crate::model::stepper::MAX_STEPS_PER_CALL {
+    if cfg.duration / params.dt > crate::model::stepper::MAX_STEPS_PER_RUN {
         return Err(RunError::Model(ModelError::TooManySteps {
             duration: cfg.duration,
             dt: params.dt,
