@@ -60,7 +60,7 @@ wine=$(command -v wine64 || echo /usr/lib/wine/wine64)
 if [ "${1:-}" = "--no-build" ]; then
   packager=("$root/target/release/fmu")
 else
-  cargo build --release --lib -q
+  cargo build --release --lib --no-default-features -q
   cargo run --release -q -p fmu -- --all-platforms --no-run
   echo "cross-check: builds done at $(( $(date +%s) - started )) s"
   packager=(cargo run --release -q -p fmu --)

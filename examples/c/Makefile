@@ -18,7 +18,7 @@ run: $(BUILD)/drill
 
 # cargo decides whether the library is up to date.
 lib:
-	cd $(ROOT) && cargo build --release --lib
+	cd $(ROOT) && cargo build --release --lib --no-default-features
 
 $(BUILD)/drill: drill.c $(ROOT)/include/dbtd.h | lib
 	mkdir -p $(BUILD)

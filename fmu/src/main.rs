@@ -9,7 +9,8 @@
 //! cargo run --release -p fmu -- --native-summary F.json --duration 5 [--set lateral_cutting=0]
 //! ```
 //! The native shared object is `$CARGO_TARGET_DIR/release/libdbtd.so` (or `target/release/`),
-//! built first with `cargo build --release --lib -p dbtd` unless `--no-build`. With
+//! built first with `cargo build --release --lib -p dbtd --no-default-features` (the
+//! library without the command-line tool's crates) unless `--no-build`. With
 //! `--all-platforms` every binary comes from a `--target` build (`target/TRIPLE/release/`,
 //! linux64 from `target/glibc-2.17/`; see [`platforms`]) and `DIR/dist/` receives one C API
 //! archive per platform.
@@ -127,7 +128,14 @@ fn parse_args() -> Result<Args, String> {
 fn build_library() -> Result<(), String> {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let status = std::process::Command::new(cargo)
-        .args(["build", "--release", "--lib", "-p", "dbtd"])
+        .args([
+            "build",
+            "--release",
+            "--lib",
+            "-p",
+            "dbtd",
+            "--no-default-features",
+        ])
         .current_dir(workspace_root())
         .status()
         .map_err(|e| format!("running cargo build: {e}"))?;

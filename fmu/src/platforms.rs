@@ -120,6 +120,7 @@ pub fn build(root: &Path, target_dir: &Path, p: &Platform) -> Result<PathBuf, St
         "--lib",
         "-p",
         "dbtd",
+        "--no-default-features",
         "--target",
         p.triple,
     ])

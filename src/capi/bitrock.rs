@@ -2,8 +2,8 @@
 //! given bit kinematics, and the commit of an accepted step into the cutting history.
 
 use super::boundary::{
-    Failure, SizedStruct, finite, guard, read_sized, try_mut, try_out, try_ref, try_slice,
-    try_slice_mut, write_sized,
+    Failure, SizedStruct, finite, guard, read_sized, try_mut, try_out, try_ref, try_slice_mut,
+    write_sized,
 };
 use super::dbtd_status;
 use super::handle::{self, Handle, clear, give, opaque};
@@ -17,7 +17,7 @@ use crate::model::{BitRock, Kinematics, Loads};
 #[allow(non_camel_case_types)]
 pub struct dbtd_bitrock(Handle<BitRock>);
 
-opaque!(dbtd_bitrock, BitRock);
+opaque!(dbtd_bitrock, BitRock, "bitrock");
 
 /// Kinematics of the bit centre, SI units (z down, theta unwrapped, rotation positive in
 /// the top drive's direction). Set `struct_size = sizeof(dbtd_kinematics)`.
@@ -194,14 +194,8 @@ pub unsafe extern "C" fn dbtd_bitrock_clone(
     bitrock: *const dbtd_bitrock,
     copy: *mut *mut dbtd_bitrock,
 ) -> dbtd_status {
-    guard("dbtd_bitrock_clone", || {
-        let out = try_out!(copy);
-        // SAFETY: checked non-null.
-        unsafe { clear(out) };
-        let h = try_ref!(bitrock);
-        // SAFETY: checked non-null.
-        unsafe { handle::clone_to(h, out) }
-    })
+    // SAFETY: forwarded from the caller.
+    unsafe { handle::export_clone("dbtd_bitrock_clone", bitrock, copy) }
 }
 
 /// The loads at the kinematics `*kin`, against the current history (which this call does
@@ -327,12 +321,8 @@ pub unsafe extern "C" fn dbtd_bitrock_state_size(
     bitrock: *const dbtd_bitrock,
     size: *mut usize,
 ) -> dbtd_status {
-    guard("dbtd_bitrock_state_size", || {
-        let h = try_ref!(bitrock);
-        let size = try_out!(size);
-        // SAFETY: checked non-null; the caller promises it is writable.
-        unsafe { handle::state_size(h, size) }
-    })
+    // SAFETY: forwarded from the caller.
+    unsafe { handle::export_state_size("dbtd_bitrock_state_size", bitrock, size) }
 }
 
 /// Writes the interaction's whole state (parameters and history) into `buf`, with the
@@ -348,13 +338,8 @@ pub unsafe extern "C" fn dbtd_bitrock_save_state(
     capacity: usize,
     size: *mut usize,
 ) -> dbtd_status {
-    guard("dbtd_bitrock_save_state", || {
-        let h = try_ref!(bitrock);
-        let size = try_out!(size);
-        let buf = try_slice_mut!(buf, capacity);
-        // SAFETY: checked non-null; the caller promises it is writable.
-        unsafe { handle::save_state(h, buf, size) }
-    })
+    // SAFETY: forwarded from the caller.
+    unsafe { handle::export_save_state("dbtd_bitrock_save_state", bitrock, buf, capacity, size) }
 }
 
 /// Replaces the interaction behind `bitrock` by the state in `buf` (written by
@@ -369,9 +354,6 @@ pub unsafe extern "C" fn dbtd_bitrock_restore_state(
     buf: *const u8,
     size: usize,
 ) -> dbtd_status {
-    guard("dbtd_bitrock_restore_state", || {
-        let h = try_mut!(bitrock);
-        let bytes = try_slice!(buf, size);
-        handle::restore_state(h, bytes)
-    })
+    // SAFETY: forwarded from the caller.
+    unsafe { handle::export_restore_state("dbtd_bitrock_restore_state", bitrock, buf, size) }
 }

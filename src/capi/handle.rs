@@ -4,7 +4,7 @@
 //! keeps them as distinct opaque structs); their exported functions check their own
 //! arguments, by their own names, and call these.
 
-use super::boundary::{CResult, Failure, guard_void};
+use super::boundary::{CResult, Failure, guard, guard_void, try_out, try_slice, try_slice_mut};
 use super::dbtd_status;
 use crate::model::persist::declared_len;
 use crate::model::{BitRock, Model, SnapshotError};
@@ -87,11 +87,13 @@ impl Snapshot for BitRock {
 pub trait Opaque: From<Handle<Self::Value>> + DerefMut<Target = Handle<Self::Value>> {
     /// What the handle holds.
     type Value: Snapshot;
+    /// The name of a handle argument of this type in the C declarations (for messages).
+    const ARG: &'static str;
 }
 
-/// Declares the C handle type `$c` over `Handle<$value>`.
+/// Declares the C handle type `$c` over `Handle<$value>`, named `$arg` as an argument.
 macro_rules! opaque {
-    ($c:ident, $value:ty) => {
+    ($c:ident, $value:ty, $arg:literal) => {
         impl From<$crate::capi::handle::Handle<$value>> for $c {
             fn from(h: $crate::capi::handle::Handle<$value>) -> $c {
                 $c(h)
@@ -110,6 +112,7 @@ macro_rules! opaque {
         }
         impl $crate::capi::handle::Opaque for $c {
             type Value = $value;
+            const ARG: &'static str = $arg;
         }
     };
 }
@@ -221,4 +224,131 @@ pub(crate) fn state_bytes(buf: &[u8]) -> &[u8] {
         Some(n) if n < buf.len() => &buf[..n],
         _ => buf,
     }
+}
+
+/// The handle argument of an exported function: a reference, or `NullPointer` naming the
+/// argument as the C declaration does ([`Opaque::ARG`]).
+///
+/// # Safety
+/// `h` is NULL or a live handle that nothing mutates during the call.
+unsafe fn arg<'a, H: Opaque>(h: *const H) -> Result<&'a H, Failure> {
+    if h.is_null() {
+        return Err(Failure::null(H::ARG));
+    }
+    // SAFETY: non-null; the caller promises a live handle not mutated during the call.
+    Ok(unsafe { &*h })
+}
+
+/// [`arg`] for a handle the call changes.
+///
+/// # Safety
+/// `h` is NULL or a live handle that nothing else accesses during the call.
+unsafe fn arg_mut<'a, H: Opaque>(h: *mut H) -> Result<&'a mut H, Failure> {
+    if h.is_null() {
+        return Err(Failure::null(H::ARG));
+    }
+    // SAFETY: non-null; the caller promises a live handle used by no one else meanwhile.
+    Ok(unsafe { &mut *h })
+}
+
+/// The whole of `dbtd_*_clone` (`function`): an independent copy of `h` through `copy`,
+/// NULL on failure.
+///
+/// # Safety
+/// As the exported function's: `h` is a live handle; `copy` points to a writable pointer.
+pub(crate) unsafe fn export_clone<H: Opaque>(
+    function: &'static str,
+    h: *const H,
+    copy: *mut *mut H,
+) -> dbtd_status {
+    guard(function, || {
+        let out = try_out!(copy);
+        // SAFETY: checked non-null.
+        unsafe { clear(out) };
+        // SAFETY: forwarded from the caller; `out` checked non-null.
+        unsafe { clone_to(arg(h)?, out) }
+    })
+}
+
+/// The whole of `dbtd_*_state_size` (`function`).
+///
+/// # Safety
+/// As the exported function's: `h` is a live handle; `size` points to a writable `size_t`.
+pub(crate) unsafe fn export_state_size<H: Opaque>(
+    function: &'static str,
+    h: *const H,
+    size: *mut usize,
+) -> dbtd_status {
+    guard(function, || {
+        // SAFETY: forwarded from the caller.
+        let h = unsafe { arg(h)? };
+        let size = try_out!(size);
+        // SAFETY: checked non-null; the caller promises it is writable.
+        unsafe { state_size(h, size) }
+    })
+}
+
+/// The whole of `dbtd_*_save_state` (`function`).
+///
+/// # Safety
+/// As the exported function's: `h` is a live handle; `buf` points to `capacity` writable
+/// bytes (or is NULL with `capacity` 0); `size` points to a writable `size_t`.
+pub(crate) unsafe fn export_save_state<H: Opaque>(
+    function: &'static str,
+    h: *const H,
+    buf: *mut u8,
+    capacity: usize,
+    size: *mut usize,
+) -> dbtd_status {
+    guard(function, || {
+        // SAFETY: forwarded from the caller.
+        let h = unsafe { arg(h)? };
+        let size = try_out!(size);
+        let buf = try_slice_mut!(buf, capacity);
+        // SAFETY: checked non-null; the caller promises it is writable.
+        unsafe { save_state(h, buf, size) }
+    })
+}
+
+/// The whole of `dbtd_*_restore_state` (`function`): unchanged on any refusal.
+///
+/// # Safety
+/// As the exported function's: `h` is a live handle not in use by another thread; `buf`
+/// points to `size` readable bytes.
+pub(crate) unsafe fn export_restore_state<H: Opaque>(
+    function: &'static str,
+    h: *mut H,
+    buf: *const u8,
+    size: usize,
+) -> dbtd_status {
+    guard(function, || {
+        // SAFETY: forwarded from the caller.
+        let h = unsafe { arg_mut(h)? };
+        let bytes = try_slice!(buf, size);
+        restore_state(h, bytes)
+    })
+}
+
+/// The whole of `dbtd_*_from_state` (`function`): a new handle through `out`, NULL on
+/// failure.
+///
+/// # Safety
+/// As the exported function's: `buf` points to `size` readable bytes; `out` points to a
+/// writable pointer.
+pub(crate) unsafe fn export_from_state<H: Opaque>(
+    function: &'static str,
+    buf: *const u8,
+    size: usize,
+    out: *mut *mut H,
+) -> dbtd_status {
+    guard(function, || {
+        if out.is_null() {
+            return Err(Failure::null(H::ARG));
+        }
+        // SAFETY: checked non-null.
+        unsafe { clear(out) };
+        let bytes = try_slice!(buf, size);
+        // SAFETY: checked non-null.
+        unsafe { from_state(bytes, out) }
+    })
 }

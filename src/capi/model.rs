@@ -2,8 +2,8 @@
 //! depths, state save and restore, clone, free.
 
 use super::boundary::{
-    CResult, Failure, SizedStruct, finite, guard, try_mut, try_out, try_ref, try_slice,
-    try_slice_mut, write_sized,
+    CResult, Failure, SizedStruct, finite, guard, try_mut, try_out, try_ref, try_slice_mut,
+    write_sized,
 };
 use super::dbtd_status;
 use super::handle::{self, Handle, clear, give, opaque};
@@ -17,7 +17,7 @@ use crate::model::{Model, Outputs};
 #[allow(non_camel_case_types)]
 pub struct dbtd_model(Handle<Model>);
 
-opaque!(dbtd_model, Model);
+opaque!(dbtd_model, Model, "model");
 
 /// Every output of the model at its current time, SI units (`dbtd_model_outputs`). Set
 /// `struct_size = sizeof(dbtd_outputs)` before the call.
@@ -248,14 +248,8 @@ pub unsafe extern "C" fn dbtd_model_clone(
     model: *const dbtd_model,
     copy: *mut *mut dbtd_model,
 ) -> dbtd_status {
-    guard("dbtd_model_clone", || {
-        let out = try_out!(copy);
-        // SAFETY: checked non-null.
-        unsafe { clear(out) };
-        let h = try_ref!(model);
-        // SAFETY: checked non-null.
-        unsafe { handle::clone_to(h, out) }
-    })
+    // SAFETY: forwarded from the caller.
+    unsafe { handle::export_clone("dbtd_model_clone", model, copy) }
 }
 
 /// Writes the model's parameters to `*params`.
@@ -422,12 +416,8 @@ pub unsafe extern "C" fn dbtd_model_state_size(
     model: *const dbtd_model,
     size: *mut usize,
 ) -> dbtd_status {
-    guard("dbtd_model_state_size", || {
-        let h = try_ref!(model);
-        let size = try_out!(size);
-        // SAFETY: checked non-null; the caller promises it is writable.
-        unsafe { handle::state_size(h, size) }
-    })
+    // SAFETY: forwarded from the caller.
+    unsafe { handle::export_state_size("dbtd_model_state_size", model, size) }
 }
 
 /// Writes the model's whole state (parameters, state, inputs, history) into `buf` in the
@@ -446,13 +436,8 @@ pub unsafe extern "C" fn dbtd_model_save_state(
     capacity: usize,
     size: *mut usize,
 ) -> dbtd_status {
-    guard("dbtd_model_save_state", || {
-        let h = try_ref!(model);
-        let size = try_out!(size);
-        let buf = try_slice_mut!(buf, capacity);
-        // SAFETY: checked non-null; the caller promises it is writable.
-        unsafe { handle::save_state(h, buf, size) }
-    })
+    // SAFETY: forwarded from the caller.
+    unsafe { handle::export_save_state("dbtd_model_save_state", model, buf, capacity, size) }
 }
 
 /// Replaces the whole model behind `model` (parameters included) by the state in the
@@ -469,11 +454,8 @@ pub unsafe extern "C" fn dbtd_model_restore_state(
     buf: *const u8,
     size: usize,
 ) -> dbtd_status {
-    guard("dbtd_model_restore_state", || {
-        let h = try_mut!(model);
-        let bytes = try_slice!(buf, size);
-        handle::restore_state(h, bytes)
-    })
+    // SAFETY: forwarded from the caller.
+    unsafe { handle::export_restore_state("dbtd_model_restore_state", model, buf, size) }
 }
 
 /// Creates a new model from a state written by `dbtd_model_save_state` and writes its
@@ -487,14 +469,8 @@ pub unsafe extern "C" fn dbtd_model_from_state(
     size: usize,
     model: *mut *mut dbtd_model,
 ) -> dbtd_status {
-    guard("dbtd_model_from_state", || {
-        let out = try_out!(model);
-        // SAFETY: checked non-null.
-        unsafe { clear(out) };
-        let bytes = try_slice!(buf, size);
-        // SAFETY: checked non-null.
-        unsafe { handle::from_state(bytes, out) }
-    })
+    // SAFETY: forwarded from the caller.
+    unsafe { handle::export_from_state("dbtd_model_from_state", buf, size, model) }
 }
 
 #[cfg(test)]
