@@ -68,18 +68,16 @@ fn main() -> Result<(), String> {
         let run = match r {
             Ok(run) => run,
             Err(e) => {
-                let (t, x, y) = last_samples(csv, 10.0)?;
-                let stop = t.last().copied().unwrap_or(0.0);
+                let stop = last_time(csv)?;
+                let (_, x, y) = samples_between(csv, stop - 10.0, stop)?;
                 let why = e.split(':').next().unwrap_or(e);
                 println!(
-                    "| {rpm} | {} | stopped at {stop:.1} s: {why} | | | | | |",
+                    "| {rpm} | {} | runs away, stopped at {stop:.1} s: {why} | | | | | |",
                     layouts[l].0
                 );
                 panels.push(OrbitPanel {
-                    title: format!(
-                        "{rpm} r/min, blades {}: runs away, stops at {stop:.1} s",
-                        layouts[l].0
-                    ),
+                    title: format!("{rpm} r/min, blades {}", layouts[l].0),
+                    caption: Some(format!("runs away, stopped at {stop:.1} s (its last 10 s)")),
                     x,
                     y,
                     omega0: rpm * RPM,
@@ -88,6 +86,7 @@ fn main() -> Result<(), String> {
             }
         };
         let s = &run.summary;
+        let (_, x, y) = samples_between(csv, s.window_start_s, s.window_end_s)?;
         println!(
             "| {rpm} | {} | {} | {:.3} | {:.2} | {:.2} | {:.2} | {:.1} |",
             layouts[l].0,
@@ -99,12 +98,14 @@ fn main() -> Result<(), String> {
             100.0 * s.stick_fraction
         );
         panels.push(OrbitPanel {
-            title: format!(
-                "{rpm} r/min, blades {}: {:.2} turns/s",
-                layouts[l].0, s.whirl_rate_turns_per_s
-            ),
-            x: run.series.x.iter().map(|v| v * 1e3).collect(),
-            y: run.series.y.iter().map(|v| v * 1e3).collect(),
+            title: format!("{rpm} r/min, blades {}", layouts[l].0),
+            caption: Some(format!(
+                "whirl {}, {:+.2} turns/s",
+                whirl_words(s.whirl),
+                s.whirl_rate_turns_per_s
+            )),
+            x,
+            y,
             omega0: rpm * RPM,
         });
     }
@@ -122,19 +123,28 @@ fn main() -> Result<(), String> {
 /// Samples of a run: times (s), bit centre x and y (mm).
 type Track = (Vec<f64>, Vec<f64>, Vec<f64>);
 
-/// The samples of the last `span` seconds of a run's CSV.
-fn last_samples(csv: &[u8], span: f64) -> Result<Track, String> {
+/// The rows of a run's CSV as time (s), x and y (m).
+fn rows(csv: &[u8]) -> Result<Vec<[f64; 3]>, String> {
     let text = std::str::from_utf8(csv).map_err(|e| e.to_string())?;
-    let rows: Vec<[f64; 3]> = text
+    Ok(text
         .lines()
         .skip(1)
         .filter_map(|l| {
             let mut f = l.split(',').map(|v| v.parse::<f64>().ok());
             Some([f.next()??, f.next()??, f.next()??])
         })
-        .collect();
-    let end = rows.last().map_or(0.0, |r| r[0]);
-    let kept: Vec<&[f64; 3]> = rows.iter().filter(|r| r[0] >= end - span).collect();
+        .collect())
+}
+
+/// Time of the last sample of a run's CSV, s.
+fn last_time(csv: &[u8]) -> Result<f64, String> {
+    Ok(rows(csv)?.last().map_or(0.0, |r| r[0]))
+}
+
+/// The samples of a run's CSV from `t0` to `t1` (s), x and y in mm.
+fn samples_between(csv: &[u8], t0: f64, t1: f64) -> Result<Track, String> {
+    let rows = rows(csv)?;
+    let kept: Vec<&[f64; 3]> = rows.iter().filter(|r| r[0] >= t0 && r[0] <= t1).collect();
     Ok((
         kept.iter().map(|r| r[0]).collect(),
         kept.iter().map(|r| r[1] * 1e3).collect(),

@@ -541,34 +541,48 @@ fn dashboard<DB: DrawingBackend>(
         xr,
     )?;
     let omega0 = fig.rpm.map_or(1.0, |r| r * RPM);
-    orbit(&panels[7], &xs, &ys, omega0)
+    orbit(&panels[7], &xs, &ys, omega0, None, None)
+}
+
+/// Largest distance of the bit centre from the hole axis over its samples, mm.
+fn reach_of(xs: &[f64], ys: &[f64]) -> f64 {
+    xs.iter()
+        .zip(ys)
+        .map(|(a, b)| a.hypot(*b))
+        .filter(|v| v.is_finite())
+        .fold(0.0, f64::max)
 }
 
 /// The bit centre's orbit at equal aspect, with the circle of its largest offset (where
 /// the gauge meets the hole wall), arrowheads in the direction of travel and the whirl.
+/// `reach` (mm) fixes the axis scale (panels compared on one scale); `caption` replaces
+/// the whirl read from the samples (a caller that has the run's summary, or a run that
+/// stopped).
 fn orbit<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     xs: &[f64],
     ys: &[f64],
     omega0: f64,
+    scale: Option<f64>,
+    caption: Option<&str>,
 ) -> Result<(), String> {
-    let reach = xs
-        .iter()
-        .zip(ys)
-        .map(|(a, b)| a.hypot(*b))
-        .filter(|v| v.is_finite())
-        .fold(0.0, f64::max);
-    let extent = reach.max(1e-6) * 1.15;
-    let (whirl, turns) = crate::model::indices::whirl(
-        &xs.iter().map(|v| v * 1e-3).collect::<Vec<_>>(),
-        &ys.iter().map(|v| v * 1e-3).collect::<Vec<_>>(),
-        omega0,
-    );
-    let caption = format!(
-        "Bit centre seen from above: whirl {} ({:.1} turns)",
-        whirl_words(whirl),
-        turns.abs()
-    );
+    let reach = reach_of(xs, ys);
+    let extent = scale.unwrap_or(reach).max(reach).max(1e-6) * 1.15;
+    let caption = match caption {
+        Some(c) => format!("Bit centre seen from above: {c}"),
+        None => {
+            let (whirl, turns) = crate::model::indices::whirl(
+                &xs.iter().map(|v| v * 1e-3).collect::<Vec<_>>(),
+                &ys.iter().map(|v| v * 1e-3).collect::<Vec<_>>(),
+                omega0,
+            );
+            format!(
+                "Bit centre seen from above: whirl {} ({:.1} turns)",
+                whirl_words(whirl),
+                turns.abs()
+            )
+        }
+    };
     let (pw, ph) = area.dim_in_pixel();
     let (margin, xl, yl, cap) = (8.0, 40.0, 66.0, 30.0);
     let w = (pw as f64 - 2.0 * margin - yl).max(10.0);
@@ -613,7 +627,7 @@ fn orbit<DB: DrawingBackend>(
             COLORS[0].stroke_width(1),
         ))
         .map_err(err)?
-        .label("centre (arrows: direction of travel)")
+        .label("bit centre")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], COLORS[0].stroke_width(2)));
     // Arrowheads at eight points of the last half of the window.
     let n = xs.len();
@@ -642,7 +656,16 @@ fn orbit<DB: DrawingBackend>(
             COLORS[1].filled(),
         ));
     }
-    chart.draw_series(heads).map_err(err)?;
+    chart
+        .draw_series(heads)
+        .map_err(err)?
+        .label("direction of travel")
+        .legend(|(x, y)| {
+            Polygon::new(
+                vec![(x + 15, y), (x + 5, y - 5), (x + 5, y + 5)],
+                COLORS[1].filled(),
+            )
+        });
     let sense = if omega0 >= 0.0 {
         "counter-clockwise"
     } else {
@@ -652,7 +675,17 @@ fn orbit<DB: DrawingBackend>(
         .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
         .map_err(err)?
         .label(format!("bit turns {sense}"))
-        .legend(|(x, y)| Circle::new((x + 9, y), 3, BLACK.filled()));
+        .legend(move |(x, y)| {
+            // A ring with an arrowhead at its top pointing the way the bit turns.
+            let head = if omega0 >= 0.0 {
+                vec![(5, -5), (11, -9), (11, -1)]
+            } else {
+                vec![(13, -5), (7, -9), (7, -1)]
+            };
+            EmptyElement::at((x, y))
+                + Circle::new((9, 0), 5, BLACK.stroke_width(1))
+                + Polygon::new(head, BLACK.filled())
+        });
     chart
         .configure_series_labels()
         .background_style(WHITE.mix(0.85))
@@ -669,6 +702,9 @@ fn orbit<DB: DrawingBackend>(
 pub struct OrbitPanel {
     /// Panel title (the case).
     pub title: String,
+    /// What the orbit shows, under the title (the run's whirl, or why it stopped); `None`:
+    /// the whirl read from the samples.
+    pub caption: Option<String>,
     /// Bit centre x, mm.
     pub x: Vec<f64>,
     /// Bit centre y, mm.
@@ -679,7 +715,7 @@ pub struct OrbitPanel {
 
 /// Draws orbits of the bit centre side by side, `cols` per row, each as a run's figure
 /// draws its orbit (equal aspect, largest offset, direction of travel, whirl), under a
-/// common title.
+/// common title. The panels of a row share one axis scale, so that they compare.
 pub fn plot_orbits(
     path: &Path,
     title: &str,
@@ -697,9 +733,23 @@ pub fn plot_orbits(
         cols: usize,
     ) -> Result<(), String> {
         let body = root.titled(title, ("sans-serif", 24)).map_err(err)?;
-        for (area, p) in body.split_evenly((rows, cols)).iter().zip(panels) {
+        for (k, (area, p)) in body
+            .split_evenly((rows, cols))
+            .iter()
+            .zip(panels)
+            .enumerate()
+        {
+            let row = &panels[k - k % cols..(k - k % cols + cols).min(panels.len())];
+            let scale = row.iter().map(|q| reach_of(&q.x, &q.y)).fold(0.0, f64::max);
             let inner = area.titled(&p.title, ("sans-serif", 20)).map_err(err)?;
-            orbit(&inner, &p.x, &p.y, p.omega0)?;
+            orbit(
+                &inner,
+                &p.x,
+                &p.y,
+                p.omega0,
+                Some(scale),
+                p.caption.as_deref(),
+            )?;
         }
         Ok(())
     }
