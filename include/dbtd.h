@@ -69,7 +69,7 @@
  * The version as one number, `major * 1000000 + minor * 1000 + patch`, as returned by
  * `dbtd_version()`.
  */
-#define DBTD_VERSION 1003000
+#define DBTD_VERSION 1004000
 
 /**
  * Largest top-drive speed `dbtd_model_set_inputs` accepts, rad/s (the bound of the
@@ -146,7 +146,8 @@ typedef enum dbtd_status {
      */
     DBTD_STATUS_PARAM_NOT_INTEGER = 11,
     /**
-     * A duration is not positive, or a target time lies before the model's time.
+     * A duration is not positive, a target time lies before the model's time, or the call
+     * would take more than 2^27 internal steps (split it into shorter calls).
      */
     DBTD_STATUS_BAD_DURATION = 12,
     /**
@@ -424,7 +425,7 @@ typedef struct dbtd_params {
      */
     double c_contact;
     /**
-     * Number of equally spaced blades, 1..16.
+     * Number of blades, 1..16 (equally spaced unless `blade_angle_deg` places them).
      */
     uint32_t n_blades;
     /**
@@ -491,12 +492,14 @@ typedef struct dbtd_params {
      */
     double omega_kick;
     /**
-     * The lateral sticking state: 1 = a blade at its lateral cutting limit meets a rigid
-     * wall and the bit centre sticks (at a collision, and by the face's friction while the
-     * rotation is stuck), 0 = the penalty collision of Eq. 9. Appended in 1.4 (default 0);
-     * a struct of an earlier layout reads as 0, the penalty wall that version had.
+     * Angle of each blade from blade 1 in the direction of rotation, degrees (element i
+     * is blade i + 1, the parameter `blade_angle_deg[i + 1]`). All 0 (the default):
+     * equally spaced blades. Otherwise the first `n_blades` elements are the angles (the
+     * first 0, strictly increasing, below 360, each taken at the nearest angular node) and
+     * the rest are 0. Appended in 1.4: a caller built against 1.3 passes `struct_size =
+     * offsetof(dbtd_params, blade_angle_deg)` and gets equally spaced blades.
      */
-    uint32_t lateral_stick;
+    double blade_angle_deg[16];
 } dbtd_params;
 
 /**

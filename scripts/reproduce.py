@@ -23,6 +23,16 @@ SPEEDS = [30, 40, 50, 60, 70, 80, 100, 120, 240, 270]
 DRILL_OFF_SPEEDS = [60, 120]
 DRILL_OFF_WEIGHTS = [20, 30, 40, 50, 60, 70, 80, 90, 100]  # kN
 BEGIN, END = "<!-- reproduce.py: begin -->", "<!-- reproduce.py: end -->"
+# The three ways of bounding the lateral motion beyond the lateral cutting limit, each
+# stated in full so that the comparison does not depend on the defaults.
+BOUNDS = [
+    ("inelastic collision zeta_p = 1", ["--lateral-stick", "off", "--set", "zeta_p=1"]),
+    ("contact damping c_contact = 3e6", ["--lateral-stick", "off", "--set", "zeta_p=1",
+                                         "--set", "c_contact=3e6"]),
+    ("lateral sticking state", ["--lateral-stick", "on"]),
+]
+# Stuck at least this fraction of the window: stick-slip; less (but stuck): intermittent.
+STICK_SLIP_MIN = 0.01
 
 
 def run(tool, duration, args):
@@ -118,6 +128,40 @@ def claims(r):
     return "\n".join(out) + "\n"
 
 
+def bounds(r, dur):
+    """The regime map of each lateral bound: stick-slip and intermittent ranges, escape
+    speed against RGD, whirl at 240 and 270 r/min, LVII over speed, time laterally stuck."""
+    g = {rpm: r[("rgd", rpm)] for rpm in SPEEDS}
+    last = lambda m: max([s for s in SPEEDS if "error" not in m[s]
+                          and m[s]["stick_fraction"] > 0], default=0)
+    speeds = lambda m, keep: ", ".join(str(s) for s in SPEEDS if "error" not in m[s]
+                                       and keep(m[s]["stick_fraction"])) or "none"
+    head = ["bound", "stick-slip (stuck >= 1 %) r/min", "intermittent (0-1 %) r/min",
+            "last stuck r/min (RGD)", "runs away at r/min", "240 r/min whirl, f_lat Hz",
+            "270 r/min whirl, f_lat Hz", "LVII 30..270 r/min", "laterally stuck % (40, 120)"]
+    out = [f"### Three ways of bounding the lateral motion, DBTD, {dur:g} s\n",
+           "| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for i, (name, _) in enumerate(BOUNDS):
+        d = {rpm: r[("bound", i, rpm)] for rpm in SPEEDS}
+        ok = lambda s: "error" not in d[s]
+        whirl = lambda s: (f"{d[s]['whirl']}, {d[s]['f_lateral_hz']:.2f} "
+                           f"({d[s]['whirl_rate_turns_per_s']:+.2f} turns/s)" if ok(s)
+                           else f"runs away at {d[s]['stopped_at_s']:.0f} s")
+        lv = ", ".join(f"{d[s]['lvii']:.1f}" if ok(s) else "-" for s in SPEEDS)
+        lat = ", ".join(f"{100 * d[s]['lateral_stick_fraction']:.2g}" if ok(s) else "-"
+                        for s in [40, 120])
+        away = ", ".join(str(s) for s in SPEEDS if not ok(s)) or "none"
+        out.append("| " + " | ".join([
+            name, speeds(d, lambda f: f >= STICK_SLIP_MIN),
+            speeds(d, lambda f: 0 < f < STICK_SLIP_MIN), f"{last(d)} ({last(g)})", away,
+            whirl(240), whirl(270), lv, lat]) + " |")
+    out.append("")
+    out.append(table(f"The three bounds at each speed, DBTD, {dur:g} s",
+                     [(f"{name}, {s} r/min", r[("bound", i, s)])
+                      for i, (name, _) in enumerate(BOUNDS) for s in SPEEDS]))
+    return "\n".join(out) + "\n"
+
+
 def drill_off(r, dur):
     """The drill-off table: imposed WOB, mean WOB, ROP, penetration per revolution, MSE and
     stuck time per weight and speed."""
@@ -164,6 +208,9 @@ def main():
     for rpm in [40, 120, 270]:
         for c in [1e6, 3e6]:
             cases[("c_contact", rpm, c)] = ["--rpm", str(rpm), "--set", f"c_contact={c}"]
+    for i, (_, args) in enumerate(BOUNDS):
+        for rpm in SPEEDS:
+            cases[("bound", i, rpm)] = ["--rpm", str(rpm), *args]
     for rpm in DRILL_OFF_SPEEDS:
         for w in DRILL_OFF_WEIGHTS:
             cases[("wob", rpm, w)] = ["--axial", "wob", "--rpm", str(rpm), "--wob", str(w * 1000)]
@@ -188,6 +235,7 @@ def main():
         table(f"With lateral contact damping as well (zeta_p = 1), {dur:g} s",
               [(f"{s} r/min, c_contact = {c:g}", r[("c_contact", s, c)])
                for s in [40, 120, 270] for c in [1e6, 3e6]]),
+        bounds(r, dur),
         drill_off(r, dur),
     ]
     text = "\n".join(parts)

@@ -46,7 +46,8 @@ pub struct Provenance {
     pub stopped_at_s: Option<f64>,
 }
 
-/// Every parameter of `p` that differs from the defaults, by SI name.
+/// Every parameter of `p` that differs from the defaults, by SI name (a blade angle by
+/// its per-blade name `blade_angle_deg[i]`).
 pub fn changed_parameters(p: &Params) -> BTreeMap<String, f64> {
     let d = Params::default();
     PARAMETERS

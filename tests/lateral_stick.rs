@@ -24,6 +24,28 @@ fn until_stuck(m: &mut Model, max: u64) -> u64 {
     panic!("no lateral stick within {max} steps");
 }
 
+/// What DBTD.fmu's output `stuck_lateral` and the CSV column `stuck_lateral [-]` read for
+/// the model now.
+fn reported(m: &Model) -> (f64, String) {
+    let table = dbtd::fmi2::dbtd::outputs();
+    let at = table
+        .variables()
+        .position(|v| v.name == "stuck_lateral")
+        .expect("DBTD.fmu has the output stuck_lateral");
+    let n = m.params().n_blades as usize;
+    let fmu = table.values(&dbtd::fmi2::dbtd::View {
+        o: m.outputs(),
+        n_blades: n,
+    })[at];
+    let header = dbtd::run::csv_header(n);
+    let col = header
+        .split(',')
+        .position(|c| c == "stuck_lateral [-]")
+        .expect("the CSV has the column stuck_lateral");
+    let row = dbtd::run::csv_row(&m.outputs(), n);
+    (fmu, row.trim_end().split(',').nth(col).unwrap().to_string())
+}
+
 /// The static range as derived in docs/model.md, checked at its boundary: at rest, a centre
 /// whose rotation is held stays put while the force on it is at most the face's friction
 /// F; against one rigid wall (unit normal e toward the wall, tangent t) it stays put while
@@ -74,6 +96,8 @@ fn the_static_range_is_the_derived_one_at_its_boundary() {
 fn a_stuck_centre_stays_exactly_still_and_is_released_with_the_rotation() {
     let mut m = Model::new(stick(40.0)).unwrap();
     until_stuck(&mut m, 200_000);
+    // DBTD.fmu's output and the CSV column say so too.
+    assert_eq!(reported(&m), (1.0, "1".to_string()));
     let mut held_steps = 0;
     let mut holds = 0;
     let mut released = 0;
@@ -89,6 +113,7 @@ fn a_stuck_centre_stays_exactly_still_and_is_released_with_the_rotation() {
         }
         if was && !m.stuck_lateral() {
             released += 1;
+            assert_eq!(reported(&m), (0.0, "0".to_string()));
             // Released: the rotation turns again (or a wall gave way), the centre moves on
             // within a few steps.
             let mut moved = false;

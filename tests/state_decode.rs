@@ -226,20 +226,34 @@ fn old_versions_are_read_or_refused_with_the_version_status() {
     .unwrap();
     m.advance(0.3).unwrap();
     let payload = postcard::to_stdvec(&m).unwrap();
-    // Versions 4 and 3 lack lateral_stick (one byte): read as 0, the same model.
-    let v4_layout = without_param_tail(&m, 1);
+    // Version 5 lacks lateral_stick (one byte): read as 0, the same model, stepping on
+    // bitwise.
+    let v5_layout = without_param_tail(&m, 1);
+    let mut back = Model::load_state(&wrap(1, 5, &v5_layout)).unwrap();
+    assert!(!back.params().lateral_stick);
+    assert_eq!(back.save_state(), m.save_state(), "version 5");
+    let mut again = Model::load_state(&m.save_state()).unwrap();
+    back.advance(0.1).unwrap();
+    again.advance(0.1).unwrap();
+    assert_eq!(back.save_state(), again.save_state(), "version 5");
+    // Versions 4 and 3 also lack the blade angles (an empty list of one byte for equally
+    // spaced blades): read, the same model.
+    let v4_layout = without_param_tail(&m, 2);
     for version in [3, 4] {
-        let mut back = Model::load_state(&wrap(1, version, &v4_layout)).unwrap();
+        let back = Model::load_state(&wrap(1, version, &v4_layout)).unwrap();
         assert!(!back.params().lateral_stick);
         assert_eq!(back.save_state(), m.save_state(), "version {version}");
-        let mut again = Model::load_state(&m.save_state()).unwrap();
-        back.advance(0.1).unwrap();
-        again.advance(0.1).unwrap();
-        assert_eq!(back.save_state(), again.save_state(), "version {version}");
     }
-    // Versions 2 (1.2) and 1 (1.1, with zeta_p) lack axial_drive (one byte) and
-    // omega_kick (eight) as well: read, the same model, stepping on bitwise.
-    let v2_layout = without_param_tail(&m, 10);
+    // The current layout labelled as version 5 or 4 is not theirs: refused as such.
+    for version in [4, 5] {
+        assert!(matches!(
+            Model::load_state(&wrap(1, version, &payload)).unwrap_err(),
+            SnapshotError::Version { found, .. } if found == version
+        ));
+    }
+    // Versions 2 (1.2) and 1 (1.1, with zeta_p) also lack axial_drive (one byte) and
+    // omega_kick (eight): read, the same model, stepping on bitwise.
+    let v2_layout = without_param_tail(&m, 11);
     for version in [1, 2] {
         let old = wrap(1, version, &v2_layout);
         let mut back = Model::load_state(&old).unwrap();
@@ -262,7 +276,7 @@ fn old_versions_are_read_or_refused_with_the_version_status() {
             .windows(p_len)
             .position(|w| w == postcard::to_stdvec(b.params()).unwrap().as_slice())
             .unwrap();
-        [&bp[..at + p_len - 10], &bp[at + p_len..]].concat()
+        [&bp[..at + p_len - 11], &bp[at + p_len..]].concat()
     });
     let back = BitRock::load_state(&b_old).unwrap();
     assert_eq!(back.params().omega_kick, 0.0);
@@ -274,7 +288,7 @@ fn old_versions_are_read_or_refused_with_the_version_status() {
         Model::load_state(&v3_as_2).unwrap_err(),
         SnapshotError::Version { found: 2, .. }
     ));
-    let v1_0 = wrap(1, 1, &without_param_tail(&m, 18));
+    let v1_0 = wrap(1, 1, &without_param_tail(&m, 19));
     corpus("model-version-1-0-refuse.bin", &v1_0);
     let e = Model::load_state(&v1_0).unwrap_err();
     assert!(
@@ -293,7 +307,7 @@ fn old_versions_are_read_or_refused_with_the_version_status() {
     ));
     // What this library writes is the current version, and reads back.
     assert_eq!(&m.save_state()[8..12], &FORMAT_VERSION.to_le_bytes());
-    assert_eq!(FORMAT_VERSION, 5);
+    assert_eq!(FORMAT_VERSION, 6);
     // SAFETY: a valid buffer and out-pointer.
     let s = unsafe {
         let bytes = m.save_state();
@@ -311,10 +325,11 @@ fn a_state_with_a_bad_drive_or_kick_is_refused() {
     let m = model();
     let payload = postcard::to_stdvec(&m).unwrap();
     let p_len = postcard::to_stdvec(m.params()).unwrap().len();
-    // The drive's byte sits before the kick's eight at the end of the parameters.
+    // The drive's byte sits before the kick's eight, then the (empty) list of blade
+    // angles and the lateral stick's byte, at the end of the parameters.
     let mut bad_drive = payload.clone();
-    assert_eq!(bad_drive[p_len - 10], 0);
-    bad_drive[p_len - 10] = 7;
+    assert_eq!(bad_drive[p_len - 11], 0);
+    bad_drive[p_len - 11] = 7;
     let e = Model::load_state(&wrap(1, FORMAT_VERSION, &bad_drive)).unwrap_err();
     assert!(matches!(e, SnapshotError::Invalid(_)), "{e:?}");
     // The lateral stick's byte ends the parameters: a switch that is neither 0 nor 1.
@@ -325,7 +340,7 @@ fn a_state_with_a_bad_drive_or_kick_is_refused() {
     assert!(matches!(e, SnapshotError::Invalid(_)), "{e:?}");
     for (name, kick) in [("kick-huge", 5.0), ("kick-nan", f64::NAN)] {
         let mut bytes = payload.clone();
-        bytes[p_len - 9..p_len - 1].copy_from_slice(&kick.to_le_bytes());
+        bytes[p_len - 10..p_len - 2].copy_from_slice(&kick.to_le_bytes());
         refused(
             &format!("model-omega-{name}-refuse.bin"),
             &wrap(1, FORMAT_VERSION, &bytes),
@@ -341,4 +356,23 @@ fn a_payload_above_the_memory_budget_is_refused_from_its_header() {
     bytes[16..24].copy_from_slice(&(4u64 << 30).to_le_bytes());
     let e = Model::load_state(&bytes).unwrap_err();
     assert!(e.to_string().contains("memory budget"), "{e}");
+}
+
+/// A saved state whose parameters carry dt = 1e-12 s (both copies, the model's and the bit-
+/// rock's) decoded, and the next 2 ms advance ran for over an hour: the state fuzzer's random
+/// seeds found it. dt below the core's MIN_DT is refused by the one validation both faces use.
+#[test]
+fn a_state_with_a_tiny_time_step_is_refused() {
+    let m = model();
+    let mut toks = tokens(&m);
+    let at = find(&toks, Tok::F64(small().dt));
+    assert_eq!(at.len(), 2, "{at:?}");
+    for i in at {
+        toks[i] = Tok::F64(1e-12);
+    }
+    refused(
+        "model-dt-1e-12-refuse.bin",
+        &wrap(1, FORMAT_VERSION, &emit(&toks)),
+        "dt",
+    );
 }

@@ -112,7 +112,7 @@ pub struct dbtd_params {
     /// Extra lateral contact damping, N s/m (an added option; the default 0 keeps the
     /// paper's Eq. 4).
     pub c_contact: f64,
-    /// Number of equally spaced blades, 1..16.
+    /// Number of blades, 1..16 (equally spaced unless `blade_angle_deg` places them).
     pub n_blades: u32,
     /// Regeneration order s of the lateral history, >= 1.
     pub regen_order: u32,
@@ -149,12 +149,22 @@ pub struct dbtd_params {
     /// Appended in 1.3 (default 0.05); a struct of an earlier layout reads as 0, the
     /// unperturbed start that version had.
     pub omega_kick: f64,
+    /// Angle of each blade from blade 1 in the direction of rotation, degrees (element i
+    /// is blade i + 1, the parameter `blade_angle_deg[i + 1]`). All 0 (the default):
+    /// equally spaced blades. Otherwise the first `n_blades` elements are the angles (the
+    /// first 0, strictly increasing, below 360, each taken at the nearest angular node) and
+    /// the rest are 0. Appended in 1.4: a caller built against 1.3 passes `struct_size =
+    /// offsetof(dbtd_params, blade_angle_deg)` and gets equally spaced blades.
+    pub blade_angle_deg: [f64; 16],
     /// The lateral sticking state: 1 = a blade at its lateral cutting limit meets a rigid
     /// wall and the bit centre sticks (at a collision, and by the face's friction while the
-    /// rotation is stuck), 0 = the penalty collision of Eq. 9. Appended in 1.4 (default 0);
+    /// rotation is stuck), 0 = the penalty collision of Eq. 9. Appended in 1.5 (default 0);
     /// a struct of an earlier layout reads as 0, the penalty wall that version had.
     pub lateral_stick: u32,
 }
+
+// `blade_angle_deg` holds one angle per blade slot.
+const _: () = assert!(crate::model::MAX_BLADES == 16);
 
 // SAFETY: repr(C), first field usize struct_size, only f64 and u32 fields.
 unsafe impl SizedStruct for dbtd_params {
@@ -218,6 +228,7 @@ impl dbtd_params {
                 AxialDrive::Wob => dbtd_axial_drive::Wob as u32,
             },
             omega_kick: p.omega_kick,
+            blade_angle_deg: p.blade_angles_deg,
             lateral_stick: p.lateral_stick as u32,
         }
     }
@@ -260,6 +271,7 @@ impl dbtd_params {
             w0: c.w0,
             zeta_p: c.zeta_p,
             omega_kick: c.omega_kick,
+            blade_angles_deg: c.blade_angle_deg,
             ..Params::default()
         };
         p.set("model", c.model as f64)?;
@@ -283,7 +295,7 @@ impl dbtd_params {
             c.omega_kick = 0.0;
         }
         if c.struct_size <= std::mem::offset_of!(dbtd_params, lateral_stick) {
-            // A program built before 1.4 keeps the penalty wall it had.
+            // A program built before 1.5 keeps the penalty wall it had.
             c.lateral_stick = 0;
         }
         c.to_core()

@@ -182,6 +182,15 @@ pub fn outputs() -> &'static OutputTable<View> {
             &[],
             |v| v.o.blades_in_contact as f64,
         );
+        // Appended after the outputs of earlier versions, so theirs keep their references.
+        o.add(
+            "stuck_lateral",
+            Boolean,
+            "1",
+            "the lateral motion of the bit is stuck at a rigid wall (option lateral_stick)",
+            &[],
+            |v| v.o.stuck_lateral as u8 as f64,
+        );
         o
     })
 }

@@ -96,7 +96,7 @@ pub struct Params {
     /// velocity while the lateral depth is positive. Not in the paper (an option); the
     /// default 0 keeps Eq. 4 as printed.
     pub c_contact: f64,
-    /// Number of blades, 1..=16, equally spaced.
+    /// Number of blades, 1..=16 (equally spaced unless `blade_angles_deg` places them).
     pub n_blades: u32,
     /// Regeneration order s: lateral passes kept in the trajectory history, >= 1.
     pub regen_order: u32,
@@ -133,12 +133,67 @@ pub struct Params {
     /// that the onset of stick-slip is set by the physics, not by round-off.
     #[serde(deserialize_with = "omega_kick_since_v3")]
     pub omega_kick: f64,
+    /// Angle of each blade from the first, in the direction of rotation, degrees (Eq. 6's
+    /// theta_i; entry i is blade i + 1). All zero (the default): equally spaced blades.
+    /// Otherwise the first `n_blades` entries are the angles (the first 0, strictly
+    /// increasing, below 360) and the rest are 0; each is taken at the nearest angular
+    /// node ([`super::blades`]). Serialized as the list of the angles given (empty for
+    /// equal spacing).
+    #[serde(with = "blade_angles_serde")]
+    pub blade_angles_deg: [f64; 16],
     /// The lateral sticking state (an option; see docs/model.md and
     /// [`crate::model::lateral_stick`]): a blade at its lateral cutting limit meets a rigid
     /// wall instead of the lateral penalty spring of Eq. 9; the bit centre stops at the
     /// collision and is held while the force on it lies within the wall's static range.
-    #[serde(deserialize_with = "lateral_stick_since_v5")]
+    #[serde(deserialize_with = "lateral_stick_since_v6")]
     pub lateral_stick: bool,
+}
+
+/// `blade_angles_deg` as the list of the angles given: came with snapshot format 5 (older
+/// states had equally spaced blades); at most [`MAX_BLADES`] entries are read.
+mod blade_angles_serde {
+    use super::MAX_BLADES;
+    use serde::de::{Deserializer, Error, SeqAccess, Visitor};
+    use serde::ser::{SerializeSeq, Serializer};
+
+    pub fn serialize<S: Serializer>(a: &[f64; MAX_BLADES], s: S) -> Result<S::Ok, S::Error> {
+        let given = a.iter().rposition(|&x| x != 0.0).map_or(0, |i| i + 1);
+        let mut seq = s.serialize_seq(Some(given))?;
+        for x in &a[..given] {
+            seq.serialize_element(x)?;
+        }
+        seq.end()
+    }
+
+    struct Angles;
+
+    impl<'de> Visitor<'de> for Angles {
+        type Value = [f64; MAX_BLADES];
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            write!(f, "a list of at most {MAX_BLADES} blade angles in degrees")
+        }
+        fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Self::Value, A::Error> {
+            let mut out = [0.0; MAX_BLADES];
+            let mut i = 0;
+            while let Some(x) = seq.next_element::<f64>()? {
+                if i == MAX_BLADES {
+                    return Err(A::Error::custom(format!(
+                        "more than {MAX_BLADES} blade angles"
+                    )));
+                }
+                out[i] = x;
+                i += 1;
+            }
+            Ok(out)
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<[f64; MAX_BLADES], D::Error> {
+        if crate::model::persist::decoding_before(5) {
+            return Ok([0.0; MAX_BLADES]);
+        }
+        d.deserialize_seq(Angles)
+    }
 }
 
 /// `axial_drive` came with snapshot format 3: older states drove the hook speed.
@@ -151,9 +206,9 @@ fn omega_kick_since_v3<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D:
     super::persist::field_since(d, 3, 0.0)
 }
 
-/// `lateral_stick` came with snapshot format 5: older states had only the penalty wall.
-fn lateral_stick_since_v5<'de, D: serde::Deserializer<'de>>(d: D) -> Result<bool, D::Error> {
-    super::persist::field_since(d, 5, false)
+/// `lateral_stick` came with snapshot format 6: older states had only the penalty wall.
+fn lateral_stick_since_v6<'de, D: serde::Deserializer<'de>>(d: D) -> Result<bool, D::Error> {
+    super::persist::field_since(d, 6, false)
 }
 
 /// Revolutions per minute to rad/s.
@@ -205,6 +260,7 @@ impl Default for Params {
             zeta_p: 1.0,
             axial_drive: AxialDrive::Rop,
             omega_kick: OMEGA_KICK,
+            blade_angles_deg: [0.0; MAX_BLADES],
             lateral_stick: false,
         }
     }
@@ -245,6 +301,15 @@ pub enum ParamError {
         regen_order: u32,
         angular_nodes: u32,
     },
+    /// A blade angle breaks the layout rules (first 0, strictly increasing, below 360
+    /// degrees, one angular node per blade): `rule` says which, in words.
+    BladeAngle {
+        name: &'static str,
+        value: f64,
+        rule: String,
+    },
+    /// `blade_angles_deg` gives another number of angles than `n_blades`.
+    BladeAngleCount { given: usize, n_blades: u32 },
     /// `dt` is at or above the stability limit of the integration scheme for the mode
     /// named ([`crate::model::stability`]).
     UnstableStep {
@@ -303,6 +368,25 @@ impl fmt::Display for ParamError {
                     gib(*limit)
                 )
             }
+            ParamError::BladeAngle { name, value, rule } => {
+                write!(f, "parameter {name} = {value} deg {rule}")
+            }
+            ParamError::BladeAngleCount { given, n_blades } => write!(
+                f,
+                "parameter blade_angles_deg gives {given} blade angles (blade_angle_deg[1..={given}]) \
+                 for n_blades = {n_blades}: give one angle per blade, or none (all 0) for equal spacing"
+            ),
+            ParamError::UnstableStep {
+                dt,
+                max_dt,
+                mode,
+                from,
+            } if *max_dt < MIN_DT => write!(
+                f,
+                "parameter dt = {dt} s is too large for the {mode} mode (set by {from}): the \
+                 integration would be unstable; the largest stable dt, {max_dt:.3e} s, is below \
+                 the smallest dt allowed ({MIN_DT:e} s): make {from} less extreme"
+            ),
             ParamError::UnstableStep {
                 dt,
                 max_dt,
@@ -341,8 +425,9 @@ pub enum Bound {
     Positive,
     /// Zero or more.
     NonNegative,
-    /// Greater than zero and at most the given value.
-    PositiveAtMost(f64),
+    /// Within `min..=max` with `min > 0`: zero or less is refused as not positive (the
+    /// status a C caller sees for `dt = 0`), anything else outside as out of range.
+    PositiveWithin(f64, f64),
     /// Within `min..=max`.
     Range(f64, f64),
 }
@@ -354,8 +439,7 @@ impl Bound {
         match self {
             Bound::Finite => (None, None),
             Bound::Positive | Bound::NonNegative => (Some(0.0), None),
-            Bound::PositiveAtMost(max) => (Some(0.0), Some(max)),
-            Bound::Range(min, max) => (Some(min), Some(max)),
+            Bound::PositiveWithin(min, max) | Bound::Range(min, max) => (Some(min), Some(max)),
         }
     }
 
@@ -363,17 +447,13 @@ impl Bound {
     pub fn check(self, name: &'static str, value: f64) -> Result<(), ParamError> {
         match self {
             Bound::Finite => Ok(()),
-            Bound::Positive | Bound::PositiveAtMost(_) if value <= 0.0 => {
+            Bound::Positive | Bound::PositiveWithin(..) if value <= 0.0 => {
                 Err(ParamError::NotPositive { name, value })
             }
-            Bound::PositiveAtMost(max) if value > max => Err(ParamError::OutOfRange {
-                name,
-                value,
-                min: 0.0,
-                max,
-            }),
             Bound::NonNegative if value < 0.0 => Err(ParamError::Negative { name, value }),
-            Bound::Range(min, max) if !(min..=max).contains(&value) => {
+            Bound::PositiveWithin(min, max) | Bound::Range(min, max)
+                if !(min..=max).contains(&value) =>
+            {
                 Err(ParamError::OutOfRange {
                     name,
                     value,
@@ -432,7 +512,26 @@ macro_rules! integer {
     };
 }
 
-use Bound::{Finite, NonNegative, Positive, PositiveAtMost, Range};
+/// The entry of blade `$n`'s angle (1-based), `blade_angles_deg[$i]` with `$i = $n - 1`.
+macro_rules! blade_angle {
+    ($i:literal, $n:literal) => {
+        ParamInfo {
+            name: concat!("blade_angle_deg[", stringify!($n), "]"),
+            unit: "deg",
+            description: concat!(
+                "angle of blade ",
+                stringify!($n),
+                " from blade 1 in the direction of rotation, below 360 (all 0: equally spaced blades)"
+            ),
+            kind: ParamKind::Real,
+            bound: Range(0.0, 360.0),
+            get: |p| p.blade_angles_deg[$i],
+            set: |p, v| p.blade_angles_deg[$i] = v,
+        }
+    };
+}
+
+use Bound::{Finite, NonNegative, Positive, PositiveWithin, Range};
 
 /// Largest regeneration order s.
 pub const MAX_REGEN_ORDER: u32 = 1000;
@@ -440,6 +539,10 @@ pub const MAX_REGEN_ORDER: u32 = 1000;
 pub const ANGULAR_NODES_RANGE: (u32, u32) = (64, 1_000_000);
 /// Largest internal time step, s.
 pub const MAX_DT: f64 = 0.01;
+/// Smallest internal time step, s (0.01 us, 20,000 times finer than the default): below it
+/// a short communication step alone would need millions of internal steps (dt = 1e-12 s made
+/// a 2 ms advance run for over an hour), and no stiffness of this model needs it.
+pub const MIN_DT: f64 = 1e-8;
 /// Largest nominal top-drive speed magnitude, rad/s.
 pub const MAX_OMEGA0: f64 = 100.0;
 
@@ -485,7 +588,7 @@ pub static PARAMETERS: &[ParamInfo] = &[
     integer!(
         n_blades,
         Range(1.0, MAX_BLADES as f64),
-        "number of equally spaced blades, 1..16"
+        "number of blades, 1..16 (equally spaced unless blade_angle_deg[i] places them)"
     ),
     integer!(
         regen_order,
@@ -497,7 +600,12 @@ pub static PARAMETERS: &[ParamInfo] = &[
         Range(ANGULAR_NODES_RANGE.0 as f64, ANGULAR_NODES_RANGE.1 as f64),
         "angular nodes per revolution of the histories (a multiple of n_blades)"
     ),
-    real!(dt, "s", PositiveAtMost(MAX_DT), "internal fixed time step"),
+    real!(
+        dt,
+        "s",
+        PositiveWithin(MIN_DT, MAX_DT),
+        "internal fixed time step"
+    ),
     ParamInfo {
         name: "model",
         unit: "1",
@@ -598,6 +706,22 @@ pub static PARAMETERS: &[ParamInfo] = &[
         Range(-MAX_OMEGA_KICK, MAX_OMEGA_KICK),
         "start perturbation of the bit speed, added to omega0 at a steady start"
     ),
+    blade_angle!(0, 1),
+    blade_angle!(1, 2),
+    blade_angle!(2, 3),
+    blade_angle!(3, 4),
+    blade_angle!(4, 5),
+    blade_angle!(5, 6),
+    blade_angle!(6, 7),
+    blade_angle!(7, 8),
+    blade_angle!(8, 9),
+    blade_angle!(9, 10),
+    blade_angle!(10, 11),
+    blade_angle!(11, 12),
+    blade_angle!(12, 13),
+    blade_angle!(13, 14),
+    blade_angle!(14, 15),
+    blade_angle!(15, 16),
     ParamInfo {
         name: "lateral_stick",
         unit: "1",
@@ -611,6 +735,30 @@ pub static PARAMETERS: &[ParamInfo] = &[
 
 /// Largest blade count supported (per-blade outputs are sized for it).
 pub const MAX_BLADES: usize = 16;
+
+// `Params::blade_angles_deg` holds one angle per blade slot (its length is written out:
+// a named constant there trips a compiler bug in clippy's MIR check of its users).
+const _: () = assert!(MAX_BLADES == 16);
+
+/// Names of the blade angles, blade 1 first (the FMUs' and the C API's per-blade names).
+pub const BLADE_ANGLE_NAMES: [&str; MAX_BLADES] = [
+    "blade_angle_deg[1]",
+    "blade_angle_deg[2]",
+    "blade_angle_deg[3]",
+    "blade_angle_deg[4]",
+    "blade_angle_deg[5]",
+    "blade_angle_deg[6]",
+    "blade_angle_deg[7]",
+    "blade_angle_deg[8]",
+    "blade_angle_deg[9]",
+    "blade_angle_deg[10]",
+    "blade_angle_deg[11]",
+    "blade_angle_deg[12]",
+    "blade_angle_deg[13]",
+    "blade_angle_deg[14]",
+    "blade_angle_deg[15]",
+    "blade_angle_deg[16]",
+];
 
 impl ParamInfo {
     /// Checks a raw value against this parameter's kind before it is stored.
@@ -693,6 +841,7 @@ impl Params {
                 n_blades: self.n_blades,
             });
         }
+        self.validate_blade_angles()?;
         for (name, value) in [("x0", self.x0), ("y0", self.y0)] {
             if value.abs() >= self.d_lc {
                 let max = self.d_lc;
@@ -705,5 +854,96 @@ impl Params {
             }
         }
         Ok(())
+    }
+
+    /// The blade-angle rules: none given (equal spacing) or one per blade, the first 0,
+    /// strictly increasing, below 360 degrees, and no two on the same angular node.
+    fn validate_blade_angles(&self) -> Result<(), ParamError> {
+        let a = &self.blade_angles_deg;
+        if let Some(i) = a.iter().position(|x| !x.is_finite()) {
+            return Err(ParamError::NotFinite {
+                name: BLADE_ANGLE_NAMES[i],
+                value: a[i],
+            });
+        }
+        let given = super::blades::angles_given(self);
+        if given == 0 {
+            return Ok(());
+        }
+        if given != self.n_blades as usize {
+            return Err(ParamError::BladeAngleCount {
+                given,
+                n_blades: self.n_blades,
+            });
+        }
+        let rule = |i: usize, rule: String| ParamError::BladeAngle {
+            name: BLADE_ANGLE_NAMES[i],
+            value: a[i],
+            rule,
+        };
+        if a[0] != 0.0 {
+            return Err(rule(
+                0,
+                "must be 0: the blade angles are measured from the first blade".into(),
+            ));
+        }
+        for i in 1..given {
+            if a[i] <= a[i - 1] {
+                return Err(rule(
+                    i,
+                    format!(
+                        "must be greater than {} = {} deg: the blade angles increase strictly",
+                        BLADE_ANGLE_NAMES[i - 1],
+                        a[i - 1]
+                    ),
+                ));
+            }
+            if a[i] >= 360.0 {
+                return Err(rule(
+                    i,
+                    "must be below 360 deg (an angle from the first blade)".into(),
+                ));
+            }
+            let node = |x: f64| super::blades::node_of_angle(x, self.angular_nodes);
+            if node(a[i]) == node(a[i - 1]) || node(a[i]) == self.angular_nodes as i64 {
+                return Err(rule(
+                    i,
+                    format!(
+                        "lies on the same angular node as {}: with angular_nodes = {} the \
+                         blades must be at least {} deg apart",
+                        if node(a[i]) == self.angular_nodes as i64 {
+                            BLADE_ANGLE_NAMES[0]
+                        } else {
+                            BLADE_ANGLE_NAMES[i - 1]
+                        },
+                        self.angular_nodes,
+                        360.0 / self.angular_nodes as f64
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_blade_angle_entries_are_the_named_slots_in_order() {
+        let first = PARAMETERS
+            .iter()
+            .position(|i| i.name == BLADE_ANGLE_NAMES[0])
+            .unwrap();
+        let mut p = Params::default();
+        for (k, name) in BLADE_ANGLE_NAMES.iter().enumerate() {
+            let info = &PARAMETERS[first + k];
+            assert_eq!(info.name, *name);
+            (info.set)(&mut p, 10.0 + k as f64);
+            assert_eq!(p.blade_angles_deg[k], 10.0 + k as f64);
+            assert_eq!((info.get)(&p), 10.0 + k as f64);
+        }
+        assert_eq!(first + MAX_BLADES, PARAMETERS.len());
     }
 }
