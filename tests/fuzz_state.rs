@@ -127,16 +127,32 @@ const CASE_CAP: usize = 256 << 20;
 /// Longest one case may run before the watchdog aborts the process, s.
 const CASE_SECONDS: u64 = 60;
 
-/// Runs one case under the memory cap and the watchdog.
-fn bounded(what: &str, f: impl FnOnce()) {
+/// Runs one case under the memory cap and the watchdog. `input` is the case's data: when
+/// the watchdog fires it is written to a file named on stderr (written directly, past the
+/// test harness's capture), so that the hang can be replayed and added to the corpus.
+fn bounded(what: &str, input: &[u8], f: impl FnOnce()) {
     let (tx, rx) = std::sync::mpsc::channel::<()>();
     let name = what.to_string();
+    let input = input.to_vec();
     let dog = std::thread::spawn(move || {
         if rx
             .recv_timeout(std::time::Duration::from_secs(CASE_SECONDS))
             .is_err_and(|e| e == std::sync::mpsc::RecvTimeoutError::Timeout)
         {
-            eprintln!("fuzz_state: case {name} ran past {CASE_SECONDS} s (a hang)");
+            use std::io::Write;
+            let path =
+                std::env::temp_dir().join(format!("fuzz_state-hang-{}.bin", std::process::id()));
+            let saved = std::fs::write(&path, &input).is_ok();
+            let _ = writeln!(
+                std::io::stderr(),
+                "fuzz_state: case {name} ran past {CASE_SECONDS} s (a hang); its {} input bytes {}",
+                input.len(),
+                if saved {
+                    format!("are in {}", path.display())
+                } else {
+                    "could not be saved".into()
+                }
+            );
             std::process::abort();
         }
     });
@@ -157,9 +173,10 @@ fn cases() -> u32 {
 }
 
 /// The generator's seed: `FUZZ_SEED` (a number, or `random` for a new one each run), by
-/// default a fixed one, so that a CI run is repeatable. Exploratory runs with a random seed
-/// found a crafted model state whose 2 ms advance runs for minutes (see the issue notes);
-/// until that is fixed, the fixed seed keeps CI deterministic rather than flaky.
+/// default a fixed one, so that a CI run is repeatable and a red run can be rerun. Explore
+/// with `FUZZ_SEED=random FUZZ_CASES=1500`: such runs found the two hangs of the corpus
+/// (`model-dt-1e-12-refuse.bin`, `model-clock-steps-2e64-refuse.bin`); a hang's case is
+/// written to a file the watchdog names.
 fn seed() -> proptest::test_runner::RngSeed {
     match std::env::var("FUZZ_SEED").ok().as_deref() {
         Some("random") => proptest::test_runner::RngSeed::Random,
@@ -777,7 +794,7 @@ fn model_states_under_structured_mutation() {
     let handles = Handles::new();
     proptest!(config(), |(which in 0..3usize, edits in proptest::collection::vec(edit(), 1..4))| {
         let bytes = mutated(1, &models[which], &edits);
-        bounded("model structured", || {
+        bounded("model structured", &bytes, || {
             check_model_state(&bytes, handles.models[which]);
         });
     });
@@ -789,7 +806,7 @@ fn model_states_under_byte_damage() {
     let handles = Handles::new();
     proptest!(config(), |(which in 0..3usize, d in damage())| {
         let bytes = damaged(models[which].save_state(), &d);
-        bounded("model damage", || {
+        bounded("model damage", &bytes, || {
             check_model_state(&bytes, handles.models[which]);
         });
     });
@@ -805,7 +822,7 @@ fn bitrock_states_under_mutation() {
         if let Some(d) = &d {
             bytes = damaged(bytes, d);
         }
-        bounded("bitrock", || {
+        bounded("bitrock", &bytes, || {
             check_bitrock_state(&bytes, handles.bits[which]);
         });
     });
@@ -830,7 +847,7 @@ fn fmu_states_under_mutation() {
             bytes[i.index(n)] = v;
             fmu_fix_crc(&mut bytes);
         }
-        bounded("fmu", || {
+        bounded("fmu", &bytes, || {
             fmu.check(&bytes);
         });
     });
@@ -874,7 +891,9 @@ fn crafted_fmu_states_are_refused() {
             if std::env::var_os("DBTD_WRITE_CORPUS").is_some() {
                 std::fs::write(corpus_dir().join(&name), &bytes).unwrap();
             }
-            bounded(&name, || assert!(!fmu.check(&bytes), "{name} was accepted"));
+            bounded(&name, &bytes, || {
+                assert!(!fmu.check(&bytes), "{name} was accepted")
+            });
         }
         // The good bytes are accepted.
         assert!(fmu.check(&fmu.bytes));
@@ -951,7 +970,7 @@ fn parameter_table_under_extreme_values() {
         for (i, v) in &sets {
             let _ = p.set(PARAMETERS[*i].name, *v);
         }
-        bounded(&format!("params {sets:?}"), || check_params(&p));
+        bounded(&format!("params {sets:?}"), &[], || check_params(&p));
     });
 }
 
@@ -959,7 +978,7 @@ fn parameter_table_under_extreme_values() {
 fn index_functions_under_extreme_arguments() {
     proptest!(config(), |(n in 0usize..300, dt in extreme(), f in extreme(), w0 in extreme(), fill in extreme())| {
         let omega: Vec<f64> = (0..n).map(|i| if i % 7 == 0 { fill } else { 4.0 + (i as f64 * 0.1).sin() }).collect();
-        bounded("indices", || {
+        bounded("indices", &[], || {
             let mut r = dbtd_stick_slip {
                 struct_size: std::mem::size_of::<dbtd_stick_slip>(),
                 ..Default::default()
@@ -1021,7 +1040,7 @@ fn corpus_replays_cleanly() {
     for path in entries {
         let name = path.file_name().unwrap().to_string_lossy().into_owned();
         let bytes = std::fs::read(&path).unwrap();
-        bounded(&name, || replay(&name, &bytes, &handles, &fmus));
+        bounded(&name, &bytes, || replay(&name, &bytes, &handles, &fmus));
         n += 1;
     }
     assert!(n >= 8, "the corpus holds only {n} cases");

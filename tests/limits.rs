@@ -272,3 +272,36 @@ fn one_call_s_work_is_bounded() {
     // SAFETY: owned here.
     unsafe { dbtd_model_free(h) };
 }
+
+/// The drill string's clock, like the core's, counts time in doubles: with a start time of
+/// 1e17 s (doubles 16 s apart) `time + dt` stayed at `time` and the first advance never
+/// ended (found from outside through DrillString.fmu's fmi2SetupExperiment). A start time or
+/// target where the doubles cannot resolve dt is refused, the string unchanged.
+#[test]
+fn a_drill_string_clock_that_cannot_count_its_steps_is_refused() {
+    use dbtd::model::drill_string::{BitLoads, DrillString, DrillStringError, StringConfig};
+    let cfg = StringConfig::from_params(&Params::default(), 4);
+    let mut s = DrillString::new(cfg).unwrap();
+    let e = s.set_start_time(1e17).unwrap_err();
+    assert!(
+        matches!(e, DrillStringError::ClockResolution { .. }),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains("start time nearer zero"), "{e}");
+    assert_eq!(s.time(), 0.0);
+    // Accepted where the doubles resolve dt, and an advance across the limit is refused.
+    let dt = s.config().dt;
+    // Below the power of two `edge` doubles are edge * 2^-53 apart, within 1 % of dt; above
+    // it twice that, more than 1 % of dt.
+    let edge = 2f64.powi((0.01 * dt * 2f64.powi(53)).log2().floor() as i32);
+    s.set_start_time(edge - 0.01).unwrap();
+    let before = s.save_state();
+    let e = s.advance_to(edge + 1.0, &BitLoads::default()).unwrap_err();
+    assert!(
+        matches!(e, DrillStringError::ClockResolution { .. }),
+        "{e:?}"
+    );
+    assert_eq!(s.save_state(), before);
+    s.advance_to(edge - 0.005, &BitLoads::default()).unwrap();
+    assert!(s.time() > edge - 0.0051, "{}", s.time());
+}

@@ -329,6 +329,45 @@ fn a_payload_above_the_memory_budget_is_refused_from_its_header() {
 /// A saved state whose parameters carry dt = 1e-12 s (both copies, the model's and the bit-
 /// rock's) decoded, and the next 2 ms advance ran for over an hour: the state fuzzer's random
 /// seeds found it. dt below the core's MIN_DT is refused by the one validation both faces use.
+/// A saved state whose step count is near 2^64 (the time about 3.7e15 s at dt = 0.2 ms)
+/// decoded, and its next advance never ended: there the doubles are 0.5 s apart, adding dt
+/// leaves the time where it was, and the stepping loop waited for it to move. The state
+/// fuzzer's random seeds found it (one run in five). A clock that cannot count steps of dt
+/// is refused when the state is decoded, and an advance to such a time is refused too.
+#[test]
+fn a_state_whose_clock_cannot_count_its_steps_is_refused() {
+    let m = model();
+    let steps = (m.elapsed() / small().dt).round() as u64;
+    let mut toks = tokens(&m);
+    let at = find(&toks, Tok::Int(steps));
+    assert_eq!(at.len(), 1, "{at:?}");
+    toks[at[0]] = Tok::Int(u64::MAX - 7);
+    refused(
+        "model-clock-steps-2e64-refuse.bin",
+        &wrap(1, FORMAT_VERSION, &emit(&toks)),
+        "too large for dt",
+    );
+    // Just resolvable: 2^40 steps at 0.2 ms is 2.2e8 s, where doubles are 3e-8 s apart.
+    toks[at[0]] = Tok::Int(1 << 40);
+    let mut far = Model::load_state(&wrap(1, FORMAT_VERSION, &emit(&toks))).unwrap();
+    let t0 = far.time();
+    far.advance(1e-3).unwrap();
+    assert!((far.time() - t0 - 1e-3).abs() < 1e-6, "{} {t0}", far.time());
+    // 10 ms before 2^34 s the doubles are 1.9e-6 s apart, within 1 % of dt; past 2^34 s
+    // they are 3.8e-6 s apart. An advance across it is refused, the model unchanged.
+    let dt = small().dt;
+    toks[at[0]] = Tok::Int(((2f64.powi(34) - 0.01) / dt) as u64);
+    let mut far = Model::load_state(&wrap(1, FORMAT_VERSION, &emit(&toks))).unwrap();
+    let before = far.save_state();
+    let e = far.advance(0.1).unwrap_err();
+    assert!(
+        matches!(e, dbtd::model::ModelError::ClockResolution { .. }),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains("too large for dt"), "{e}");
+    assert_eq!(far.save_state(), before);
+}
+
 #[test]
 fn a_state_with_a_tiny_time_step_is_refused() {
     let m = model();
@@ -342,5 +381,44 @@ fn a_state_with_a_tiny_time_step_is_refused() {
         "model-dt-1e-12-refuse.bin",
         &wrap(1, FORMAT_VERSION, &emit(&toks)),
         "dt",
+    );
+}
+
+/// A drill string's saved state was decoded without a look at its values: a NaN energy
+/// flow or a clock that cannot count steps of dt came back as a string that reported NaN
+/// or never finished its next advance. Both are refused on decode, naming the value.
+#[test]
+fn a_drill_string_state_with_bad_values_is_refused() {
+    use dbtd::model::drill_string::{BitLoads, DrillString, DrillStringError, StringConfig};
+    let mut s = DrillString::new(StringConfig::from_params(&small(), 4)).unwrap();
+    let loads = BitLoads {
+        fz: 30e3,
+        tb: 1.5e3,
+        ..BitLoads::default()
+    };
+    s.advance_to(0.1, &loads).unwrap();
+    let good = s.save_state();
+    assert!(DrillString::load_state(&good).is_ok());
+    let top = s.energy_flows().top;
+    let toks = tokens(&s);
+    let at = find(&toks, Tok::F64(top));
+    assert_eq!(at.len(), 1, "{at:?}");
+    let mut bad = toks.clone();
+    bad[at[0]] = Tok::F64(f64::NAN);
+    let Err(e) = DrillString::load_state(&wrap(3, FORMAT_VERSION, &emit(&bad))) else {
+        panic!("a NaN energy flow was accepted")
+    };
+    assert!(e.to_string().contains("top-drive work"), "{e}");
+    let steps = (s.time() / s.config().dt).round() as u64;
+    let at = find(&toks, Tok::Int(steps));
+    assert_eq!(at.len(), 1, "{at:?}");
+    let mut bad = toks.clone();
+    bad[at[0]] = Tok::Int(u64::MAX - 7);
+    let Err(e) = DrillString::load_state(&wrap(3, FORMAT_VERSION, &emit(&bad))) else {
+        panic!("a clock of 2^64 steps was accepted")
+    };
+    assert!(
+        matches!(e, DrillStringError::ClockResolution { .. }),
+        "{e:?}"
     );
 }

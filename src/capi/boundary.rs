@@ -64,7 +64,9 @@ impl From<ModelError> for Failure {
                 Failure::new(dbtd_status::AxialRunaway, e.to_string())
             }
             ModelError::Commit { .. } => Failure::new(dbtd_status::StepFailed, e.to_string()),
-            ModelError::TooManySteps { .. } | ModelError::StartTime { .. } => {
+            ModelError::TooManySteps { .. }
+            | ModelError::StartTime { .. }
+            | ModelError::ClockResolution { .. } => {
                 Failure::new(dbtd_status::BadDuration, e.to_string())
             }
         }

@@ -32,7 +32,9 @@ use super::bit_node::{self, BitNode, LateralSupport, NodeLoads};
 use super::contact::{Kinematics, Loads};
 use super::params::{MIN_DT, Params, StartMode};
 use super::persist::{self, SnapshotError, SnapshotKind};
-use super::stepper::{Clock, Inputs, MAX_STEPS_PER_CALL};
+use super::stepper::{
+    Clock, Inputs, MAX_STEPS_PER_CALL, START_TIME_RESOLUTION, resolves_step, time_spacing,
+};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
 use std::fmt;
@@ -611,6 +613,9 @@ pub enum DrillStringError {
     },
     /// The step produced a non-finite state; the string was kept at `time`.
     NonFinite { time: f64, variable: &'static str },
+    /// At this time (a start time, a target, or a restored state's) the doubles are too far
+    /// apart to resolve the step dt; nothing was changed.
+    ClockResolution { time: f64, dt: f64 },
     /// A snapshot was refused.
     Snapshot(SnapshotError),
 }
@@ -659,6 +664,12 @@ impl fmt::Display for DrillStringError {
             DrillStringError::NonFinite { time, variable } => write!(
                 f,
                 "the drill-string step from t = {time} s made {variable} non-finite; the state was kept"
+            ),
+            DrillStringError::ClockResolution { time, dt } => write!(
+                f,
+                "time {time} s is too large for the drill string's dt = {dt} s: doubles there are {} s apart, \
+                 more than {START_TIME_RESOLUTION} dt, so the clock cannot count the steps (use a start time nearer zero)",
+                time_spacing(*time)
             ),
             DrillStringError::Snapshot(e) => e.fmt(f),
         }
@@ -916,6 +927,12 @@ impl DrillString {
                 now: self.time(),
             });
         }
+        if !resolves_step(t, self.config.dt) {
+            return Err(DrillStringError::ClockResolution {
+                time: t,
+                dt: self.config.dt,
+            });
+        }
         self.clock = Clock {
             start: t,
             steps: 0,
@@ -1073,6 +1090,10 @@ impl DrillString {
                 substeps: self.substeps,
             });
         }
+        // The loop counts time in doubles: where they cannot resolve dt it would not end.
+        if !resolves_step(t_end, dt) {
+            return Err(DrillStringError::ClockResolution { time: t_end, dt });
+        }
         let mut held = (loads.held_rotation, loads.held_axial);
         while self.time() + dt <= t_end + tol {
             self.step_by(dt, self.substeps, loads, &mut held)?;
@@ -1170,9 +1191,74 @@ impl DrillString {
                 "the drill-string state does not match its configuration".into(),
             )));
         }
+        d.check_values()?;
         let mut d = d;
         d.acc = vec![[0.0; 2]; n];
         Ok(d)
+    }
+
+    /// Checks a restored string's state, inputs, clock and energy flows: every value
+    /// finite, the time past the last whole step not negative, the clock able to count
+    /// steps of dt.
+    fn check_values(&self) -> Result<(), DrillStringError> {
+        let invalid = |m: String| DrillStringError::Snapshot(SnapshotError::Invalid(m));
+        let s = &self.state;
+        let (i, f, c) = (&self.inputs, &self.flows, &self.clock);
+        let scalars = [
+            ("bit x", s.x),
+            ("bit y", s.y),
+            ("bit vx", s.vx),
+            ("bit vy", s.vy),
+            ("top-drive angle", s.phi),
+            ("hook position", s.z_hook),
+            ("input omega0", i.omega0),
+            ("input v0", i.v0),
+            ("input w0", i.w0),
+            ("input omega0 rate", i.rates[0]),
+            ("input v0 rate", i.rates[1]),
+            ("input w0 rate", i.rates[2]),
+            ("input reference time", i.t_ref),
+            ("top-drive work", f.top),
+            ("weight work", f.weight),
+            ("rock work", f.rock),
+            ("dissipated energy", f.dissipated),
+            ("start time", c.start),
+            ("partial steps", c.extra),
+            ("time", self.time()),
+        ];
+        if let Some((name, v)) = scalars.iter().find(|(_, v)| !v.is_finite()) {
+            return Err(invalid(format!(
+                "drill-string {name} is {v}, not a finite number"
+            )));
+        }
+        for (name, v) in [
+            ("z", &s.z),
+            ("vz", &s.vz),
+            ("theta", &s.theta),
+            ("omega", &s.omega),
+        ] {
+            if let Some(k) = v.iter().position(|x| !x.is_finite()) {
+                return Err(invalid(format!(
+                    "drill-string node {} {name} is {}, not a finite number",
+                    k + 1,
+                    v[k]
+                )));
+            }
+        }
+        if c.extra < 0.0 {
+            return Err(invalid(format!(
+                "drill-string time past the last whole step {} s is negative",
+                c.extra
+            )));
+        }
+        let dt = self.config.dt;
+        if !(resolves_step(self.time(), dt) && resolves_step(c.steps as f64 * dt, dt)) {
+            return Err(DrillStringError::ClockResolution {
+                time: self.time(),
+                dt,
+            });
+        }
+        Ok(())
     }
 }
 

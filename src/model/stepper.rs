@@ -152,6 +152,13 @@ pub fn time_spacing(t: f64) -> f64 {
     f64::from_bits(a.to_bits() + 1) - a
 }
 
+/// Whether the doubles at the time `t` (s) resolve the step `dt` (s): their spacing there
+/// is at most [`START_TIME_RESOLUTION`] dt. Where they do not, `t + dt` rounds to within a
+/// few steps of `t` or to `t` itself, and a stepping loop that counts time would not end.
+pub fn resolves_step(t: f64, dt: f64) -> bool {
+    time_spacing(t) <= START_TIME_RESOLUTION * dt
+}
+
 /// What can go wrong while stepping.
 #[derive(Clone, Debug, PartialEq)]
 pub enum ModelError {
@@ -173,6 +180,9 @@ pub enum ModelError {
     TooManySteps { duration: f64, dt: f64 },
     /// At this start time the doubles are too far apart to resolve the step dt.
     StartTime { start: f64, dt: f64 },
+    /// At this time (reached by a run, or carried by a restored state) the doubles are too
+    /// far apart to resolve the step dt; the model is unchanged.
+    ClockResolution { time: f64, dt: f64 },
     /// The bit centre left the hole: its offset exceeds half the bit radius (the lateral
     /// motion is unbounded, as with the literal equations at low speed); the model is left
     /// at `time`.
@@ -211,6 +221,11 @@ impl fmt::Display for ModelError {
                 f,
                 "start time {start} s is too large for dt = {dt} s: doubles there are {} s apart, more than {START_TIME_RESOLUTION} dt (use a start time nearer zero)",
                 time_spacing(*start)
+            ),
+            ModelError::ClockResolution { time, dt } => write!(
+                f,
+                "time {time} s is too large for dt = {dt} s: doubles there are {} s apart, more than {START_TIME_RESOLUTION} dt, so the clock cannot count the steps (restart from a start time nearer zero)",
+                time_spacing(*time)
             ),
             ModelError::LateralRunaway { time, offset } => write!(
                 f,
@@ -657,6 +672,12 @@ impl Model {
                 dt,
             });
         }
+        // The loop below counts time in doubles: where they cannot resolve dt it would not
+        // end (a restored state is checked for this too; see `check`).
+        let t_end = self.clock.start + e_end;
+        if !(resolves_step(e_end, dt) && resolves_step(t_end, dt)) {
+            return Err(ModelError::ClockResolution { time: t_end, dt });
+        }
         let (lead, view, steps) = (self.clock.extra, self.view.take(), self.clock.steps);
         self.clock.extra = 0.0;
         while self.grid_elapsed() + dt <= e_end + tol {
@@ -784,6 +805,14 @@ impl Model {
             return Err(format!(
                 "bit centre ({}, {}) m lies beyond half the bit radius",
                 k.x, k.y
+            ));
+        }
+        if !(resolves_step(self.elapsed(), p.dt) && resolves_step(self.time(), p.dt)) {
+            return Err(format!(
+                "time {} s ({} s after the start time) is too large for dt = {} s: the doubles there cannot count its steps",
+                self.time(),
+                self.elapsed(),
+                p.dt
             ));
         }
         if !(0.0..p.dt).contains(&self.clock.extra) {
