@@ -126,17 +126,7 @@ fn parse_args() -> Result<Args, String> {
 }
 
 fn build_library() -> Result<(), String> {
-    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
-    let status = std::process::Command::new(cargo)
-        .args([
-            "build",
-            "--release",
-            "--lib",
-            "-p",
-            "dbtd",
-            "--no-default-features",
-        ])
-        .current_dir(workspace_root())
+    let status = platforms::lean_library_build(&workspace_root())
         .status()
         .map_err(|e| format!("running cargo build: {e}"))?;
     if status.success() {

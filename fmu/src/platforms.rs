@@ -110,8 +110,9 @@ fn find_zig(root: &Path) -> Result<PathBuf, String> {
         .into())
 }
 
-/// Builds the library for `p`; returns the path of the shared library.
-pub fn build(root: &Path, target_dir: &Path, p: &Platform) -> Result<PathBuf, String> {
+/// `cargo build` of the library the FMUs carry, without the command-line tool's
+/// dependencies (`--no-default-features`), in the workspace at `root`.
+pub fn lean_library_build(root: &Path) -> Command {
     let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
     let mut cmd = Command::new(cargo);
     cmd.args([
@@ -121,10 +122,15 @@ pub fn build(root: &Path, target_dir: &Path, p: &Platform) -> Result<PathBuf, St
         "-p",
         "dbtd",
         "--no-default-features",
-        "--target",
-        p.triple,
     ])
     .current_dir(root);
+    cmd
+}
+
+/// Builds the library for `p`; returns the path of the shared library.
+pub fn build(root: &Path, target_dir: &Path, p: &Platform) -> Result<PathBuf, String> {
+    let mut cmd = lean_library_build(root);
+    cmd.args(["--target", p.triple]);
     if let Some(d) = p.own_target_dir {
         cmd.env("CARGO_TARGET_DIR", target_dir.join(d));
     }

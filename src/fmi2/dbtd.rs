@@ -7,8 +7,8 @@ use super::seam::{
     Capabilities, Constructor, FmuKind, FmuModel, StepFailure, StepNotes, refuse, stick_note,
 };
 use super::variables::{
-    OutputTable, RPM_UNIT, ScalarType, Variable, core_parameter, core_parameters, input,
-    set_core_parameters,
+    OutputTable, RPM_UNIT, ScalarType, Variable, core_parameter, core_parameters,
+    set_core_parameters, top_drive_inputs,
 };
 use crate::model::bitrock::same_params;
 use crate::model::persist::decode_payload;
@@ -25,6 +25,9 @@ pub mod dbtd_in {
     /// Weight on bit W0, N.
     pub const W0: usize = 2;
 }
+
+// `top_drive_inputs` declares these three at value references 0, 1, 2.
+const _: () = assert!(dbtd_in::OMEGA0 == 0 && dbtd_in::V0 == 1 && dbtd_in::W0 == 2);
 
 /// The parameters that DBTD.fmu carries as inputs instead.
 pub const DBTD_INPUT_PARAMS: [&str; 3] = ["omega0", "v0", "w0"];
@@ -188,38 +191,10 @@ pub fn outputs() -> &'static OutputTable<View> {
 
 /// The variable table of DBTD.fmu.
 pub fn variables() -> Vec<Variable> {
-    use dbtd_in::*;
-    let d = Params::default();
-    let real = ScalarType::Real;
-    let mut vars = vec![
-        input(
-            OMEGA0,
-            "omega0",
-            real,
-            d.omega0,
-            "rad/s",
-            Some(RPM_UNIT),
-            "top-drive speed",
-        ),
-        input(
-            V0,
-            "v0",
-            real,
-            d.v0,
-            "m/s",
-            Some("m/h"),
-            "hook speed (down), imposed when axial_drive = 0; not used when axial_drive = 1",
-        ),
-        input(
-            W0,
-            "w0",
-            real,
-            d.w0,
-            "N",
-            Some("kN"),
-            "weight W0: the string's static weight at the start when axial_drive = 0 (imposed ROP), the weight held on the bit when axial_drive = 1 (imposed WOB)",
-        ),
-    ];
+    let mut vars = Vec::from(top_drive_inputs(
+        "hook speed (down), imposed when axial_drive = 0; not used when axial_drive = 1",
+        "weight W0: the string's static weight at the start when axial_drive = 0 (imposed ROP), the weight held on the bit when axial_drive = 1 (imposed WOB)",
+    ));
     vars.extend(core_parameters(|n| !DBTD_INPUT_PARAMS.contains(&n)));
     vars.extend(outputs().variables());
     vars

@@ -11,7 +11,7 @@
 use super::instance::{Outcome, Refusal};
 use super::seam::{Capabilities, Constructor, FmuKind, FmuModel, StepFailure, StepNotes, refuse};
 use super::variables::{
-    OutputTable, RPM_UNIT, ScalarType, Variable, input, input_starts, parameter,
+    OutputTable, RPM_UNIT, ScalarType, Variable, input, input_starts, parameter, top_drive_inputs,
 };
 use crate::model::Kinematics;
 use crate::model::drill_string::{
@@ -41,6 +41,9 @@ pub mod ds_in {
     /// Number of inputs.
     pub const COUNT: usize = 13;
 }
+
+// `top_drive_inputs` declares these three at value references 0, 1, 2.
+const _: () = assert!(ds_in::OMEGA0 == 0 && ds_in::V0 == 1 && ds_in::W0 == 2);
 
 /// One parameter of DrillString.fmu.
 struct Param {
@@ -303,34 +306,11 @@ pub fn variables() -> Vec<Variable> {
     let d = Params::default();
     let (_, fz0, tb0) = steady_drilling(&d);
     let real = ScalarType::Real;
-    let mut v = vec![
-        input(
-            OMEGA0,
-            "omega0",
-            real,
-            d.omega0,
-            "rad/s",
-            Some(RPM_UNIT),
-            "top-drive speed",
-        ),
-        input(
-            V0,
-            "v0",
-            real,
-            d.v0,
-            "m/s",
-            Some("m/h"),
-            "hook speed (down)",
-        ),
-        input(
-            W0,
-            "w0",
-            real,
-            d.w0,
-            "N",
-            Some("kN"),
-            "weight on bit W0, a constant force down at the bit",
-        ),
+    let mut v = Vec::from(top_drive_inputs(
+        "hook speed (down)",
+        "weight on bit W0, a constant force down at the bit",
+    ));
+    v.extend([
         input(
             LOADS,
             "Fx",
@@ -385,7 +365,7 @@ pub fn variables() -> Vec<Variable> {
             None,
             "the rock holds the bit's axial motion (BitRock.fmu held_axial)",
         ),
-    ];
+    ]);
     let r = default_ranges();
     for (k, (name, unit, desc)) in [
         (

@@ -307,6 +307,26 @@ fn signal_variability(ty: ScalarType) -> Variability {
     }
 }
 
+/// The top-drive inputs omega0, v0 and w0 (value references 0, 1, 2) with the core's
+/// defaults as start values; `v0` and `w0` describe what the two mean in this FMU.
+pub fn top_drive_inputs(v0: &str, w0: &str) -> [Variable; 3] {
+    let d = crate::model::Params::default();
+    let real = ScalarType::Real;
+    [
+        input(
+            0,
+            "omega0",
+            real,
+            d.omega0,
+            "rad/s",
+            Some(RPM_UNIT),
+            "top-drive speed",
+        ),
+        input(1, "v0", real, d.v0, "m/s", Some("m/h"), v0),
+        input(2, "w0", real, d.w0, "N", Some("kN"), w0),
+    ]
+}
+
 /// Input number `i` (value reference `i`).
 pub fn input(
     i: usize,
