@@ -460,24 +460,29 @@ impl BitRock {
         to: &Kinematics,
         contact: &mut Contact,
     ) {
-        // The contacts at `from`: those already recorded there when `contact` is the
-        // interaction a previous commit returned, else those it shows now.
-        let before = lateral_contacts(contact, self.in_contact);
         match &mut self.axial {
             AxialHistory::Profile(u) => {
                 u.commit(from.theta, to.theta, from.z, to.z, self.params.d_ac)
             }
             AxialHistory::Delay(line) => line.commit(from.theta, to.theta, from.z, to.z),
         }
-        if let Some(lat) = &mut self.lateral {
-            lat.commit(
-                from.theta,
-                to.theta,
-                [from.x, from.y],
-                [to.x, to.y],
-                &contact.pull[..contact.n],
-            );
-        }
+        let Some(lat) = &mut self.lateral else {
+            // Without lateral cutting every lateral depth is minus infinity: no blade is
+            // or comes into contact (what `lateral_contacts` gives, without its loops).
+            self.evaluate_into(to, contact);
+            self.in_contact = 0;
+            return;
+        };
+        // The contacts at `from`: those already recorded there when `contact` is the
+        // interaction a previous commit returned, else those it shows now.
+        let before = lateral_contacts(contact, self.in_contact);
+        lat.commit(
+            from.theta,
+            to.theta,
+            [from.x, from.y],
+            [to.x, to.y],
+            &contact.pull[..contact.n],
+        );
         self.evaluate_into(to, contact);
         let after = lateral_contacts(contact, before);
         self.contact_events += (after & !before).count_ones() as u64;

@@ -18,6 +18,11 @@ pub struct DelayLine {
     /// computed at each query instead).
     #[serde(skip, default = "not_derived")]
     spacing: f64,
+    /// The rotation angle of the last commit's end (rad) and its node `floor(theta /
+    /// delta)`, so that the next commit, which starts there, divides once (derived; the
+    /// default (0, 0) is true of theta = 0).
+    #[serde(skip)]
+    last_end: (f64, i64),
 }
 
 fn not_derived() -> f64 {
@@ -37,6 +42,7 @@ impl DelayLine {
             grid,
             ring: NodeRing::new(cap, k_hi, z),
             spacing: blade_spacing(&grid),
+            last_end: (0.0, 0),
         }
     }
 
@@ -71,7 +77,15 @@ impl DelayLine {
 
     /// Commits an accepted step from (theta0, z0) to (theta1, z1).
     pub fn commit(&mut self, theta0: f64, theta1: f64, z0: f64, z1: f64) {
-        for (k, lambda) in self.grid.crossings(theta0, theta1) {
+        let (end, node) = self.last_end;
+        let a = if theta0.to_bits() == end.to_bits() {
+            node
+        } else {
+            self.grid.floor(theta0)
+        };
+        let b = self.grid.floor(theta1);
+        self.last_end = (theta1, b);
+        for (k, lambda) in self.grid.crossings_between(theta0, theta1, a, b) {
             self.ring.put(k, z0 + lambda * (z1 - z0));
         }
     }

@@ -58,7 +58,18 @@ impl AngleGrid {
     /// reached.
     #[inline]
     pub fn crossings(&self, from: f64, to: f64) -> impl Iterator<Item = (i64, f64)> + use<> {
-        let (a, b) = (self.floor(from), self.floor(to));
+        self.crossings_between(from, to, self.floor(from), self.floor(to))
+    }
+
+    /// [`Self::crossings`] with the nodes `a = floor(from)` and `b = floor(to)` already known.
+    #[inline]
+    pub fn crossings_between(
+        &self,
+        from: f64,
+        to: f64,
+        a: i64,
+        b: i64,
+    ) -> impl Iterator<Item = (i64, f64)> + use<> {
         let (lo, hi, forward) = if b > a {
             (a + 1, b, true)
         } else {
@@ -186,6 +197,17 @@ impl<T: Clone> NodeRing<T> {
     /// are filled by the caller beforehand: crossings come one node at a time).
     #[inline]
     pub fn put(&mut self, k: i64, value: T) {
+        if k == self.k_hi.wrapping_add(1) && self.hi_slot != UNKNOWN_SLOT {
+            // The next node (the usual crossing): the slot after the newest.
+            let s = if self.hi_slot + 1 == self.slots.len() {
+                0
+            } else {
+                self.hi_slot + 1
+            };
+            (self.hi_slot, self.k_hi) = (s, k);
+            self.slots[s] = value;
+            return;
+        }
         if k > self.k_hi {
             let ahead = (k - self.k_hi) as u64;
             self.hi_slot = if self.hi_slot != UNKNOWN_SLOT && ahead < self.cap as u64 {

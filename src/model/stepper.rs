@@ -550,11 +550,18 @@ impl Model {
 
     /// The state after a step of length `h` (at most dt) from the last whole step,
     /// checked, and the loads the step applied; nothing is changed.
+    #[inline(always)]
     fn trial(&self, h: f64) -> Result<(BitState, Loads), ModelError> {
         let p = &self.params;
         let e0 = self.grid_elapsed();
         let time = self.clock.start + e0;
-        let inputs_a = self.inputs.at(e0);
+        // Constant inputs (the usual case) are the same at both ends of the step.
+        let constant = self.inputs.rates == [0.0; 3];
+        let inputs_a = if constant {
+            (self.inputs.omega0, self.inputs.v0, self.inputs.w0)
+        } else {
+            self.inputs.at(e0)
+        };
         let (f_drive, t_drive) = self.drive_at(inputs_a, &self.state);
         let k0 = self.state.kin;
         let loads = self.contact.resolve(k0.omega, k0.vz, f_drive, t_drive);
@@ -577,7 +584,11 @@ impl Model {
             h,
         );
         let (om_a, v_a, _) = inputs_a;
-        let (om_b, v_b, _) = self.inputs.at(e0 + h);
+        let (om_b, v_b, _) = if constant {
+            inputs_a
+        } else {
+            self.inputs.at(e0 + h)
+        };
         let phi = self.state.phi + 0.5 * h * (om_a + om_b);
         // Imposed WOB: the hook is released at the bit's speed, the stretch stays as it was.
         let z_hook = match p.axial_drive {
