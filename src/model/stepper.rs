@@ -153,6 +153,13 @@ pub fn time_spacing(t: f64) -> f64 {
     f64::from_bits(a.to_bits() + 1) - a
 }
 
+/// Whether the doubles at the time `t` (s) resolve the step `dt` (s): their spacing there
+/// is at most [`START_TIME_RESOLUTION`] dt. Where they do not, `t + dt` rounds to within a
+/// few steps of `t` or to `t` itself, and a stepping loop that counts time would not end.
+pub fn resolves_step(t: f64, dt: f64) -> bool {
+    time_spacing(t) <= START_TIME_RESOLUTION * dt
+}
+
 /// What can go wrong while stepping.
 #[derive(Clone, Debug, PartialEq)]
 pub enum ModelError {
@@ -174,6 +181,9 @@ pub enum ModelError {
     TooManySteps { duration: f64, dt: f64 },
     /// At this start time the doubles are too far apart to resolve the step dt.
     StartTime { start: f64, dt: f64 },
+    /// At this time (reached by a run, or carried by a restored state) the doubles are too
+    /// far apart to resolve the step dt; the model is unchanged.
+    ClockResolution { time: f64, dt: f64 },
     /// The bit centre left the hole: its offset exceeds half the bit radius (the lateral
     /// motion is unbounded, as with the literal equations at low speed); the model is left
     /// at `time`.
@@ -257,6 +267,11 @@ impl fmt::Display for ModelError {
                 f,
                 "start time {start} s is too large for dt = {dt} s: doubles there are {} s apart, more than {START_TIME_RESOLUTION} dt (use a start time nearer zero)",
                 time_spacing(*start)
+            ),
+            ModelError::ClockResolution { time, dt } => write!(
+                f,
+                "time {time} s is too large for dt = {dt} s: doubles there are {} s apart, more than {START_TIME_RESOLUTION} dt, so the clock cannot count the steps (restart from a start time nearer zero)",
+                time_spacing(*time)
             ),
             ModelError::LateralRunaway { time, offset, wall } => write!(
                 f,
@@ -698,11 +713,18 @@ impl Model {
 
     /// The state after a step of length `h` (at most dt) from the last whole step,
     /// checked, and the loads the step applied; nothing is changed.
+    #[inline(always)]
     fn trial(&self, h: f64) -> Result<(BitState, Loads), ModelError> {
         let p = &self.params;
         let e0 = self.grid_elapsed();
         let time = self.clock.start + e0;
-        let inputs_a = self.inputs.at(e0);
+        // Constant inputs (the usual case) are the same at both ends of the step.
+        let constant = self.inputs.rates == [0.0; 3];
+        let inputs_a = if constant {
+            (self.inputs.omega0, self.inputs.v0, self.inputs.w0)
+        } else {
+            self.inputs.at(e0)
+        };
         let (f_drive, t_drive) = self.drive_at(inputs_a, &self.state);
         let k0 = self.state.kin;
         let mut loads = self.contact.resolve(k0.omega, k0.vz, f_drive, t_drive);
@@ -736,7 +758,11 @@ impl Model {
             }
         }
         let (om_a, v_a, _) = inputs_a;
-        let (om_b, v_b, _) = self.inputs.at(e0 + h);
+        let (om_b, v_b, _) = if constant {
+            inputs_a
+        } else {
+            self.inputs.at(e0 + h)
+        };
         let phi = self.state.phi + 0.5 * h * (om_a + om_b);
         // Imposed WOB: the hook is released at the bit's speed, the stretch stays as it was.
         let z_hook = match p.axial_drive {
@@ -819,6 +845,12 @@ impl Model {
                 duration: e_end - now,
                 dt,
             });
+        }
+        // The loop below counts time in doubles: where they cannot resolve dt it would not
+        // end (a restored state is checked for this too; see `check`).
+        let t_end = self.clock.start + e_end;
+        if !(resolves_step(e_end, dt) && resolves_step(t_end, dt)) {
+            return Err(ModelError::ClockResolution { time: t_end, dt });
         }
         let (lead, view, steps) = (self.clock.extra, self.view.take(), self.clock.steps);
         self.clock.extra = 0.0;
@@ -948,6 +980,14 @@ impl Model {
             return Err(format!(
                 "bit centre ({}, {}) m lies beyond half the bit radius",
                 k.x, k.y
+            ));
+        }
+        if !(resolves_step(self.elapsed(), p.dt) && resolves_step(self.time(), p.dt)) {
+            return Err(format!(
+                "time {} s ({} s after the start time) is too large for dt = {} s: the doubles there cannot count its steps",
+                self.time(),
+                self.elapsed(),
+                p.dt
             ));
         }
         if !(0.0..p.dt).contains(&self.clock.extra) {
