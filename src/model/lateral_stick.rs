@@ -177,10 +177,17 @@ mod tests {
         assert!(in_static_range([1.0, 1e-3], &e, 0.0));
         assert!(!in_static_range([1.0, -1e-3], &e, 0.0));
         assert!(!in_static_range([-1.0, -1.0], &e, 0.0));
-        // Opposite normals with friction: a wedge of twice the friction angle each side.
+        // Opposite normals: frictionless, only forces along the normals are held; with
+        // friction the two cones sum to the whole plane (the bit is jammed between rigid
+        // walls), so a force along the walls is held too.
         let o = [[1.0, 0.0], [-1.0, 0.0]];
+        assert!(in_static_range([1.0, 0.0], &o, 0.0));
+        assert!(in_static_range([-1.0, 0.0], &o, 0.0));
+        assert!(!in_static_range([0.0, 1.0], &o, 0.0));
+        assert!(!in_static_range([1.0, 1e-3], &o, 0.0));
         assert!(in_static_range([1.0, 0.5], &o, 0.6));
-        assert!(!in_static_range([0.0, 1.0], &o, 0.6));
+        assert!(in_static_range([0.0, 1.0], &o, 0.6));
+        assert!(in_static_range([-0.2, -1.0], &o, 0.6));
     }
 
     #[test]

@@ -944,6 +944,8 @@ mod tests {
             assert_eq!(p.blade_angles_deg[k], 10.0 + k as f64);
             assert_eq!((info.get)(&p), 10.0 + k as f64);
         }
-        assert_eq!(first + MAX_BLADES, PARAMETERS.len());
+        // Then lateral_stick (C API 1.5), the last entry.
+        assert_eq!(PARAMETERS[first + MAX_BLADES].name, "lateral_stick");
+        assert_eq!(first + MAX_BLADES + 1, PARAMETERS.len());
     }
 }
