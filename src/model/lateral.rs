@@ -30,7 +30,7 @@
 //! agrees with the index to round-off (tested to 1e-12 m on every query of recorded runs).
 
 use super::blades::BladeLayout;
-use super::nodes::AngleGrid;
+use super::nodes::{AngleGrid, RingSpan};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{PI, TAU};
 
@@ -127,9 +127,8 @@ pub struct LateralHistory {
     lag_min: i64,
     /// Largest `lag_max_i` of the blades, nodes.
     lag_max: i64,
-    cap: i64,
-    /// Highest node written.
-    k_hi: i64,
+    /// The nodes held (ring length, newest node) and the slot of each.
+    ring: RingSpan,
     /// Per ring slot: bit centre at the crossing, m.
     centre: Vec<[f64; 2]>,
     /// Per ring slot and blade: pull-back beyond d_lc, m.
@@ -236,8 +235,7 @@ impl LateralHistory {
             r,
             lag_min,
             lag_max,
-            cap,
-            k_hi,
+            ring: RingSpan::new(cap as usize, k_hi),
             centre: vec![[0.0; 2]; slots],
             pull: vec![0.0; slots * n],
             tips: Vec::new(),
@@ -258,7 +256,7 @@ impl LateralHistory {
     /// Slot of node k in the serialized records.
     #[inline]
     fn slot(&self, k: i64) -> usize {
-        k.rem_euclid(self.cap) as usize
+        self.ring.slot(k)
     }
 
     /// Index of blade j at node k in the derived arrays (a power-of-two ring).
@@ -269,14 +267,14 @@ impl LateralHistory {
 
     #[inline]
     fn holds(&self, k: i64) -> bool {
-        k <= self.k_hi && k > self.k_hi - self.cap
+        self.ring.holds(k)
     }
 
     /// Oldest node any window can reach: a backward rotation may bring the window back by
     /// at most one blade spacing below the newest node.
     #[inline]
     fn k_oldest(&self) -> i64 {
-        self.k_hi - self.lag_max - self.grid.per_blade
+        self.ring.k_hi() - self.lag_max - self.grid.per_blade
     }
 
     /// The first segments (k, k+1) of blade `blade`'s window for the bit at node `k_now`:
@@ -286,8 +284,8 @@ impl LateralHistory {
         let (lag_min, lag_max) = self.index.windows[blade];
         let lo = (k_now - lag_max)
             .max(self.k_oldest())
-            .max(self.k_hi - self.cap + 1);
-        let end = (k_now - lag_min).min(self.k_hi);
+            .max(self.ring.k_hi() - self.ring.cap() + 1);
+        let end = (k_now - lag_min).min(self.ring.k_hi());
         (lo, end)
     }
 
@@ -303,6 +301,7 @@ impl LateralHistory {
     /// blades of `layout` and regeneration order `regen_order` (after deserialization, or
     /// to reset the bounds).
     pub fn rebuild(&mut self, layout: &BladeLayout, regen_order: u32) {
+        self.ring.rebuild();
         let per_rev = self.grid.per_rev as usize;
         let unit = (0..per_rev)
             .map(|a| {
@@ -314,7 +313,7 @@ impl LateralHistory {
         // A bucket spans one chunk of nodes: about two entries of each pass in the window.
         let passes = (self.lag_max + self.grid.per_blade) / self.grid.per_blade + 1;
         let bucket_cap = (4 * passes as usize).max(16);
-        let ring = (self.cap as usize).next_power_of_two();
+        let ring = (self.ring.cap() as usize).next_power_of_two();
         let bound_unit = (0..n_buckets)
             .map(|b| {
                 let t = b as f64 * TAU / n_buckets as f64;
@@ -330,11 +329,11 @@ impl LateralHistory {
             purge_at: vec![(bucket_cap as u32 * 2) / 3; n_buckets],
             n_buckets,
             bucket_cap,
-            chunk_filed: (self.k_hi - self.cap).div_euclid(CHUNK) - 1,
+            chunk_filed: (self.ring.k_hi() - self.ring.cap()).div_euclid(CHUNK) - 1,
             c_max: 0.0,
             pull_max: 0.0,
             span_max: 0.0,
-            bounds_at: self.k_hi,
+            bounds_at: self.ring.k_hi(),
             r_lo: 0.0,
             inv_width: n_buckets as f64 / TAU,
             width: TAU / n_buckets as f64,
@@ -348,11 +347,11 @@ impl LateralHistory {
         self.tips = vec![[0.0; 2]; ring * self.n];
         self.tip_offset = vec![[0.0; 2]; ring * self.n];
         self.radius = vec![0.0; ring * self.n];
-        for k in self.k_hi - self.cap + 1..=self.k_hi {
+        for k in self.ring.k_hi() - self.ring.cap() + 1..=self.ring.k_hi() {
             self.derive_tips(k);
         }
         self.recompute_bounds();
-        self.file_up_to(self.k_hi - self.lag_min - 1);
+        self.file_up_to(self.ring.k_hi() - self.lag_min - 1);
         self.update_r_lo();
     }
 
@@ -407,7 +406,7 @@ impl LateralHistory {
     fn recompute_bounds(&mut self) {
         let mut c2_max = 0.0f64;
         let mut pull_max = 0.0f64;
-        for s in 0..self.cap as usize {
+        for s in 0..self.ring.cap() as usize {
             let [x, y] = self.centre[s];
             c2_max = c2_max.max(x * x + y * y);
             for j in 0..self.n {
@@ -415,7 +414,7 @@ impl LateralHistory {
             }
         }
         let mut span_max = 0.0f64;
-        for k in self.k_hi - self.cap + 1..self.k_hi {
+        for k in self.ring.k_hi() - self.ring.cap() + 1..self.ring.k_hi() {
             for j in 0..self.n {
                 span_max = span_max.max(self.span(k, j));
             }
@@ -423,7 +422,7 @@ impl LateralHistory {
         self.index.c_max = c2_max.sqrt();
         self.index.pull_max = pull_max;
         self.index.span_max = span_max;
-        self.index.bounds_at = self.k_hi;
+        self.index.bounds_at = self.ring.k_hi();
     }
 
     /// Refreshes the cached lower bound of the segments' distance from the axis.
@@ -437,7 +436,7 @@ impl LateralHistory {
         let first = self
             .index
             .chunk_filed
-            .max((self.k_hi - self.cap + 1).div_euclid(CHUNK) - 1)
+            .max((self.ring.k_hi() - self.ring.cap() + 1).div_euclid(CHUNK) - 1)
             + 1;
         let last = k_last.div_euclid(CHUNK);
         for c in first..=last {
@@ -529,7 +528,7 @@ impl LateralHistory {
     fn insert(&mut self, b: usize, entry: Entry) {
         let ix = &mut self.index;
         if ix.lens[b] >= ix.purge_at[b] {
-            let oldest = self.k_hi - self.lag_max - self.grid.per_blade;
+            let oldest = self.ring.k_hi() - self.lag_max - self.grid.per_blade;
             let start = b * ix.bucket_cap;
             let mut kept = 0;
             for i in 0..ix.lens[b] as usize {
@@ -578,12 +577,13 @@ impl LateralHistory {
     /// Records node k: bit centre `c` (m) at the crossing and each blade's pull-back
     /// `pull[j]` (m).
     fn put(&mut self, k: i64, c: [f64; 2], pull: &[f64]) {
-        if k > self.k_hi {
-            self.k_hi = k;
-        } else if !self.holds(k) {
+        let s = if k > self.ring.k_hi() {
+            self.ring.advance(k)
+        } else if self.holds(k) {
+            self.slot(k)
+        } else {
             return;
-        }
-        let s = self.slot(k);
+        };
         self.centre[s] = c;
         self.pull[s * self.n..(s + 1) * self.n].copy_from_slice(&pull[..self.n]);
         self.derive_tips(k);
@@ -617,10 +617,10 @@ impl LateralHistory {
         if !crossed {
             return;
         }
-        if self.k_hi - self.index.bounds_at >= self.cap {
+        if self.ring.k_hi() - self.index.bounds_at >= self.ring.cap() {
             self.recompute_bounds();
         }
-        self.file_up_to(self.k_hi - self.lag_min - 1);
+        self.file_up_to(self.ring.k_hi() - self.lag_min - 1);
         if (self.index.c_max, self.index.pull_max, self.index.span_max) != before {
             self.update_r_lo();
         }
@@ -769,18 +769,18 @@ impl LateralHistory {
     /// and segment.
     pub fn depth_brute(&self, c: [f64; 2], theta: f64, e: [f64; 2], blade: usize) -> f64 {
         let k_now = (theta / self.grid.delta).floor() as i64;
-        let held = |k: i64| k <= self.k_hi && k > self.k_hi - self.cap;
+        let held = |k: i64| k <= self.ring.k_hi() && k > self.ring.k_hi() - self.ring.cap();
         // The unit vectors of the grid angles: the table of (cos, sin)(a delta).
         let unit = &self.index.unit;
         let tip = |k: i64, j: usize| {
-            let s = k.rem_euclid(self.cap) as usize;
+            let s = k.rem_euclid(self.ring.cap()) as usize;
             let a = (k + self.index.blade_nodes[j] as i64).rem_euclid(self.grid.per_rev);
             let [cos, sin] = unit[a as usize];
             let rr = self.r - self.pull[s * self.n + j];
             [self.centre[s][0] + rr * cos, self.centre[s][1] + rr * sin]
         };
         // Oldest node a window may reach: one blade spacing of backward rotation.
-        let oldest = self.k_hi - self.lag_max - self.grid.per_blade;
+        let oldest = self.ring.k_hi() - self.lag_max - self.grid.per_blade;
         let (lag_min, lag_max) = self.index.windows[blade];
         let mut best = f64::NEG_INFINITY;
         for k in k_now - lag_max..=k_now - lag_min - 1 {
@@ -821,7 +821,7 @@ impl LateralHistory {
         self.grid.check(p.angular_nodes, p.n_blades)?;
         let layout = BladeLayout::of(p);
         let (lag_min, lag_max, cap) = Self::sizes(&self.grid, &layout, p.regen_order);
-        let sizes = (self.n, self.lag_min, self.lag_max, self.cap);
+        let sizes = (self.n, self.lag_min, self.lag_max, self.ring.cap());
         if sizes != (p.n_blades as usize, lag_min, lag_max, cap) {
             return Err(format!(
                 "lateral history sizes (blades, window, ring) {sizes:?} do not match the \
@@ -844,10 +844,10 @@ impl LateralHistory {
                 slots * self.n
             ));
         }
-        if self.k_hi.abs() > super::nodes::MAX_NODE {
+        if self.ring.k_hi().abs() > super::nodes::MAX_NODE {
             return Err(format!(
                 "lateral history node {} is out of range",
-                self.k_hi
+                self.ring.k_hi()
             ));
         }
         let finite = |c: &[f64; 2]| c[0].is_finite() && c[1].is_finite();

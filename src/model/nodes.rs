@@ -100,45 +100,67 @@ impl AngleGrid {
     }
 }
 
-/// A ring of per-node records that keeps the `cap` most recent node indices.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct NodeRing<T> {
+/// The node indices a ring of `cap` slots holds, the `cap` most recent up to `k_hi`, and
+/// where each lives: node k in slot k mod cap, found from the newest node's slot without a
+/// division. Shared by [`NodeRing`] and the lateral history's per-node arrays. Serialized
+/// as its two fields `cap`, `k_hi`.
+#[derive(Clone, Copy, Debug, Serialize, Deserialize)]
+pub struct RingSpan {
     cap: i64,
     /// Highest node index written so far.
     k_hi: i64,
-    slots: Vec<T>,
     /// Slot of node `k_hi` (derived), from which every held node's slot follows without a
-    /// division; [`UNKNOWN_SLOT`] after deserialization until the next write.
+    /// division; [`UNKNOWN_SLOT`] after deserialization until [`Self::rebuild`] or the next
+    /// advance.
     #[serde(skip, default = "unknown_slot")]
     hi_slot: usize,
 }
 
-/// [`NodeRing`]'s mark of a slot not yet derived (the slot is then computed by division).
+/// [`RingSpan`]'s mark of a slot not yet derived (the slot is then computed by division).
 const UNKNOWN_SLOT: usize = usize::MAX;
 
 fn unknown_slot() -> usize {
     UNKNOWN_SLOT
 }
 
-impl<T: Clone> NodeRing<T> {
-    /// A ring of `cap` nodes ending at node `k_hi`, every node set to `init(k)`.
-    pub fn new(cap: usize, k_hi: i64, init: impl Fn(i64) -> T) -> Self {
+impl RingSpan {
+    /// `cap` slots (at least 2) ending at node `k_hi`.
+    pub fn new(cap: usize, k_hi: i64) -> Self {
         let cap = cap.max(2) as i64;
-        let mut slots = vec![init(k_hi); cap as usize];
-        for k in k_hi - cap + 1..=k_hi {
-            slots[k.rem_euclid(cap) as usize] = init(k);
-        }
-        NodeRing {
+        RingSpan {
             cap,
             k_hi,
-            slots,
             hi_slot: k_hi.rem_euclid(cap) as usize,
         }
     }
 
+    /// Number of slots.
+    #[inline]
+    pub fn cap(&self) -> i64 {
+        self.cap
+    }
+
+    /// Highest node index written so far.
+    #[inline]
+    pub fn k_hi(&self) -> i64 {
+        self.k_hi
+    }
+
+    /// Lowest node index still held.
+    #[inline]
+    pub fn k_lo(&self) -> i64 {
+        self.k_hi - self.cap + 1
+    }
+
+    /// Whether node `k` is held.
+    #[inline]
+    pub fn holds(&self, k: i64) -> bool {
+        k <= self.k_hi && k > self.k_hi - self.cap
+    }
+
     /// Slot of the held node `k` (any node while the slot of `k_hi` is not derived).
     #[inline]
-    fn slot(&self, k: i64) -> usize {
+    pub fn slot(&self, k: i64) -> usize {
         let back = self.k_hi.wrapping_sub(k) as u64;
         if self.hi_slot == UNKNOWN_SLOT || back >= self.cap as u64 {
             return k.rem_euclid(self.cap) as usize;
@@ -156,25 +178,88 @@ impl<T: Clone> NodeRing<T> {
         self.hi_slot = self.k_hi.rem_euclid(self.cap.max(1)) as usize;
     }
 
+    /// Makes `k` (above `k_hi`) the newest node and returns its slot.
+    #[inline]
+    pub fn advance(&mut self, k: i64) -> usize {
+        debug_assert!(k > self.k_hi);
+        let ahead = k.wrapping_sub(self.k_hi) as u64;
+        self.hi_slot = if self.hi_slot != UNKNOWN_SLOT && ahead < self.cap as u64 {
+            let s = self.hi_slot + ahead as usize;
+            if s >= self.cap as usize {
+                s - self.cap as usize
+            } else {
+                s
+            }
+        } else {
+            k.rem_euclid(self.cap) as usize
+        };
+        self.k_hi = k;
+        self.hi_slot
+    }
+
+    /// Checks a restored span: `cap` slots and a newest node within [`MAX_NODE`].
+    pub(crate) fn check(&self, cap: usize) -> Result<(), String> {
+        if self.cap != cap as i64 {
+            return Err(format!(
+                "node ring holds {} slots (expected {cap})",
+                self.cap
+            ));
+        }
+        if self.k_hi.abs() > MAX_NODE {
+            return Err(format!("node index {} is out of range", self.k_hi));
+        }
+        Ok(())
+    }
+}
+
+/// A ring of per-node records that keeps the `cap` most recent node indices.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct NodeRing<T> {
+    span: RingSpan,
+    slots: Vec<T>,
+}
+
+impl<T: Clone> NodeRing<T> {
+    /// A ring of `cap` nodes ending at node `k_hi`, every node set to `init(k)`.
+    pub fn new(cap: usize, k_hi: i64, init: impl Fn(i64) -> T) -> Self {
+        let span = RingSpan::new(cap, k_hi);
+        let mut slots = vec![init(k_hi); span.cap() as usize];
+        for k in span.k_lo()..=k_hi {
+            slots[span.slot(k)] = init(k);
+        }
+        NodeRing { span, slots }
+    }
+
+    /// Slot of the held node `k`.
+    #[inline]
+    fn slot(&self, k: i64) -> usize {
+        self.span.slot(k)
+    }
+
+    /// Derives the slot of the newest node again (after deserialization).
+    pub fn rebuild(&mut self) {
+        self.span.rebuild();
+    }
+
     /// Highest node index written so far.
     pub fn k_hi(&self) -> i64 {
-        self.k_hi
+        self.span.k_hi()
     }
 
     /// Lowest node index still held.
     pub fn k_lo(&self) -> i64 {
-        self.k_hi - self.cap + 1
+        self.span.k_lo()
     }
 
     /// Number of nodes held.
     pub fn capacity(&self) -> usize {
-        self.cap as usize
+        self.span.cap() as usize
     }
 
     /// Whether node `k` is held.
     #[inline]
     pub fn holds(&self, k: i64) -> bool {
-        k <= self.k_hi && k > self.k_hi - self.cap
+        self.span.holds(k)
     }
 
     /// The record of node `k`; `k` must be held.
@@ -197,53 +282,66 @@ impl<T: Clone> NodeRing<T> {
     /// are filled by the caller beforehand: crossings come one node at a time).
     #[inline]
     pub fn put(&mut self, k: i64, value: T) {
-        if k == self.k_hi.wrapping_add(1) && self.hi_slot != UNKNOWN_SLOT {
-            // The next node (the usual crossing): the slot after the newest.
-            let s = if self.hi_slot + 1 == self.slots.len() {
-                0
-            } else {
-                self.hi_slot + 1
-            };
-            (self.hi_slot, self.k_hi) = (s, k);
-            self.slots[s] = value;
+        let s = if k > self.span.k_hi() {
+            self.span.advance(k)
+        } else if self.holds(k) {
+            self.slot(k)
+        } else {
             return;
-        }
-        if k > self.k_hi {
-            let ahead = (k - self.k_hi) as u64;
-            self.hi_slot = if self.hi_slot != UNKNOWN_SLOT && ahead < self.cap as u64 {
-                let s = self.hi_slot + ahead as usize;
-                if s >= self.cap as usize {
-                    s - self.cap as usize
-                } else {
-                    s
-                }
-            } else {
-                k.rem_euclid(self.cap) as usize
-            };
-            self.k_hi = k;
-        } else if !self.holds(k) {
-            return;
-        }
-        let s = self.slot(k);
+        };
         self.slots[s] = value;
     }
 
     /// Checks a restored ring: `cap` nodes held, a newest node within [`MAX_NODE`], and
     /// every record accepted by `ok`.
     pub(crate) fn check(&self, cap: usize, ok: impl Fn(&T) -> bool) -> Result<(), String> {
-        if self.cap != cap as i64 || self.slots.len() != cap {
+        if self.slots.len() != cap {
             return Err(format!(
                 "node ring holds {} slots of {} (expected {cap})",
                 self.slots.len(),
-                self.cap
+                self.span.cap()
             ));
         }
-        if self.k_hi.abs() > MAX_NODE {
-            return Err(format!("node index {} is out of range", self.k_hi));
-        }
+        self.span.check(cap)?;
         if let Some(i) = self.slots.iter().position(|v| !ok(v)) {
             return Err(format!("node ring slot {i} holds an invalid value"));
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::RingSpan;
+
+    /// The division-free slot of every held node is k mod cap, after steps of one node,
+    /// jumps shorter and longer than the ring, negative nodes, and a restore (the derived
+    /// slot unknown until `rebuild`).
+    #[test]
+    fn ring_span_slots_are_k_mod_cap() {
+        let cap = 7usize;
+        let mut r = RingSpan::new(cap, -3);
+        let check = |r: &RingSpan| {
+            for k in r.k_lo()..=r.k_hi() {
+                assert_eq!(r.slot(k), k.rem_euclid(cap as i64) as usize, "k = {k}");
+            }
+            assert!(!r.holds(r.k_lo() - 1) && !r.holds(r.k_hi() + 1));
+        };
+        check(&r);
+        for step in [1, 1, 1, 5, 1, 6, 7, 8, 30, 1, 1, 2] {
+            let k = r.k_hi() + step;
+            assert_eq!(r.advance(k), k.rem_euclid(cap as i64) as usize);
+            check(&r);
+        }
+        let mut restored: RingSpan =
+            postcard::from_bytes(&postcard::to_stdvec(&r).unwrap()).unwrap();
+        check(&restored);
+        restored.rebuild();
+        check(&restored);
+        // Serialized as its two fields, as the rings of earlier formats were.
+        assert_eq!(
+            postcard::to_stdvec(&r).unwrap(),
+            postcard::to_stdvec(&(cap as i64, r.k_hi())).unwrap()
+        );
     }
 }
