@@ -608,11 +608,10 @@ impl Model {
         let mut c2 = *c;
         let no_axial = [-1.0; MAX_BLADES];
         let c_pen = penalty_damping(p);
-        for i in 0..n {
+        for (i, &e) in dirs.iter().enumerate().take(n) {
             if !rigid(c.d_l[i]) {
                 continue;
             }
-            let e = dirs[i];
             if held {
                 let mut d_l = [f64::NEG_INFINITY; MAX_BLADES];
                 d_l[0] = c.d_l[i];
@@ -624,8 +623,8 @@ impl Model {
             } else if c.pull[i] > 0.0 {
                 let vn = k.vx * e[0] + k.vy * e[1];
                 let pen = (p.k_p * c.pull[i] + c_pen * vn).max(0.0);
-                for a in 0..2 {
-                    c2.f_fixed[a] -= pen * e[a];
+                for (f, ea) in c2.f_fixed.iter_mut().zip(e) {
+                    *f -= pen * ea;
                 }
             }
             normals[m] = e;
