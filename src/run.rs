@@ -2,6 +2,7 @@
 //! command-line tool, the sweeps and the tests report it.
 
 use crate::model::indices::{self, Cycles, Whirl};
+use crate::model::spectrum::StreamingSpectrum;
 use crate::model::{AxialDrive, M_PER_H, MAX_BLADES, Model, ModelError, Outputs, Params};
 use serde::Serialize;
 use std::io::Write;
@@ -29,8 +30,9 @@ pub const DEFAULT_WINDOW_FRACTION: f64 = 0.5;
 /// Length of the blocks whose mean angular speed gives the torsional spectrum, s.
 pub const SPECTRUM_BLOCK: f64 = 0.01;
 
-/// Most blocks kept per running series: longer runs use longer blocks.
-const MAX_BLOCKS: u64 = 1 << 20;
+/// Most blocks of running extremes of the angular speed kept (2^18, 4 MiB for the two
+/// series): windows of more internal steps use blocks of several steps.
+pub const MAX_EXTREME_BLOCKS: u64 = 1 << 18;
 
 impl RunConfig {
     /// Sampling at 1 kHz and the default window: the second half of the run.
@@ -110,16 +112,13 @@ impl Series {
     }
 }
 
-/// The window's samples the summary's axial and lateral spectra are taken over (all the
-/// summary keeps per sample).
-#[derive(Clone, Debug, Default)]
-pub struct WindowSamples {
-    /// Sample interval, s.
-    pub dt: f64,
+/// The window's samples the summary's axial and lateral spectra are taken over, streamed
+/// into estimators of bounded memory (all the summary keeps per sample).
+struct WindowSamples {
     /// Axial speed, m/s.
-    pub vz: Vec<f64>,
+    vz: StreamingSpectrum,
     /// Lateral speed, m/s.
-    pub vx: Vec<f64>,
+    vx: StreamingSpectrum,
 }
 
 /// The summary of a run (the keys of `dbtd simulate --summary`). Every index except the
@@ -204,12 +203,13 @@ pub struct Summary {
     pub steps: u64,
 }
 
-/// A completed run: its final model, the window's samples and the summary.
+/// A completed run: its final model and the summary.
 pub struct Run {
     /// The model at the end of the run.
     pub model: Model,
-    /// The samples of the summary window that its spectra are taken over.
-    pub samples: WindowSamples,
+    /// Bytes the summary's running statistics held at the end of the window (sampled
+    /// series and blocks, by allocated capacity): bounded whatever the duration.
+    pub summary_memory_bytes: usize,
     /// The summary.
     pub summary: Summary,
 }
@@ -346,8 +346,8 @@ struct WindowStats {
     /// Block maxima and minima of the angular speed, rad/s.
     max: Vec<f64>,
     min: Vec<f64>,
-    /// Block means of the angular speed, rad/s.
-    mean: Vec<f64>,
+    /// Block means of the angular speed, rad/s, streamed into the torsional spectrum.
+    mean: StreamingSpectrum,
     block: (f64, f64, u64),
     spectrum: (f64, u64),
     points: u64,
@@ -366,17 +366,18 @@ struct WindowStats {
 
 impl WindowStats {
     fn new(window_points: u64, dt: f64) -> WindowStats {
-        let cap = |steps: u64| (window_points / steps + 2).min(MAX_BLOCKS + 2) as usize;
-        let extreme_steps = window_points.div_ceil(MAX_BLOCKS).max(1);
-        let spectrum_steps = ((SPECTRUM_BLOCK / dt).round() as u64)
-            .max(window_points.div_ceil(MAX_BLOCKS))
-            .max(1);
+        let cap = |steps: u64| (window_points / steps + 2).min(MAX_EXTREME_BLOCKS + 2) as usize;
+        let extreme_steps = window_points.div_ceil(MAX_EXTREME_BLOCKS).max(1);
+        let spectrum_steps = ((SPECTRUM_BLOCK / dt).round() as u64).max(1);
         WindowStats {
             extreme_steps,
             spectrum_steps,
             max: Vec::with_capacity(cap(extreme_steps)),
             min: Vec::with_capacity(cap(extreme_steps)),
-            mean: Vec::with_capacity(cap(spectrum_steps)),
+            mean: StreamingSpectrum::new(
+                spectrum_steps as f64 * dt,
+                window_points / spectrum_steps + 2,
+            ),
             block: (f64::NEG_INFINITY, f64::INFINITY, 0),
             spectrum: (0.0, 0),
             points: 0,
@@ -390,6 +391,12 @@ impl WindowStats {
             first: None,
             last: None,
         }
+    }
+
+    /// Bytes held for the blocks and the torsional spectrum (allocated capacity).
+    fn memory_bytes(&self) -> usize {
+        (self.max.capacity() + self.min.capacity()) * std::mem::size_of::<f64>()
+            + self.mean.memory_bytes()
     }
 
     /// Adds the model's state after a step (or at the start); `stepped` when the step that
@@ -479,19 +486,21 @@ pub fn simulate_into(
     let flushed = recorder.finish();
     let (model, stats, samples, first_stick, total) = stepped?;
     flushed?;
+    let summary_memory_bytes =
+        stats.memory_bytes() + samples.vz.memory_bytes() + samples.vx.memory_bytes();
     let summary = summarise(
         &params,
         &cfg,
         &model,
         stats,
-        &samples,
+        samples,
         first_stick,
         total,
         started,
     );
     Ok(Run {
         model,
-        samples,
+        summary_memory_bytes,
         summary,
     })
 }
@@ -516,12 +525,13 @@ fn step_and_sample(
     let in_window = |t: f64| t + tol >= w_start && t <= w_end + tol;
     let window_points = ((w_end - w_start) / dt).round() as u64 + 1;
     let mut stats = WindowStats::new(window_points, dt);
-    // Room for the window's samples at once (no regrowth, which would hold two copies).
-    let room = (window_points / every + 2) as usize;
+    // Room for the window's samples at once, up to the estimators' cap (no regrowth,
+    // which would hold two copies).
+    let room = window_points / every + 2;
+    let sample_dt = every as f64 * dt;
     let mut samples = WindowSamples {
-        dt: every as f64 * dt,
-        vz: Vec::with_capacity(room),
-        vx: Vec::with_capacity(room),
+        vz: StreamingSpectrum::new(sample_dt, room),
+        vx: StreamingSpectrum::new(sample_dt, room),
     };
     let mut first_stick = None;
     let mut was_in = false;
@@ -568,7 +578,7 @@ fn summarise(
     cfg: &RunConfig,
     model: &Model,
     mut st: WindowStats,
-    samples: &WindowSamples,
+    samples: WindowSamples,
     first_stick_s: Option<f64>,
     steps: u64,
     started: std::time::Instant,
@@ -587,8 +597,8 @@ fn summarise(
     let mean = |v: f64| if window > 0.0 { v / window } else { 0.0 };
     // One FFT planner for the three spectra (its plans and twiddles are reused).
     let mut planner = rustfft::FftPlanner::new();
-    let f_t =
-        indices::dominant_frequency_with(&mut planner, &st.mean, st.spectrum_steps as f64 * dt);
+    let torsional = std::mem::replace(&mut st.mean, StreamingSpectrum::new(1.0, 0));
+    let f_t = torsional.dominant_frequency(&mut planner);
     let cycles = Cycles::from_extremes(&st.max, &st.min, st.extreme_steps as f64 * dt, f_t);
     let events = events1 - events0;
     let rop = mean(z1 - z0);
@@ -660,8 +670,8 @@ fn summarise(
         lvii: indices::lvii(events, window, f_t),
         contact_events: events,
         f_torsional_hz: f_t,
-        f_axial_hz: indices::dominant_frequency_with(&mut planner, &samples.vz, samples.dt),
-        f_lateral_hz: indices::dominant_frequency_with(&mut planner, &samples.vx, samples.dt),
+        f_axial_hz: samples.vz.dominant_frequency(&mut planner),
+        f_lateral_hz: samples.vx.dominant_frequency(&mut planner),
         whirl: st.winding.classify(omega0),
         whirl_rate_turns_per_s: mean(st.winding.turns()),
         whirl_turns: st.winding.turns(),

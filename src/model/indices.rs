@@ -28,12 +28,9 @@ pub fn dominant_frequency_with(planner: &mut FftPlanner<f64>, signal: &[f64], dt
     if n < 4 || dt.is_nan() || dt <= 0.0 {
         return 0.0;
     }
-    let mean = signal.iter().sum::<f64>() / n as f64;
-    let var = signal.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n as f64;
-    // A signal that only carries round-off has no dominant frequency.
-    if var.sqrt() <= 1e-9 * (mean.abs() + 1e-6) {
+    let Some(mean) = signal_mean(signal) else {
         return 0.0;
-    }
+    };
     let mut buf: Vec<Complex<f64>> = signal
         .iter()
         .map(|&v| Complex::new(v - mean, 0.0))
@@ -41,6 +38,28 @@ pub fn dominant_frequency_with(planner: &mut FftPlanner<f64>, signal: &[f64], dt
     planner.plan_fft_forward(n).process(&mut buf);
     let half = n / 2;
     let mag: Vec<f64> = buf[..=half].iter().map(|c| c.norm()).collect();
+    peak_frequency(&mag, n, mean, dt)
+}
+
+/// The mean of `signal`, or none if it only carries round-off about it (its standard
+/// deviation at most 1e-9 of its size): such a signal has no dominant frequency.
+pub(crate) fn signal_mean(signal: &[f64]) -> Option<f64> {
+    let n = signal.len() as f64;
+    let mean = signal.iter().sum::<f64>() / n;
+    let var = signal.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n;
+    if var.sqrt() <= 1e-9 * (mean.abs() + 1e-6) {
+        None
+    } else {
+        Some(mean)
+    }
+}
+
+/// The dominant-frequency rule on the amplitude spectrum `mag` (bins 0..=n/2 of an
+/// n-point transform of a signal of mean `mean` sampled every `dt` s), Hz: the largest bin
+/// but the DC one (0 if it is negligible), moved by the vertex of the parabola through it
+/// and its neighbours (at most half a bin).
+pub(crate) fn peak_frequency(mag: &[f64], n: usize, mean: f64, dt: f64) -> f64 {
+    let half = n / 2;
     let (k, &peak) = mag
         .iter()
         .enumerate()

@@ -18,6 +18,7 @@ pub mod nodes;
 pub mod params;
 pub mod persist;
 pub mod profile;
+pub mod spectrum;
 pub mod stability;
 pub mod stepper;
 

@@ -1,0 +1,215 @@
+//! Dominant frequency of a series streamed one sample at a time, in memory that does not
+//! grow with the series' length.
+//!
+//! Up to `cap` samples ([`SPECTRUM_CAP`] by default) the estimator keeps them all and
+//! applies [`indices::dominant_frequency`] to the whole series: bitwise the result of that
+//! function. Beyond, it averages the periodograms of cap-sample segments (Bartlett's form
+//! of Welch's method: rectangular window, each segment's own mean removed, consecutive
+//! segments without overlap, the last one ending at the series' end and so overlapping the
+//! one before it by `cap - n mod cap` samples when `n` is not a multiple of `cap`). The
+//! dominant-frequency rule of a single segment (largest bin but DC, parabola through it
+//! and its neighbours) is applied to the square root of the mean periodogram, an
+//! amplitude spectrum. The resolution is then one bin of a segment, 1 / (cap dt) Hz,
+//! whatever the length; a segment that only carries round-off adds nothing.
+
+use super::indices;
+use rustfft::{Fft, FftPlanner, num_complex::Complex};
+use std::sync::Arc;
+
+/// Samples held per series by default: 2^16 (65.5 s at 1 kHz; 655 s of 10 ms blocks).
+pub const SPECTRUM_CAP: usize = 1 << 16;
+
+/// Streams samples in, gives the dominant frequency at the end.
+pub struct StreamingSpectrum {
+    /// Sample interval, s.
+    dt: f64,
+    /// Most samples held (the segment length).
+    cap: usize,
+    /// The first `cap` samples, then a ring of the latest `cap`.
+    ring: Vec<f64>,
+    /// Where the next sample goes once the ring is full.
+    pos: usize,
+    /// Samples pushed.
+    count: u64,
+    /// Sum of the samples pushed.
+    sum: f64,
+    /// Sum of the periodograms of the completed segments, bins 0..=cap/2 (empty before the
+    /// first).
+    power: Vec<f64>,
+    /// Segments in `power`, and of them those that carried signal.
+    segments: u64,
+    signal_segments: u64,
+    /// The cap-point transform, made at the first completed segment.
+    plan: Option<Arc<dyn Fft<f64>>>,
+}
+
+impl StreamingSpectrum {
+    /// An estimator for samples every `dt` s, with room for `expected` of them up to
+    /// [`SPECTRUM_CAP`].
+    pub fn new(dt: f64, expected: u64) -> StreamingSpectrum {
+        StreamingSpectrum::with_cap(dt, SPECTRUM_CAP, expected)
+    }
+
+    /// The same holding at most `cap` samples (at least 4).
+    pub fn with_cap(dt: f64, cap: usize, expected: u64) -> StreamingSpectrum {
+        let cap = cap.max(4);
+        StreamingSpectrum {
+            dt,
+            cap,
+            ring: Vec::with_capacity(expected.min(cap as u64) as usize),
+            pos: 0,
+            count: 0,
+            sum: 0.0,
+            power: Vec::new(),
+            segments: 0,
+            signal_segments: 0,
+            plan: None,
+        }
+    }
+
+    /// Adds the next sample.
+    #[inline]
+    pub fn push(&mut self, v: f64) {
+        if self.ring.len() < self.cap {
+            self.ring.push(v);
+        } else {
+            if self.pos == 0 {
+                // The ring holds one whole segment, in order, that is not yet counted.
+                self.add_segment();
+            }
+            self.ring[self.pos] = v;
+        }
+        self.pos += 1;
+        if self.pos == self.cap {
+            self.pos = 0;
+        }
+        self.count += 1;
+        self.sum += v;
+    }
+
+    /// Samples pushed so far.
+    pub fn len(&self) -> u64 {
+        self.count
+    }
+
+    /// Nothing pushed yet.
+    pub fn is_empty(&self) -> bool {
+        self.count == 0
+    }
+
+    /// Bytes held for the samples and the summed periodogram (allocated capacity; the
+    /// transform's plan, made once for the cap length, is not counted).
+    pub fn memory_bytes(&self) -> usize {
+        (self.ring.capacity() + self.power.capacity()) * std::mem::size_of::<f64>()
+    }
+
+    /// The dominant frequency of the series, Hz (0 if it is constant, only round-off or
+    /// shorter than 4 samples). `planner` serves the whole-series transform of a series
+    /// that fits the cap.
+    pub fn dominant_frequency(mut self, planner: &mut FftPlanner<f64>) -> f64 {
+        if self.count <= self.cap as u64 {
+            return indices::dominant_frequency_with(planner, &self.ring, self.dt);
+        }
+        if self.dt.is_nan() || self.dt <= 0.0 {
+            return 0.0;
+        }
+        // The last segment: the latest cap samples, oldest first.
+        self.add_segment();
+        if self.signal_segments == 0 {
+            return 0.0;
+        }
+        let segments = self.segments as f64;
+        let mag: Vec<f64> = self.power.iter().map(|p| (p / segments).sqrt()).collect();
+        let mean = self.sum / self.count as f64;
+        indices::peak_frequency(&mag, self.cap, mean, self.dt)
+    }
+
+    /// Adds the periodogram of the ring's samples taken from `pos` on (oldest first).
+    fn add_segment(&mut self) {
+        self.segments += 1;
+        let (newer, older) = self.ring.split_at(self.pos);
+        let mut seg: Vec<f64> = Vec::with_capacity(self.cap);
+        seg.extend_from_slice(older);
+        seg.extend_from_slice(newer);
+        let Some(mean) = indices::signal_mean(&seg) else {
+            return;
+        };
+        let cap = self.cap;
+        let plan = self
+            .plan
+            .get_or_insert_with(|| FftPlanner::new().plan_fft_forward(cap));
+        let mut buf: Vec<Complex<f64>> = seg.iter().map(|&v| Complex::new(v - mean, 0.0)).collect();
+        drop(seg);
+        plan.process(&mut buf);
+        if self.power.is_empty() {
+            self.power = vec![0.0; cap / 2 + 1];
+        }
+        for (p, c) in self.power.iter_mut().zip(&buf) {
+            *p += c.norm_sqr();
+        }
+        self.signal_segments += 1;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sine(n: usize, f: f64, dt: f64) -> impl Iterator<Item = f64> {
+        (0..n).map(move |i| 3.0 + (std::f64::consts::TAU * f * i as f64 * dt).sin())
+    }
+
+    fn streamed(cap: usize, dt: f64, samples: impl Iterator<Item = f64>) -> f64 {
+        let mut s = StreamingSpectrum::with_cap(dt, cap, 0);
+        samples.for_each(|v| s.push(v));
+        s.dominant_frequency(&mut FftPlanner::new())
+    }
+
+    #[test]
+    fn a_series_that_fits_is_the_whole_series_rule_bitwise() {
+        let dt = 1e-3;
+        for n in [5, 1000, 1023, 1024] {
+            let v: Vec<f64> = sine(n, 37.3, dt)
+                .enumerate()
+                .map(|(i, s)| s + 0.3 * (i as f64 * 0.7).cos())
+                .collect();
+            let whole = indices::dominant_frequency(&v, dt);
+            assert!(whole > 0.0);
+            assert_eq!(
+                streamed(1024, dt, v.iter().copied()).to_bits(),
+                whole.to_bits()
+            );
+        }
+    }
+
+    #[test]
+    fn a_sine_over_several_segments_is_found_within_one_bin() {
+        let (dt, cap) = (1e-3, 1024);
+        let bin = 1.0 / (cap as f64 * dt);
+        for f in [7.0, 37.3, 123.45, 401.9] {
+            for n in [4 * cap, 5 * cap + 377] {
+                let got = streamed(cap, dt, sine(n, f, dt));
+                assert!((got - f).abs() <= bin, "f {f} n {n}: got {got}, bin {bin}");
+            }
+        }
+    }
+
+    #[test]
+    fn memory_does_not_grow_beyond_the_cap() {
+        let cap = 256;
+        let mut s = StreamingSpectrum::with_cap(1e-3, cap, 1 << 20);
+        sine(10 * cap, 50.0, 1e-3).for_each(|v| s.push(v));
+        let held = s.memory_bytes();
+        assert!(held <= (cap + cap / 2 + 1) * 8, "{held}");
+        sine(100 * cap, 50.0, 1e-3).for_each(|v| s.push(v));
+        assert_eq!(s.memory_bytes(), held);
+    }
+
+    #[test]
+    fn constant_and_round_off_series_have_no_frequency() {
+        assert_eq!(streamed(64, 1e-3, std::iter::repeat_n(2.5, 1000)), 0.0);
+        let wobble = (0..1000).map(|i| 2.5 + 1e-13 * (i % 2) as f64);
+        assert_eq!(streamed(64, 1e-3, wobble), 0.0);
+        assert_eq!(streamed(64, 0.0, sine(1000, 50.0, 1e-3)), 0.0);
+    }
+}
