@@ -7,6 +7,12 @@
 //! depth of cut is the axial advance over that rotation, `v0 g_i / omega0`: proportional
 //! to its leading gap, the gaps summing to a revolution (the depths to `2 pi v0 / omega0`).
 
+#[path = "shared/cli.rs"]
+mod cli;
+#[path = "shared/trajectory.rs"]
+mod trajectory;
+
+use cli::dbtd;
 use dbtd::model::{MAX_BLADES, Model, ModelKind, ParamError, Params, RPM, SnapshotError};
 use std::process::Command;
 
@@ -30,18 +36,9 @@ fn case(model: ModelKind, rpm: f64, s: u32) -> Params {
     }
 }
 
-/// FNV-1a over the bits of every kinematic variable after every step (as
-/// `tests/hot_path.rs` and `benches/steps.rs`).
+/// The trajectory hash of `steps` steps from the model's state.
 fn hash_steps(m: &mut Model, steps: u64) -> u64 {
-    let mut hash = 0xcbf2_9ce4_8422_2325u64;
-    for _ in 0..steps {
-        m.step().unwrap();
-        let k = m.state().kin;
-        for v in [k.x, k.y, k.z, k.theta, k.vx, k.vy, k.vz, k.omega] {
-            hash = (hash ^ v.to_bits()).wrapping_mul(0x0100_0000_01b3);
-        }
-    }
-    hash
+    trajectory::hash_steps(m, steps, trajectory::FNV_START)
 }
 
 #[test]
@@ -260,18 +257,6 @@ fn wrap_model(payload: &[u8]) -> Vec<u8> {
     let crc = crc32fast::hash(&out);
     out.extend_from_slice(&crc.to_le_bytes());
     out
-}
-
-fn dbtd(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_dbtd"))
-        .args(args)
-        .output()
-        .expect("run dbtd");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
 }
 
 #[test]

@@ -1,19 +1,11 @@
 //! The command-line tool: good runs write what they promise, bad input gets a clear
 //! message and a non-zero exit, never a panic.
 
-use std::process::Command;
+#[path = "shared/cli.rs"]
+mod shared_cli;
 
-fn dbtd(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_dbtd"))
-        .args(args)
-        .output()
-        .expect("run dbtd");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into(),
-        String::from_utf8_lossy(&out.stderr).into(),
-    )
-}
+use shared_cli::dbtd;
+use std::process::Command;
 
 #[test]
 fn simulate_writes_csv_with_units_and_the_json_summary() {

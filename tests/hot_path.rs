@@ -7,7 +7,11 @@
 //! the new ones (`cargo bench --bench steps -- MODEL RPM 4 S [centred]` prints them) in the
 //! same commit and say so in its message.
 
+#[path = "shared/trajectory.rs"]
+mod trajectory;
+
 use dbtd::model::{Contact, Kinematics, Model, ModelKind, Params, RPM};
+use trajectory::{FNV_START, hash_steps};
 
 fn params(model: ModelKind, rpm: f64, s: u32, centred: bool) -> Params {
     let mut p = Params {
@@ -21,20 +25,6 @@ fn params(model: ModelKind, rpm: f64, s: u32, centred: bool) -> Params {
     }
     p
 }
-
-/// FNV-1a over the bits of every kinematic variable after every step (as `benches/steps.rs`).
-fn hash_steps(m: &mut Model, steps: u64, mut hash: u64) -> u64 {
-    for _ in 0..steps {
-        m.step().unwrap();
-        let k = m.state().kin;
-        for v in [k.x, k.y, k.z, k.theta, k.vx, k.vy, k.vz, k.omega] {
-            hash = (hash ^ v.to_bits()).wrapping_mul(0x0100_0000_01b3);
-        }
-    }
-    hash
-}
-
-const FNV_START: u64 = 0xcbf2_9ce4_8422_2325;
 
 #[test]
 fn trajectories_are_bitwise_those_recorded_before_the_speed_work() {
