@@ -43,13 +43,14 @@ fn hash_steps(m: &mut Model, steps: u64) -> u64 {
 
 #[test]
 fn equal_angles_given_explicitly_reproduce_the_recorded_trajectories_bitwise() {
-    // Hashes of 4 s (20,000 steps) recorded on 78dd971, before blade angles existed
-    // (tests/hot_path.rs holds the same).
+    // Hashes of 4 s (20,000 steps) of equally spaced blades: RGD recorded on 78dd971,
+    // before blade angles existed, DBTD on the sampled lateral wall (tests/hot_path.rs holds
+    // the same).
     let quarter = [0.0, 90.0, 180.0, 270.0];
     for (model, rpm, want) in [
-        (ModelKind::Dbtd, 40.0, 0x4cf82f217a500263u64),
-        (ModelKind::Dbtd, 120.0, 0xa9abc4ac12c068c5),
-        (ModelKind::Dbtd, 270.0, 0x46dbabe91bda8635),
+        (ModelKind::Dbtd, 40.0, 0x6ab015bbb1c7d2bcu64),
+        (ModelKind::Dbtd, 120.0, 0x7fff388348717300),
+        (ModelKind::Dbtd, 270.0, 0x7df59f91bd7149b8),
         (ModelKind::Rgd, 120.0, 0x0974cc00b9776381),
     ] {
         let p = with_angles(case(model, rpm, 12), &quarter);

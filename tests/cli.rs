@@ -228,7 +228,7 @@ fn sweep_runs_every_case_records_failures_and_resumes() {
         "--vary",
         "zeta_p=0,1",
         "--duration",
-        "12",
+        "16",
         "--out",
         csv.to_str().unwrap(),
     ];
@@ -525,7 +525,7 @@ fn a_failed_run_writes_its_summary_partial_csv_and_figure() {
         "simulate",
         "--literal",
         "--duration",
-        "12",
+        "16",
         "-q",
         "--out",
         &p("r.csv"),

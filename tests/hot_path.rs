@@ -1,5 +1,6 @@
 //! The stepping hot path changes speed, never results: trajectories hashed bit for bit
-//! against hashes recorded from main before this branch's performance work (78dd971), a
+//! against recorded hashes (RGD from 78dd971, before the performance work; DBTD from the
+//! sampled lateral wall, branch `grid`, which changed the lateral depth's definition), a
 //! restored model continuing bitwise as an uninterrupted one (derived caches rebuilt), and an
 //! interaction evaluated in place equal to a fresh one whatever the buffer held.
 //!
@@ -28,16 +29,17 @@ fn params(model: ModelKind, rpm: f64, s: u32, centred: bool) -> Params {
 
 #[test]
 fn trajectories_are_bitwise_those_recorded_before_the_speed_work() {
-    // (model, r/min, s, centred bit, hash of 4 s = 20,000 steps recorded on 78dd971)
+    // (model, r/min, s, centred bit, hash of 4 s = 20,000 steps: RGD recorded on 78dd971,
+    // DBTD on the sampled lateral wall)
     let cases = [
-        (ModelKind::Dbtd, 40.0, 12, false, 0x4cf82f217a500263u64),
-        (ModelKind::Dbtd, 120.0, 12, false, 0xa9abc4ac12c068c5),
-        (ModelKind::Dbtd, 270.0, 12, false, 0x46dbabe91bda8635),
+        (ModelKind::Dbtd, 40.0, 12, false, 0x6ab015bbb1c7d2bcu64),
+        (ModelKind::Dbtd, 120.0, 12, false, 0x7fff388348717300),
+        (ModelKind::Dbtd, 270.0, 12, false, 0x7df59f91bd7149b8),
         (ModelKind::Rgd, 40.0, 12, false, 0x6e2e578c2669cc8a),
         (ModelKind::Rgd, 120.0, 12, false, 0x0974cc00b9776381),
-        (ModelKind::Dbtd, 120.0, 3, false, 0xa7d23c905fb77990),
-        (ModelKind::Dbtd, 120.0, 48, false, 0xa9abc4ac12c068c5),
-        (ModelKind::Dbtd, 120.0, 12, true, 0xdac9329c208fdc5d),
+        (ModelKind::Dbtd, 120.0, 3, false, 0xf1b26371556c8acc),
+        (ModelKind::Dbtd, 120.0, 48, false, 0x7fff388348717300),
+        (ModelKind::Dbtd, 120.0, 12, true, 0x181b299d596b8ede),
     ];
     let mut wrong = Vec::new();
     for (model, rpm, s, centred, want) in cases {

@@ -1,20 +1,26 @@
 //! The lateral depths of cut (Eqs. 12-16) of recorded runs against an oracle with its own,
 //! plainly written geometry: the blade-tip trajectories rebuilt from the recorded motion,
-//! every segment of the window scanned, each ray-segment intersection solved by Cramer's
-//! rule. Nothing of `src/model/lateral.rs` is shared but the public query.
+//! every segment of the window sampled on the bins' rays, every wall segment scanned, each
+//! intersection solved by Cramer's rule. Nothing of `src/model/lateral.rs` is shared but
+//! the public query.
 //!
-//! The rule, as docs/model.md states it: at every rotation-angle node k the bit crosses,
-//! blade j's tip is recorded at `C_k + (r - e_kj) (cos, sin)(k delta + 2 pi j / N)`, C_k the
-//! bit centre at the crossing (linear in angle within the step), e_kj the blade's
-//! penetration beyond d_lc during that step. The depth of a blade whose ray leaves the
-//! centre c along e is `r - rho`, rho the farthest point where the ray meets a segment
-//! (k, k+1) of any blade with `k_now - lag_max <= k` and `k + 1 <= k_now - lag_min`,
+//! The rule, as docs/model.md states it: every G-th rotation-angle node is a lateral node
+//! (G = 4 when `angular_nodes` is a multiple of 4). At every lateral node k the bit
+//! crosses, blade j's tip is recorded at `C_k + (r - e_kj) (cos, sin)(k delta + 2 pi j / N)`,
+//! C_k the bit centre at the crossing (linear in angle within the step), e_kj the blade's
+//! penetration beyond d_lc during that step. Blade i's window holds the segments (k, k + G)
+//! of every blade with `k_now - lag_max <= k` and `k + G <= k_now - lag_min`,
 //! `k_now = floor(theta / delta)`, `lag_min` = half a blade spacing, `lag_max` = s blade
-//! spacings plus a half; minus infinity where it meets none. Before the start every centre
-//! sat on the hole axis. With blade angles (blade j at the node nearest its angle,
-//! `2 pi j / N` replaced by that node's angle) the window is blade i's own: `lag_min` half
-//! its leading gap (to the next blade ahead), `lag_max` the sum of the s leading gaps from
-//! blade i on plus half the next one.
+//! spacings plus a half. The hole's polar angle is cut into `M = angular_nodes / G` bins,
+//! bin b's ray at polar angle `b G delta`; the wall at bin b is the largest distance
+//! from the axis at which a window segment crosses that ray, and the wall is the polyline
+//! through those points of consecutive bins. The depth of a blade whose ray leaves the
+//! centre c along e is `r - rho`, rho the farthest point where the ray meets the wall;
+//! minus infinity where it meets none. Before the start every centre sat on the hole axis.
+//! With blade angles (blade j at the node nearest its angle, `2 pi j / N` replaced by that
+//! node's angle) the window is blade i's own: `lag_min` half its leading gap (to the next
+//! blade ahead), `lag_max` the sum of the s leading gaps from blade i on plus half the next
+//! one.
 
 use dbtd::model::{Kinematics, MAX_BLADES, Model, Params, RPM};
 use std::f64::consts::TAU;
@@ -31,6 +37,10 @@ struct Trajectories {
     first: i64,
     /// Tips of the blades at node `first + i`.
     tips: Vec<[[f64; 2]; MAX_BLADES]>,
+    /// Rotation-angle nodes per lateral node.
+    stride: i64,
+    /// Unit vectors of the bins' rays.
+    rays: Vec<[f64; 2]>,
 }
 
 impl Trajectories {
@@ -39,6 +49,7 @@ impl Trajectories {
         let per_rev = p.angular_nodes as i64;
         let per_blade = per_rev / p.n_blades as i64;
         let delta = TAU / per_rev as f64;
+        let stride = [4, 2, 1].into_iter().find(|g| per_rev % g == 0).unwrap();
         let n = p.n_blades as usize;
         let given = p.blade_angles_deg[1..n].iter().any(|&a| a != 0.0);
         let nodes: Vec<i64> = (0..n)
@@ -82,8 +93,15 @@ impl Trajectories {
             delta,
             angles,
             windows,
-            first: k0 - widest - 2,
+            first: k0 - widest - 8,
             tips: Vec::new(),
+            stride,
+            rays: (0..per_rev / stride)
+                .map(|b| {
+                    let a = (b * stride) as f64 * delta;
+                    [a.cos(), a.sin()]
+                })
+                .collect(),
         };
         for k in t.first..=k0 {
             t.put(k, [0.0, 0.0], &[0.0; MAX_BLADES]);
@@ -130,12 +148,44 @@ impl Trajectories {
     fn depth(&self, c: [f64; 2], theta: f64, e: [f64; 2], blade: usize) -> f64 {
         let k_now = (theta / self.delta).floor() as i64;
         let (lag_min, lag_max) = self.windows[blade];
-        let mut farthest = f64::NEG_INFINITY;
-        for k in k_now - lag_max..k_now - lag_min {
+        let g = self.stride;
+        let m = self.rays.len();
+        let width = g as f64 * self.delta;
+        // The wall at each bin: the farthest crossing of a window segment with its ray.
+        let mut wall = vec![f64::NEG_INFINITY; m];
+        for k in k_now - lag_max..=k_now - lag_min - g {
+            if k.rem_euclid(g) != 0 {
+                continue;
+            }
             for j in 0..self.n {
-                if let Some(rho) = crossing(c, e, self.tip(k, j), self.tip(k + 1, j)) {
-                    farthest = farthest.max(rho);
+                let (p, q) = (self.tip(k, j), self.tip(k + g, j));
+                let bin = |t: [f64; 2]| t[1].atan2(t[0]).rem_euclid(TAU) / width;
+                let (a, mut b) = (bin(p), bin(q));
+                if b < a - m as f64 / 2.0 {
+                    b += m as f64;
+                } else if b > a + m as f64 / 2.0 {
+                    b -= m as f64;
                 }
+                let (lo, hi) = (a.min(b).floor() as i64 - 1, a.max(b).ceil() as i64 + 1);
+                for i in lo..=hi {
+                    let i = i.rem_euclid(m as i64) as usize;
+                    if let Some(t) = ray_crossing(self.rays[i], p, q) {
+                        wall[i] = wall[i].max(t);
+                    }
+                }
+            }
+        }
+        let mut farthest = f64::NEG_INFINITY;
+        for i in 0..m {
+            let i1 = (i + 1) % m;
+            if wall[i] == f64::NEG_INFINITY || wall[i1] == f64::NEG_INFINITY {
+                continue;
+            }
+            let (v, w) = (self.rays[i], self.rays[i1]);
+            let p = [wall[i] * v[0], wall[i] * v[1]];
+            let q = [wall[i1] * w[0], wall[i1] * w[1]];
+            if let Some(rho) = crossing(c, e, p, q) {
+                farthest = farthest.max(rho);
             }
         }
         self.r - farthest
@@ -155,6 +205,20 @@ fn crossing(c: [f64; 2], e: [f64; 2], p: [f64; 2], q: [f64; 2]) -> Option<f64> {
     let rho = (rhs[0] * (-w[1]) - (-w[0]) * rhs[1]) / det;
     let u = (e[0] * rhs[1] - e[1] * rhs[0]) / det;
     ((0.0..=1.0).contains(&u) && rho > 0.0).then_some(rho)
+}
+
+/// Where the half-line `t v` (t > 0) from the axis meets the segment from `p` to `q`:
+/// `t v - u (q - p) = p` by Cramer's rule, u in [0, 1] widened by 1e-9 at both ends (a tip
+/// of a centred bit lies on a ray: both of its segments may then count it, never neither).
+fn ray_crossing(v: [f64; 2], p: [f64; 2], q: [f64; 2]) -> Option<f64> {
+    let w = [q[0] - p[0], q[1] - p[1]];
+    let det = v[0] * (-w[1]) - (-w[0]) * v[1];
+    if det == 0.0 {
+        return None;
+    }
+    let t = (p[0] * (-w[1]) - (-w[0]) * p[1]) / det;
+    let u = (v[0] * p[1] - v[1] * p[0]) / det;
+    ((-1e-9..=1.0 + 1e-9).contains(&u) && t > 0.0).then_some(t)
 }
 
 fn agree(have: f64, want: f64) -> bool {

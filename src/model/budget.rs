@@ -4,9 +4,9 @@
 //! The history buffers grow with `angular_nodes` (nodes per revolution), `n_blades` and
 //! `regen_order` (s, lateral passes kept): the axial profile holds one height per node,
 //! the RGD delay line two blade spacings of nodes, and the lateral history
-//! `s + 1.5` blade spacings of nodes with a centre and, per blade, a pull-back, a tip, its
-//! angle bounds and its radius, plus a search index of about `(s + 2) * 4` entries per
-//! two nodes (counted twice: the index doubles when a bucket fills).
+//! `s + 1.5` blade spacings of nodes with a centre and, per blade, a pull-back, the tips
+//! of every lateral node, and per bin of the sampled wall about `N (s / N + 3) + N + 4`
+//! deposit slots rounded up to a power of two ([`super::lateral::LateralHistory::bytes_for`]).
 //!
 //! The limit, [`MEMORY_LIMIT`] = 1 GiB per model, is about 150 times what the paper's
 //! configuration needs (about 7 MB: 4 blades, s = 12, 7200 nodes) and 10 times the
@@ -18,9 +18,6 @@ use super::params::{ModelKind, ParamError, Params};
 
 /// Largest memory one model may need, bytes (1 GiB).
 pub const MEMORY_LIMIT: u64 = 1 << 30;
-
-/// Bytes of one lateral-history search entry (bound f64 and key i64).
-const ENTRY_BYTES: u64 = 16;
 
 /// Estimated bytes held by the history buffers (and their derived index) of a model with
 /// parameters `p`. Uses only `n_blades`, `blade_angles_deg`, `regen_order`,
@@ -45,16 +42,8 @@ pub fn history_bytes(p: &Params) -> u128 {
             if !p.lateral_cutting {
                 return profile;
             }
-            let slots = lag_max + per_blade + 4;
-            // Centre (16) per slot; pull (8), tip (16), angle bounds (16), radius (8) per
-            // slot and blade.
-            let nodes = slots * (16 + 48 * n);
-            let unit = per_rev * 16;
-            let buckets = (per_rev / 4).max(8);
-            let passes = (lag_max + per_blade) / per_blade + 1;
-            let cap = (4 * passes).max(16);
-            let index = 2 * buckets * cap * ENTRY_BYTES as u128 + buckets * 8;
-            profile + nodes + unit + index
+            let lateral = super::lateral::LateralHistory::bytes_for(per_rev, n, lag_max, per_blade);
+            profile + lateral
         }
     }
 }

@@ -1,153 +1,72 @@
 //! Lateral cutting history (Eqs. 12-16): blade-tip trajectories and the lateral depth.
 //!
-//! At every rotation-angle node k the bit crosses, the tip of each blade j is recorded at
-//! `C_k + (r - e_kj) (cos, sin)(theta_k + theta_j)`, where `C_k` is the bit centre at the
-//! crossing, `theta_j` the blade's angle on the grid ([`super::blades`]) and `e_kj` the part
-//! of that blade's penetration beyond d_lc (not cut, Eq. 9).
-//! Blade j's trajectory is the polyline through its tips at consecutive nodes.
+//! **Trajectories.** Every `G`-th rotation-angle node is a lateral node (`G` =
+//! [`LateralHistory::stride`], 4 when `angular_nodes` allows it). When the bit crosses
+//! lateral node k, the tip of each blade j is recorded at
+//! `P_kj = C_k + (r - e_kj) (cos, sin)(theta_k + theta_j)`, where `C_k` is the bit centre
+//! at the crossing, `theta_j` the blade's angle on the grid ([`super::blades`]) and `e_kj`
+//! the part of that blade's penetration beyond d_lc (not cut, Eq. 9). Blade j's
+//! trajectory is the polyline through its tips at consecutive lateral nodes: segments
+//! (k, k + G).
 //!
-//! The lateral depth of blade i is `r - rho`, where rho is the largest distance from the
-//! current bit centre at which the blade's ray (direction theta + theta_i) meets a
-//! trajectory segment of blade i's window. A segment (k, k+1) belongs to the window when
-//! `k >= k_now - lag_max_i` and `k + 1 <= k_now - lag_min_i` with `k_now = floor(theta/delta)`.
-//! The lags are rotation angles, in nodes: `lag_min_i` is half the blade's leading gap
-//! (this excludes the blade's own current pass, which lies at radius r and would hide
-//! every earlier cut) and `lag_max_i` lies halfway between the s-th and the (s+1)-th
-//! earlier pass of a blade over blade i's position (so the s-th earlier pass is held
-//! whole). For equally spaced blades these are half a spacing and s spacings and a half.
-//! Where no segment meets the ray the depth is minus infinity: no wall, no contact.
+//! **The wall, sampled on an angle grid.** The hole's polar angle (about the hole axis) is
+//! divided into `M = angular_nodes / G` bins; bin b's ray is the half-line from the axis at
+//! polar angle `b G delta`, the angle of lateral node bG. Each trajectory
+//! segment that crosses a bin's ray deposits there its distance from the axis at the
+//! crossing, tagged with its node k and blade. Blade i's wall at bin b is the largest
+//! deposit whose segment lies in blade i's window (below); the wall is the closed polyline
+//! through the points `W_b (cos, sin)(b G delta)` of consecutive bins that hold one. For a
+//! bit on the axis the tips lie on the rays and the wall is the polyline through them.
 //!
-//! Query cost. Segments are filed in buckets by the polar angle (about the hole axis) that
-//! they span, each bucket sorted by the largest distance of its segments from the axis. A
-//! query visits only the buckets that its ray can cross at the radii present in the
-//! history and stops in each as soon as no remaining segment can lie farther out than the
-//! best hit found (less a margin far above round-off, so the exact maximum is found
-//! whatever the visiting order); within a filed chunk only the segments whose ends lie on
-//! both sides of the ray's line get the full intersection test. The derived per-node
-//! arrays are a power-of-two ring (no division per access).
-//! [`LateralHistory::depth_brute`] is the test oracle: it scans every segment of the
-//! window with its own geometry (tips recomputed from the records, Cramer's rule) and
-//! agrees with the index to round-off (tested to 1e-12 m on every query of recorded runs).
+//! **Depth.** The lateral depth of blade i is `r - rho`, where rho is the largest distance
+//! from the current bit centre at which the blade's ray (direction theta + theta_i) meets
+//! its wall. Where the ray meets no wall the depth is minus infinity: no contact.
+//!
+//! **Window.** A segment (k, k + G) belongs to blade i's window when
+//! `k >= k_now - lag_max_i` and `k + G <= k_now - lag_min_i`, `k_now = floor(theta/delta)`.
+//! The lags are rotation angles in nodes: `lag_min_i` is half the blade's leading gap (this
+//! excludes the blade's own current pass, which lies at radius r and would hide every
+//! earlier cut) and `lag_max_i` lies halfway between the s-th and the (s+1)-th earlier pass
+//! of a blade over blade i's position (so the s-th earlier pass is held whole).
+//!
+//! **Cost.** Filing a segment tests the one or two bin rays its angular range can reach.
+//! Per bin the deposits are held sorted by node; those old enough to lie below every
+//! window's upper end ("final") are kept in a monotone queue (each entry larger than all
+//! later ones), so the largest final deposit within a window is the queue's first entry
+//! at or above the window's lower end; the one or two newer ("pending") deposits are
+//! scanned. A query visits the one or two wall segments its ray can reach at the radii
+//! present. Nothing in a query or a filing depends on s, on the number of passes or on
+//! where the bit is.
+//! [`LateralHistory::depth_brute`] is the oracle: it computes every bin's wall from the
+//! window's segments (tips recomputed from the records) and scans every wall segment;
+//! the two agree to round-off (tested to 1e-12 m on every query of recorded runs).
 
 use super::blades::BladeLayout;
-use super::nodes::{AngleGrid, RingSpan};
+use super::nodes::{AngleGrid, RingSpan, floor_i64};
 use serde::{Deserialize, Serialize};
-use std::f64::consts::{PI, TAU};
 
-/// Segments filed under one index entry.
-const CHUNK: i64 = 8;
-
-/// Bits of an entry's key that hold the blade: the key is `(c << BLADE_BITS) | blade`.
+/// Bits of a deposit's tag that hold the blade: the tag is `(k << BLADE_BITS) | blade`.
 const BLADE_BITS: u32 = 4;
 
-// Every blade number fits in the key's blade bits.
+// Every blade number fits in the tag's blade bits.
 const _: () = assert!(super::params::MAX_BLADES <= 1 << BLADE_BITS);
 
-/// One filed chunk: blade `key & 15`'s trajectory over the segments (k, k+1) for k in
-/// `c * CHUNK .. (c + 1) * CHUNK`, `c = key >> 4` (an arithmetic shift: the floor, also
-/// for the negative chunks of a bit turned back before its start). A node rewritten after a backward rotation files its segments again; the
-/// stale entries stay until purged, which is harmless: a query always tests the current
-/// geometry, and the fresh entry carries the current bound.
-#[derive(Clone, Copy, Debug, Default)]
-struct Entry {
-    /// Largest distance of the segment from the hole axis when filed, m.
-    hi: f64,
-    key: i64,
-    /// Polar-angle range of the chunk's first segment, relative to the lower boundary of
-    /// the bucket this copy is filed in (rad, rounded outwards): segment `k0 + i` lies
-    /// within `[seg_lo, seg_hi] + i delta`, so a query passes over the segments whose range
-    /// misses the ray's part inside the bucket without touching their tips.
-    seg_lo: f32,
-    seg_hi: f32,
-}
+/// Widening (bins) of a tip's bin coordinate: above the rounding of the coordinate
+/// (about 1e-12 bins) and of the atan bound, far below a bin.
+const BIN_PAD: f64 = 1e-6;
 
-impl Entry {
-    #[inline]
-    fn chunk(&self) -> i64 {
-        self.key >> BLADE_BITS
-    }
-    #[inline]
-    fn blade(&self) -> usize {
-        (self.key & ((1 << BLADE_BITS) - 1)) as usize
-    }
-}
-
-/// Derived, rebuildable search structures (not part of the serialized state).
-#[derive(Clone, Debug, Default)]
-struct Index {
-    /// cos/sin of each global angle node.
-    unit: Vec<[f64; 2]>,
-    /// All buckets in one arena, `bucket_cap` entries each, so that buckets adjacent in
-    /// angle are adjacent in memory (the sweep of the blades is then a streaming access).
-    entries: Vec<Entry>,
-    lens: Vec<u32>,
-    purge_at: Vec<u32>,
-    n_buckets: usize,
-    bucket_cap: usize,
-    /// Highest chunk filed.
-    chunk_filed: i64,
-    /// Upper bound of |C_k| over the ring, m.
-    c_max: f64,
-    /// Upper bound of the pull-back e_kj over the ring, m.
-    pull_max: f64,
-    /// Largest polar-angle span of a filed segment, rad.
-    span_max: f64,
-    /// k_hi when the bounds were last recomputed exactly.
-    bounds_at: i64,
-    /// Lower bound of the distance from the hole axis of any filed segment, m (from
-    /// `c_max`, `pull_max` and `span_max`; kept so that a query takes no cosine).
-    r_lo: f64,
-    /// 1 / bucket_width, rad^-1.
-    inv_width: f64,
-    /// Bucket width, rad.
-    width: f64,
-    /// 1 / node spacing, rad^-1.
-    inv_delta: f64,
-    /// Unit vector of each bucket's lower boundary (polar angle b * bucket_width).
-    bound_unit: Vec<[f64; 2]>,
-    /// The last node whose tips were derived and its global angle node (k mod
-    /// angular_nodes): the next node's follows without a division.
-    last_derived: (i64, usize),
-    /// The derived per-node arrays (tips, radii, offsets) are a ring of a power-of-two
-    /// length: node k lives in slot `k & ring_mask` (no division).
-    ring_mask: usize,
-    /// Node offset of each blade from the first.
-    blade_nodes: Vec<usize>,
-    /// Each blade's window `(lag_min_i, lag_max_i)`, nodes.
-    windows: Vec<(i64, i64)>,
-}
-
-/// The trajectory history of all blades.
-#[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct LateralHistory {
-    grid: AngleGrid,
-    n: usize,
-    r: f64,
-    /// Smallest `lag_min_i` of the blades, nodes.
-    lag_min: i64,
-    /// Largest `lag_max_i` of the blades, nodes.
-    lag_max: i64,
-    /// The nodes held (ring length, newest node) and the slot of each.
-    ring: RingSpan,
-    /// Per ring slot: bit centre at the crossing, m.
-    centre: Vec<[f64; 2]>,
-    /// Per ring slot and blade: pull-back beyond d_lc, m.
-    pull: Vec<f64>,
-    #[serde(skip)]
-    tips: Vec<[f64; 2]>,
-    /// Bounds [lo, hi] of each tip's polar angle about the hole axis minus its nominal
-    /// angle `theta_k + theta_j`, rad (derived, without trigonometry).
-    #[serde(skip)]
-    tip_offset: Vec<[f64; 2]>,
-    #[serde(skip)]
-    radius: Vec<f64>,
-    #[serde(skip)]
-    index: Index,
-}
-
-/// Fraction of a segment by which [`ray_hit`] extends it at each end, so that rounding
-/// cannot let a ray slip between two segments through their common vertex.
+/// Fraction of a wall segment by which [`ray_hit`] extends it at each end, so that
+/// rounding cannot let a ray slip between two segments through their common vertex.
 const VERTEX_SLACK: f64 = 1e-9;
+
+/// Margin (m) by which the ray's distance from the axis at a bin ray must lie below the
+/// best hit's before the query stops: far above the round-off of the radii (about
+/// 1e-17 m), so the farthest hit is found exactly.
+const PRUNE_MARGIN: f64 = 1e-15;
+
+/// Relative allowance on the ray's distance from the axis at a bin ray (its round-off is
+/// about 1e-15 relative).
+const RAY_RADIUS_SLACK: f64 = 1e-9;
 
 /// Distance along the ray `c + rho e` (rho > 0) to the segment p0-p1, if they meet.
 /// Misses are decided without a division.
@@ -156,10 +75,8 @@ fn ray_hit(c: [f64; 2], e: [f64; 2], p0: [f64; 2], p1: [f64; 2]) -> Option<f64> 
     let w = [p1[0] - p0[0], p1[1] - p0[1]];
     let den = e[0] * w[1] - e[1] * w[0];
     let a = [p0[0] - c[0], p0[1] - c[1]];
-    // u = un / den in [0, 1] and rho = rn / den > 0. The range of u is widened by
-    // VERTEX_SLACK of the segment at both ends: a ray through a shared vertex (a centred
-    // bit whose blade points exactly at a node) must meet at least one of the two
-    // segments, whatever the rounding of un in each.
+    // u = un / den in [0, 1] and rho = rn / den > 0, the range of u widened by
+    // VERTEX_SLACK at both ends (a ray through a shared vertex meets one of the two).
     let un = a[0] * e[1] - a[1] * e[0];
     let rn = a[0] * w[1] - a[1] * w[0];
     let slack = VERTEX_SLACK * den.abs();
@@ -173,21 +90,23 @@ fn ray_hit(c: [f64; 2], e: [f64; 2], p0: [f64; 2], p1: [f64; 2]) -> Option<f64> 
     inside.then(|| rn / den)
 }
 
-/// Side of the ray's line on which `p` lies: `(p - c) x e` computed exactly as the `un` of
-/// [`ray_hit`] (so `ray_hit` can only accept the segment p0-p1 when `side(p0) >= 0` and
-/// `side(p1) <= 0` up to round-off, or the mirror case).
+/// Distance from the axis at which the segment p0-p1 crosses the half-line from the axis
+/// along the unit vector v, if it does: the definition of a deposit, used by the filing
+/// and by the oracle alike. With `s = v x p` the segment crosses where s changes sign,
+/// at `t = (p0 x p1) / (s1 - s0)`, which must be positive.
 #[inline]
-fn side(c: [f64; 2], e: [f64; 2], p: [f64; 2]) -> f64 {
-    let a = [p[0] - c[0], p[1] - c[1]];
-    a[0] * e[1] - a[1] * e[0]
+pub(crate) fn ray_crossing(v: [f64; 2], p0: [f64; 2], p1: [f64; 2]) -> Option<f64> {
+    let s0 = v[0] * p0[1] - v[1] * p0[0];
+    let s1 = v[0] * p1[1] - v[1] * p1[0];
+    if (s0 > 0.0 && s1 > 0.0) || (s0 < 0.0 && s1 < 0.0) || s0 == s1 {
+        return None;
+    }
+    let t = (p0[0] * p1[1] - p0[1] * p1[0]) / (s1 - s0);
+    (t > 0.0).then_some(t)
 }
 
-/// Round-off allowance (m) of the straddle test against `ray_hit`'s own (`un <= den`): the
-/// two differ by a few units in the last place of lengths of about 0.1 m (1e-17 m).
-const SIDE_SLACK: f64 = 1e-15;
-
-/// Lateral depth r - rho for the farthest hit rho, m; minus infinity (no wall) when no
-/// segment met the ray (`best` is minus infinity), never r - (-inf) = +inf.
+/// Lateral depth r - rho for the farthest hit rho, m; minus infinity (no wall) when
+/// nothing met the ray (`best` is minus infinity), never r - (-inf) = +inf.
 #[inline]
 fn depth_from_hit(r: f64, best: f64) -> f64 {
     if best == f64::NEG_INFINITY {
@@ -197,30 +116,326 @@ fn depth_from_hit(r: f64, best: f64) -> f64 {
     }
 }
 
-/// Reads the first cache line of `slice` so that a later access finds it in cache (a safe
-/// stand-in for a prefetch: the value is discarded).
-#[inline]
-fn touch(slice: &[Entry]) {
-    if let Some(e) = slice.last() {
-        std::hint::black_box(e.hi);
+/// Bookkeeping of one bin: its deposits are slots `head .. head + len` (mod the bin's
+/// capacity) sorted by tag, the first `fin` of them final; the monotone queue of final
+/// deposits is `mhead .. mhead + mlen`.
+#[derive(Clone, Copy, Debug, Default)]
+struct BinState {
+    head: u32,
+    len: u32,
+    fin: u32,
+    mhead: u32,
+    mlen: u32,
+    /// Highest node of a deposit this bin had to drop while a window could still reach
+    /// it (the bin overflowed); `i64::MIN` when none. A window reaching down to it is
+    /// answered from the segments themselves.
+    lossy: i64,
+}
+
+/// The sampled walls: per bin, the deposits and their monotone queue (derived, rebuilt
+/// from the recorded nodes; not serialized).
+#[derive(Clone, Debug, Default)]
+struct Wall {
+    /// Bins per revolution.
+    m: usize,
+    /// Deposit slots per bin (a power of two).
+    cap: usize,
+    state: Vec<BinState>,
+    tag: Vec<i64>,
+    /// Distance of each deposit from the hole axis, m.
+    rad: Vec<f64>,
+    /// Monotone queue of each bin: slot numbers.
+    mono: Vec<u32>,
+    /// Unit vector of each bin's ray.
+    unit: Vec<[f64; 2]>,
+    /// Deposits with node at most `fin_node` are final.
+    fin_node: i64,
+    /// Bounds of every deposit's distance from the axis, m (they only widen between two
+    /// exact recomputations).
+    w_min: f64,
+    w_max: f64,
+    /// cos of half a bin width: a wall segment lies at least this fraction of its ends'
+    /// smaller distance from the axis.
+    cos_half: f64,
+    /// Lower bound of the wall's distance from the axis, `w_min cos_half`, m, and the
+    /// reciprocals of it and of `w_max`, 1/m.
+    r_lo: f64,
+    inv_lo: f64,
+    inv_hi: f64,
+    /// Newest node when the bounds were last recomputed.
+    bounds_at: i64,
+}
+
+impl Wall {
+    #[inline]
+    fn slot(&self, st: &BinState, i: u32) -> usize {
+        (st.head.wrapping_add(i) as usize) & (self.cap - 1)
+    }
+
+    #[inline]
+    fn mono_slot(&self, st: &BinState, i: u32) -> usize {
+        (st.mhead.wrapping_add(i) as usize) & (self.cap - 1)
+    }
+
+    /// Rebuilds bin b's monotone queue from its final deposits.
+    fn rebuild_mono(&mut self, b: usize) {
+        let mut st = self.state[b];
+        let base = b * self.cap;
+        st.mhead = 0;
+        st.mlen = 0;
+        for i in 0..st.fin {
+            let s = self.slot(&st, i);
+            Self::push_mono(
+                &mut self.mono[base..base + self.cap],
+                &self.rad[base..],
+                &mut st,
+                s,
+            );
+        }
+        self.state[b] = st;
+    }
+
+    /// Appends slot `s` to the queue, dropping the entries it dominates.
+    #[inline]
+    fn push_mono(mono: &mut [u32], rad: &[f64], st: &mut BinState, s: usize) {
+        let mask = mono.len() - 1;
+        while st.mlen > 0 {
+            let back = mono[(st.mhead.wrapping_add(st.mlen - 1) as usize) & mask] as usize;
+            if rad[back] <= rad[s] {
+                st.mlen -= 1;
+            } else {
+                break;
+            }
+        }
+        mono[(st.mhead.wrapping_add(st.mlen) as usize) & mask] = s as u32;
+        st.mlen += 1;
+    }
+
+    /// Makes final bin b's deposits with node at most `fin_node`.
+    #[inline]
+    fn promote(&mut self, b: usize) {
+        let mut st = self.state[b];
+        let base = b * self.cap;
+        let fin_tag = (self.fin_node << BLADE_BITS) | ((1 << BLADE_BITS) - 1);
+        let mut changed = false;
+        while st.fin < st.len {
+            let s = self.slot(&st, st.fin);
+            if self.tag[base + s] > fin_tag {
+                break;
+            }
+            Self::push_mono(
+                &mut self.mono[base..base + self.cap],
+                &self.rad[base..],
+                &mut st,
+                s,
+            );
+            st.fin += 1;
+            changed = true;
+        }
+        if changed {
+            self.state[b] = st;
+        }
+    }
+
+    /// Drops bin b's deposits below node `k_oldest` (no window reaches them).
+    #[inline]
+    fn expire(&mut self, b: usize, k_oldest: i64) {
+        let mut st = self.state[b];
+        let base = b * self.cap;
+        let old_tag = k_oldest << BLADE_BITS;
+        while st.len > 0 {
+            let s = self.slot(&st, 0);
+            if self.tag[base + s] >= old_tag {
+                break;
+            }
+            self.drop_front(&mut st, base, s);
+        }
+        self.state[b] = st;
+    }
+
+    #[inline]
+    fn drop_front(&self, st: &mut BinState, _base: usize, s: usize) {
+        if st.fin > 0 {
+            if st.mlen > 0 && self.mono[_base + self.mono_slot(st, 0)] as usize == s {
+                st.mhead = st.mhead.wrapping_add(1) & (self.cap as u32 - 1);
+                st.mlen -= 1;
+            }
+            st.fin -= 1;
+        }
+        st.head = st.head.wrapping_add(1) & (self.cap as u32 - 1);
+        st.len -= 1;
+    }
+
+    /// Files a deposit: distance `rad` (m) of segment `tag` at bin b.
+    fn insert(&mut self, b: usize, tag: i64, rad: f64, k_oldest: i64) {
+        self.expire(b, k_oldest);
+        let base = b * self.cap;
+        let mut st = self.state[b];
+        if st.len as usize == self.cap {
+            let s = self.slot(&st, 0);
+            st.lossy = st.lossy.max(self.tag[base + s] >> BLADE_BITS);
+            self.drop_front(&mut st, base, s);
+        }
+        // Position among the sorted deposits: at the end unless the bit came back.
+        let mut i = st.len;
+        while i > 0 && self.tag[base + self.slot(&st, i - 1)] > tag {
+            i -= 1;
+        }
+        let mut j = st.len;
+        while j > i {
+            let (to, from) = (self.slot(&st, j), self.slot(&st, j - 1));
+            self.tag[base + to] = self.tag[base + from];
+            self.rad[base + to] = self.rad[base + from];
+            j -= 1;
+        }
+        let s = self.slot(&st, i);
+        self.tag[base + s] = tag;
+        self.rad[base + s] = rad;
+        st.len += 1;
+        let shifted_final = i < st.fin;
+        if shifted_final {
+            st.fin += 1;
+        }
+        self.state[b] = st;
+        if shifted_final {
+            self.rebuild_mono(b);
+        }
+        self.promote(b);
+        if rad < self.w_min || rad > self.w_max {
+            self.set_bounds(self.w_min.min(rad), self.w_max.max(rad));
+        }
+    }
+
+    /// Sets the bounds of the deposits' distance from the axis (m) and what follows.
+    fn set_bounds(&mut self, lo: f64, hi: f64) {
+        self.w_min = lo;
+        self.w_max = hi;
+        self.r_lo = lo * self.cos_half;
+        self.inv_lo = 1.0 / self.r_lo;
+        self.inv_hi = 1.0 / hi;
+    }
+
+    /// Removes the deposit of segment `tag` from bin b, if it holds one.
+    fn remove(&mut self, b: usize, tag: i64) {
+        let base = b * self.cap;
+        let mut st = self.state[b];
+        let Some(i) = (0..st.len).find(|&i| self.tag[base + self.slot(&st, i)] == tag) else {
+            return;
+        };
+        for j in i..st.len - 1 {
+            let (to, from) = (self.slot(&st, j), self.slot(&st, j + 1));
+            self.tag[base + to] = self.tag[base + from];
+            self.rad[base + to] = self.rad[base + from];
+        }
+        st.len -= 1;
+        let was_final = i < st.fin;
+        if was_final {
+            st.fin -= 1;
+        }
+        self.state[b] = st;
+        if was_final {
+            self.rebuild_mono(b);
+        }
+    }
+
+    /// Largest deposit of bin b whose node lies in `lo..=hi` (minus infinity when none);
+    /// `None` when the bin dropped a deposit the window may need.
+    #[inline(always)]
+    fn max_in(&self, b: usize, lo: i64, hi: i64) -> Option<f64> {
+        let st = &self.state[b];
+        if st.lossy >= lo {
+            return None;
+        }
+        let base = b * self.cap;
+        let (lo_tag, hi_tag) = (
+            lo << BLADE_BITS,
+            (hi << BLADE_BITS) | ((1 << BLADE_BITS) - 1),
+        );
+        let mut best = f64::NEG_INFINITY;
+        let first_pending = if hi >= self.fin_node {
+            // Every final deposit lies at or below hi: the queue's first entry at or
+            // above lo is their largest within the window.
+            for i in 0..st.mlen {
+                let s = self.mono[base + self.mono_slot(st, i)] as usize;
+                if self.tag[base + s] >= lo_tag {
+                    best = self.rad[base + s];
+                    break;
+                }
+            }
+            st.fin
+        } else {
+            0
+        };
+        for i in first_pending..st.len {
+            let s = base + self.slot(st, i);
+            let t = self.tag[s];
+            if t > hi_tag {
+                break;
+            }
+            if t >= lo_tag && self.rad[s] > best {
+                best = self.rad[s];
+            }
+        }
+        Some(best)
     }
 }
 
-/// Widening (rad) of an entry's segment ranges when filed: above the rounding of the
-/// angles (unwrapped angles of up to 1e6 rad are exact to 1e-10 rad) and of their f32
-/// storage (a few 1e-7 rad for the ranges of up to 2 pi + 1 that occur), far below the
-/// node spacing.
-const SEG_PAD: f64 = 1e-5;
+/// Derived constants and tables (rebuilt, not serialized).
+#[derive(Clone, Debug, Default)]
+struct Derived {
+    /// cos/sin of each global angle node.
+    unit: Vec<[f64; 2]>,
+    /// log2 of the stride G.
+    shift: u32,
+    /// The derived per-lateral-node arrays are a ring of a power-of-two length.
+    ring_mask: usize,
+    /// Node offset of each blade from the first.
+    blade_nodes: Vec<i64>,
+    /// Each blade's window `(lag_min_i, lag_max_i)`, nodes.
+    windows: Vec<(i64, i64)>,
+    /// Largest `lag_min_i`, nodes.
+    lag_min_max: i64,
+    /// 1 / node spacing, rad^-1.
+    inv_delta: f64,
+    /// 1 / bin width, rad^-1.
+    inv_bin: f64,
+    /// The last lateral node whose tips were derived and its global angle node.
+    last_derived: (i64, i64),
+}
 
-/// Margin (m) by which a bound must lie below the best hit's distance from the axis before
-/// it is skipped: far above the round-off of the radii (about 1e-17 m), so the query
-/// finds the exact maximum over the segments whatever order it visits them in.
-const PRUNE_MARGIN: f64 = 1e-15;
-
-/// Relative allowance on the ray's distance from the axis at a bucket boundary (its
-/// round-off is about 1e-15 relative): a bucket or an entry is passed over only when the
-/// ray lies beyond its bound by more than this.
-const RAY_RADIUS_SLACK: f64 = 1e-9;
+/// The trajectory history of all blades.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct LateralHistory {
+    grid: AngleGrid,
+    n: usize,
+    r: f64,
+    /// Smallest `lag_min_i` of the blades, nodes.
+    lag_min: i64,
+    /// Largest `lag_max_i` of the blades, nodes.
+    lag_max: i64,
+    /// The nodes held (ring length, newest lateral node) and the slot of each. Only
+    /// lateral nodes are written.
+    ring: RingSpan,
+    /// Per ring slot: bit centre at the crossing, m.
+    centre: Vec<[f64; 2]>,
+    /// Per ring slot and blade: pull-back beyond d_lc, m.
+    pull: Vec<f64>,
+    /// Per lateral node (ring) and blade: the tip, m.
+    #[serde(skip)]
+    tips: Vec<[f64; 2]>,
+    /// Per lateral node (ring) and blade: bounds of the tip's bin coordinate (its polar
+    /// angle in bin widths: bin b's ray is at coordinate b), unwrapped from the tip's
+    /// nominal node.
+    #[serde(skip)]
+    coord: Vec<[f64; 2]>,
+    /// Per lateral node (ring): global angle node of blade 0.
+    #[serde(skip)]
+    anode: Vec<i64>,
+    #[serde(skip)]
+    wall: Wall,
+    #[serde(skip)]
+    d: Derived,
+}
 
 impl LateralHistory {
     /// A history whose wall is the circle of radius r about the hole axis (every centre
@@ -229,22 +444,39 @@ impl LateralHistory {
         let n = layout.n();
         let (lag_min, lag_max, cap) = Self::sizes(&grid, layout, regen_order);
         let slots = cap as usize;
+        let g = Self::stride(&grid);
+        // A start angle beyond the grid's range (a model that validation then refuses for
+        // its non-finite start) must not make the node arithmetic overflow.
+        let k_hi = k_hi.clamp(-super::nodes::MAX_NODE, super::nodes::MAX_NODE);
         let mut h = LateralHistory {
             grid,
             n,
             r,
             lag_min,
             lag_max,
-            ring: RingSpan::new(cap as usize, k_hi),
+            ring: RingSpan::new(cap as usize, k_hi.div_euclid(g) * g),
             centre: vec![[0.0; 2]; slots],
             pull: vec![0.0; slots * n],
             tips: Vec::new(),
-            tip_offset: Vec::new(),
-            radius: Vec::new(),
-            index: Index::default(),
+            coord: Vec::new(),
+            anode: Vec::new(),
+            wall: Wall::default(),
+            d: Derived::default(),
         };
         h.rebuild(layout, regen_order);
         h
+    }
+
+    /// Rotation-angle nodes per lateral node G: 4, or 2 or 1 when `angular_nodes` is not a
+    /// multiple of 4.
+    pub fn stride(grid: &AngleGrid) -> i64 {
+        if grid.per_rev % 4 == 0 {
+            4
+        } else if grid.per_rev % 2 == 0 {
+            2
+        } else {
+            1
+        }
     }
 
     /// Smallest and largest lag of the blades' windows and the ring length, nodes.
@@ -253,16 +485,52 @@ impl LateralHistory {
         (lag_min, lag_max, lag_max + grid.per_blade + 4)
     }
 
+    /// Deposit slots per bin for these sizes: every pass over a bin within the ring's span
+    /// (`n` per revolution and one more each), with room to spare, as a power of two.
+    fn bin_capacity(per_rev: u128, n: u128, ring_cap: u128) -> u128 {
+        let passes = n * (ring_cap / per_rev.max(1) + 2);
+        (passes + n + 4).next_power_of_two()
+    }
+
+    /// Bytes [`LateralHistory::new`] allocates for a grid of `per_rev` nodes, `n` blades,
+    /// a largest window end of `lag_max` nodes and `per_blade` nodes per blade spacing
+    /// (the memory budget's estimate, [`super::budget`]; no value overflows).
+    pub fn bytes_for(per_rev: u128, n: u128, lag_max: u128, per_blade: u128) -> u128 {
+        let g = [4, 2, 1]
+            .into_iter()
+            .find(|g| per_rev % g == 0)
+            .unwrap_or(1);
+        let ring_cap = lag_max + per_blade + 4;
+        let bin_cap = Self::bin_capacity(per_rev, n, ring_cap);
+        let bins = (per_rev / g).max(1);
+        let nodes = ring_cap * (16 + 8 * n);
+        let lateral = (ring_cap / g + 2).next_power_of_two();
+        let derived = lateral * (n * 32 + 8) + per_rev * 16;
+        let wall = bins * (std::mem::size_of::<BinState>() as u128 + 16 + bin_cap * 20);
+        nodes + derived + wall
+    }
+
+    #[inline]
+    fn g(&self) -> i64 {
+        1 << self.d.shift
+    }
+
     /// Slot of node k in the serialized records.
     #[inline]
     fn slot(&self, k: i64) -> usize {
         self.ring.slot(k)
     }
 
-    /// Index of blade j at node k in the derived arrays (a power-of-two ring).
+    /// Index of blade j at lateral node k in the derived arrays.
     #[inline]
     fn at(&self, k: i64, blade: usize) -> usize {
-        ((k as usize) & self.index.ring_mask) * self.n + blade
+        self.lat(k) * self.n + blade
+    }
+
+    /// Ring index of lateral node k in the derived arrays.
+    #[inline]
+    fn lat(&self, k: i64) -> usize {
+        ((k >> self.d.shift) as usize) & self.d.ring_mask
     }
 
     #[inline]
@@ -277,541 +545,534 @@ impl LateralHistory {
         self.ring.k_hi() - self.lag_max - self.grid.per_blade
     }
 
-    /// The first segments (k, k+1) of blade `blade`'s window for the bit at node `k_now`:
-    /// k runs over `lo..end`. Both nodes of each are held.
+    /// Blade `blade`'s window for the bit at node `k_now`: the segments (k, k + G) with k
+    /// a lateral node in `lo..=hi`. Both nodes of each are held.
     #[inline]
     fn window(&self, k_now: i64, blade: usize) -> (i64, i64) {
-        let (lag_min, lag_max) = self.index.windows[blade];
-        let lo = (k_now - lag_max)
-            .max(self.k_oldest())
-            .max(self.ring.k_hi() - self.ring.cap() + 1);
-        let end = (k_now - lag_min).min(self.ring.k_hi());
-        (lo, end)
+        let (lag_min, lag_max) = self.d.windows[blade];
+        // k_oldest lies above the ring's oldest node (its length has 3 nodes to spare).
+        let lo = (k_now - lag_max).max(self.k_oldest());
+        let hi = (k_now - lag_min).min(self.ring.k_hi()) - self.g();
+        (lo, hi)
     }
 
-    /// Global node of blade `blade` given the first blade's global node `a0`.
-    #[inline]
-    fn blade_node(&self, a0: usize, blade: usize) -> usize {
-        let a = a0 + self.index.blade_nodes[blade];
-        let per_rev = self.grid.per_rev as usize;
-        if a >= per_rev { a - per_rev } else { a }
-    }
-
-    /// Recomputes the derived tips and the search index from the recorded nodes, for the
-    /// blades of `layout` and regeneration order `regen_order` (after deserialization, or
-    /// to reset the bounds).
+    /// Recomputes the derived tips and the walls from the recorded nodes, for the blades
+    /// of `layout` and regeneration order `regen_order` (after deserialization, or to
+    /// reset the bounds).
     pub fn rebuild(&mut self, layout: &BladeLayout, regen_order: u32) {
         self.ring.rebuild();
         let per_rev = self.grid.per_rev as usize;
+        let g = Self::stride(&self.grid);
         let unit = (0..per_rev)
             .map(|a| {
                 let t = a as f64 * self.grid.delta;
                 [t.cos(), t.sin()]
             })
             .collect();
-        let n_buckets = (per_rev / CHUNK as usize).max(8);
-        // A bucket spans one chunk of nodes: about two entries of each pass in the window.
-        let passes = (self.lag_max + self.grid.per_blade) / self.grid.per_blade + 1;
-        let bucket_cap = (4 * passes as usize).max(16);
-        let ring = (self.ring.cap() as usize).next_power_of_two();
-        let bound_unit = (0..n_buckets)
-            .map(|b| {
-                let t = b as f64 * TAU / n_buckets as f64;
-                [t.cos(), t.sin()]
-            })
+        let windows: Vec<(i64, i64)> = (0..layout.n())
+            .map(|i| layout.lag_window(i, regen_order))
             .collect();
-        self.index = Index {
-            bound_unit,
-            last_derived: (i64::MIN, 0),
+        let bin_width = g as f64 * self.grid.delta;
+        let lateral = ((self.ring.cap() / g) as usize + 2).next_power_of_two();
+        self.d = Derived {
             unit,
-            entries: vec![Entry::default(); n_buckets * bucket_cap],
-            lens: vec![0; n_buckets],
-            purge_at: vec![(bucket_cap as u32 * 2) / 3; n_buckets],
-            n_buckets,
-            bucket_cap,
-            chunk_filed: (self.ring.k_hi() - self.ring.cap()).div_euclid(CHUNK) - 1,
-            c_max: 0.0,
-            pull_max: 0.0,
-            span_max: 0.0,
-            bounds_at: self.ring.k_hi(),
-            r_lo: 0.0,
-            inv_width: n_buckets as f64 / TAU,
-            width: TAU / n_buckets as f64,
+            shift: g.trailing_zeros(),
+            ring_mask: lateral - 1,
+            blade_nodes: layout.nodes().to_vec(),
+            lag_min_max: windows.iter().map(|w| w.0).max().unwrap_or(1),
+            windows,
             inv_delta: 1.0 / self.grid.delta,
-            ring_mask: ring - 1,
-            blade_nodes: layout.nodes().iter().map(|&o| o as usize).collect(),
-            windows: (0..layout.n())
-                .map(|i| layout.lag_window(i, regen_order))
-                .collect(),
+            inv_bin: 1.0 / bin_width,
+            last_derived: (i64::MIN, 0),
         };
-        self.tips = vec![[0.0; 2]; ring * self.n];
-        self.tip_offset = vec![[0.0; 2]; ring * self.n];
-        self.radius = vec![0.0; ring * self.n];
-        for k in self.ring.k_hi() - self.ring.cap() + 1..=self.ring.k_hi() {
+        let m = (self.grid.per_rev / g) as usize;
+        let cap = Self::bin_capacity(
+            self.grid.per_rev as u128,
+            self.n as u128,
+            self.ring.cap() as u128,
+        ) as usize;
+        self.wall = Wall {
+            m,
+            cap,
+            state: vec![
+                BinState {
+                    lossy: i64::MIN,
+                    ..BinState::default()
+                };
+                m
+            ],
+            tag: vec![0; m * cap],
+            rad: vec![0.0; m * cap],
+            mono: vec![0; m * cap],
+            // The rays of the lateral nodes' angles, from the node table itself: the tips of
+            // a centred bit lie exactly on them.
+            unit: (0..m).map(|b| self.d.unit[b * g as usize]).collect(),
+            fin_node: self.fin_node(),
+            w_min: f64::INFINITY,
+            w_max: f64::NEG_INFINITY,
+            cos_half: (0.5 * bin_width).cos(),
+            r_lo: f64::INFINITY,
+            inv_lo: 0.0,
+            inv_hi: 0.0,
+            bounds_at: self.ring.k_hi(),
+        };
+        self.tips = vec![[0.0; 2]; lateral * self.n];
+        self.coord = vec![[0.0; 2]; lateral * self.n];
+        self.anode = vec![0; lateral];
+        let first = self.first_lateral();
+        let mut k = first;
+        while k <= self.ring.k_hi() {
             self.derive_tips(k);
+            k += g;
         }
-        self.recompute_bounds();
-        self.file_up_to(self.ring.k_hi() - self.lag_min - 1);
-        self.update_r_lo();
+        let mut k = first;
+        while k + g <= self.ring.k_hi() {
+            self.deposit(k);
+            k += g;
+        }
+        for b in 0..m {
+            self.wall.promote(b);
+        }
     }
 
+    /// Lowest lateral node held.
+    fn first_lateral(&self) -> i64 {
+        let g = self.g();
+        let lo = self.ring.k_lo();
+        lo.div_euclid(g) * g + if lo.rem_euclid(g) == 0 { 0 } else { g }
+    }
+
+    /// Deposits with node at most this are below every fast window's upper end.
+    fn fin_node(&self) -> i64 {
+        self.ring.k_hi() - self.grid.per_blade - self.d.lag_min_max - self.g()
+    }
+
+    /// Derives the tips of lateral node k and their bin-coordinate bounds.
     fn derive_tips(&mut self, k: i64) {
         let s = self.slot(k);
         let c = self.centre[s];
-        let per_rev = self.grid.per_rev as usize;
-        let (last_k, last_a) = self.index.last_derived;
-        let a0 = if k == last_k.wrapping_add(1) {
-            if last_a + 1 == per_rev { 0 } else { last_a + 1 }
+        let g = self.g();
+        let per_rev = self.grid.per_rev;
+        let (last_k, last_a) = self.d.last_derived;
+        let a0 = if k == last_k.wrapping_add(g) {
+            let a = last_a + g;
+            if a >= per_rev { a - per_rev } else { a }
         } else {
-            k.rem_euclid(self.grid.per_rev) as usize
+            k.rem_euclid(per_rev)
         };
-        self.index.last_derived = (k, a0);
+        self.d.last_derived = (k, a0);
+        let l = self.lat(k);
+        self.anode[l] = a0;
         for j in 0..self.n {
-            let a = self.blade_node(a0, j);
-            let u = self.index.unit[a];
+            let mut a = a0 + self.d.blade_nodes[j];
+            if a >= per_rev {
+                a -= per_rev;
+            }
+            let u = self.d.unit[a as usize];
             let rr = self.r - self.pull[s * self.n + j];
             let p = [c[0] + rr * u[0], c[1] + rr * u[1]];
-            let i = self.at(k, j);
+            let i = l * self.n + j;
             self.tips[i] = p;
-            // In the frame of the nominal direction u the tip is (rr + C.u, u x C): its angle
-            // is atan(x) with x = (u x C) / (rr + C.u), and atan(x) lies between x and
-            // x - x^3/3 for |x| <= 1.
-            let along = rr + c[0] * u[0] + c[1] * u[1];
-            let across = u[0] * c[1] - u[1] * c[0];
-            let x = if along > 0.0 {
-                across / along
-            } else {
-                f64::INFINITY
-            };
-            self.tip_offset[i] = if x.abs() <= 1.0 {
-                let y = x - x * x * x / 3.0;
-                [x.min(y), x.max(y)]
-            } else {
-                [-PI, PI]
-            };
-            self.radius[i] = (p[0] * p[0] + p[1] * p[1]).sqrt();
+            self.coord[i] = self.coord_bounds(p, u, a);
         }
     }
 
-    /// Upper bound of the polar-angle span (rad) of blade j's segment (k, k+1).
+    /// Bounds of the bin coordinate of the point `p` whose nominal direction is the unit
+    /// vector `u` of node `a`: in the frame of u the point is (p.u, u x p), its angle from u
+    /// is atan(x) with x = (u x p) / (p.u), and atan(x) lies between x and x - x^3/3.
     #[inline]
-    fn span(&self, k: i64, blade: usize) -> f64 {
-        let lo = self.tip_offset[self.at(k, blade)][0];
-        let hi = self.tip_offset[self.at(k + 1, blade)][1];
-        self.grid.delta + hi - lo
-    }
-
-    /// Recomputes the bounds exactly from the held nodes (they only grow in between, so
-    /// one excursion widens the queries for at most one ring length).
-    fn recompute_bounds(&mut self) {
-        let mut c2_max = 0.0f64;
-        let mut pull_max = 0.0f64;
-        for s in 0..self.ring.cap() as usize {
-            let [x, y] = self.centre[s];
-            c2_max = c2_max.max(x * x + y * y);
-            for j in 0..self.n {
-                pull_max = pull_max.max(self.pull[s * self.n + j]);
-            }
-        }
-        let mut span_max = 0.0f64;
-        for k in self.ring.k_hi() - self.ring.cap() + 1..self.ring.k_hi() {
-            for j in 0..self.n {
-                span_max = span_max.max(self.span(k, j));
-            }
-        }
-        self.index.c_max = c2_max.sqrt();
-        self.index.pull_max = pull_max;
-        self.index.span_max = span_max;
-        self.index.bounds_at = self.ring.k_hi();
-    }
-
-    /// Refreshes the cached lower bound of the segments' distance from the axis.
-    fn update_r_lo(&mut self) {
-        let ix = &mut self.index;
-        ix.r_lo = (self.r - ix.c_max - ix.pull_max) * (0.5 * ix.span_max).min(1.0).cos();
-    }
-
-    /// Files the chunks of every blade whose first segment is at most `k_last`.
-    fn file_up_to(&mut self, k_last: i64) {
-        let first = self
-            .index
-            .chunk_filed
-            .max((self.ring.k_hi() - self.ring.cap() + 1).div_euclid(CHUNK) - 1)
-            + 1;
-        let last = k_last.div_euclid(CHUNK);
-        for c in first..=last {
-            self.file_chunk(c);
-        }
-        self.index.chunk_filed = self.index.chunk_filed.max(last);
-    }
-
-    /// Files chunk `c`: segments (k, k+1) for k in c*CHUNK .. (c+1)*CHUNK, of every blade,
-    /// under one entry per blade bounded by the largest tip radius of its nodes.
-    fn file_chunk(&mut self, c: i64) {
-        let k0 = c * CHUNK;
-        if !(self.holds(k0) && self.holds(k0 + CHUNK)) {
-            return;
-        }
-        let base = k0 as f64 * self.grid.delta;
-        for j in 0..self.n {
-            let mut hi = 0.0f64;
-            let (mut lo, mut top) = (f64::INFINITY, f64::NEG_INFINITY);
-            let mut prev_lo = f64::NAN;
-            let (mut o_lo, mut o_hi) = (f64::INFINITY, f64::NEG_INFINITY);
-            let nominal0 = base + self.index.blade_nodes[j] as f64 * self.grid.delta;
-            for (step, k) in (k0..=k0 + CHUNK).enumerate() {
-                let i = self.at(k, j);
-                hi = hi.max(self.radius[i]);
-                let nominal = nominal0 + step as f64 * self.grid.delta;
-                let [olo, ohi] = self.tip_offset[i];
-                o_lo = o_lo.min(olo);
-                o_hi = o_hi.max(ohi);
-                let (a_lo, a_hi) = (nominal + olo, nominal + ohi);
-                if prev_lo.is_finite() {
-                    self.index.span_max = self.index.span_max.max(a_hi - prev_lo);
-                }
-                prev_lo = a_lo;
-                lo = lo.min(a_lo);
-                top = top.max(a_hi);
-            }
-            let pad = 1e-9;
-            let key = (c << BLADE_BITS) | j as i64;
-            // Segment i of the chunk lies within [nominal0 + i delta + o_lo, nominal0 +
-            // (i + 1) delta + o_hi] for the chunk's smallest and largest tip offsets.
-            let (first_lo, first_hi) = (nominal0 + o_lo, nominal0 + self.grid.delta + o_hi);
-            let width = self.index.width;
-            self.for_buckets(lo - pad, top + pad, |h, b, unwrapped| {
-                let origin = unwrapped as f64 * width;
-                h.insert(
-                    b,
-                    Entry {
-                        hi,
-                        key,
-                        seg_lo: (first_lo - origin - SEG_PAD) as f32,
-                        seg_hi: (first_hi - origin + SEG_PAD) as f32,
-                    },
-                )
-            });
-        }
-    }
-
-    /// Bucket of the polar angle `a` (rad, unwrapped), before wrapping.
-    #[inline]
-    fn bucket_of(&self, a: f64) -> i64 {
-        super::nodes::floor_i64(a * self.index.inv_width)
-    }
-
-    /// Calls `f` for every bucket overlapping the polar-angle range [lo, top] (rad).
-    #[inline]
-    fn for_buckets(&mut self, lo: f64, top: f64, mut f: impl FnMut(&mut Self, usize, i64)) {
-        let nb = self.index.n_buckets;
-        let b0 = self.bucket_of(lo);
-        let b1 = self.bucket_of(top);
-        let mut b = b0.rem_euclid(nb as i64) as usize;
-        for unwrapped in b0..=b1.min(b0 + nb as i64 - 1) {
-            f(self, b, unwrapped);
-            b += 1;
-            if b == nb {
-                b = 0;
-            }
-        }
-    }
-
-    /// The filed entries of bucket b, by increasing bound (a new pass, usually the
-    /// outermost, is filed at the end with few entries to move).
-    #[inline]
-    fn bucket(&self, b: usize) -> &[Entry] {
-        let start = b * self.index.bucket_cap;
-        &self.index.entries[start..start + self.index.lens[b] as usize]
-    }
-
-    fn insert(&mut self, b: usize, entry: Entry) {
-        let ix = &mut self.index;
-        if ix.lens[b] >= ix.purge_at[b] {
-            let oldest = self.ring.k_hi() - self.lag_max - self.grid.per_blade;
-            let start = b * ix.bucket_cap;
-            let mut kept = 0;
-            for i in 0..ix.lens[b] as usize {
-                let e = ix.entries[start + i];
-                if (e.chunk() + 1) * CHUNK >= oldest {
-                    ix.entries[start + kept] = e;
-                    kept += 1;
-                }
-            }
-            ix.lens[b] = kept as u32;
-            if kept + 1 >= ix.bucket_cap {
-                self.grow();
-            }
-            let ix = &mut self.index;
-            let len = ix.lens[b];
-            ix.purge_at[b] = (len + (len / 2).max(8)).min(ix.bucket_cap as u32 - 1);
-        }
-        let ix = &mut self.index;
-        let start = b * ix.bucket_cap;
-        let len = ix.lens[b] as usize;
-        let list = &mut ix.entries[start..start + len + 1];
-        // Insertion from the end: before every entry of a larger bound.
-        let mut at = len;
-        while at > 0 && list[at - 1].hi > entry.hi {
-            list[at] = list[at - 1];
-            at -= 1;
-        }
-        list[at] = entry;
-        ix.lens[b] += 1;
-    }
-
-    /// Doubles the capacity of every bucket.
-    fn grow(&mut self) {
-        let ix = &mut self.index;
-        let cap = ix.bucket_cap * 2;
-        let mut entries = vec![Entry::default(); ix.n_buckets * cap];
-        for b in 0..ix.n_buckets {
-            let len = ix.lens[b] as usize;
-            let (from, to) = (b * ix.bucket_cap, b * cap);
-            entries[to..to + len].copy_from_slice(&ix.entries[from..from + len]);
-        }
-        ix.entries = entries;
-        ix.bucket_cap = cap;
-    }
-
-    /// Records node k: bit centre `c` (m) at the crossing and each blade's pull-back
-    /// `pull[j]` (m).
-    fn put(&mut self, k: i64, c: [f64; 2], pull: &[f64]) {
-        let s = if k > self.ring.k_hi() {
-            self.ring.advance(k)
-        } else if self.holds(k) {
-            self.slot(k)
+    fn coord_bounds(&self, p: [f64; 2], u: [f64; 2], a: i64) -> [f64; 2] {
+        let along = p[0] * u[0] + p[1] * u[1];
+        let across = u[0] * p[1] - u[1] * p[0];
+        let (lo, hi) = if along > 0.0 && across.abs() <= 0.25 * along {
+            let x = across / along;
+            let y = x - x * x * x / 3.0;
+            (x.min(y), x.max(y))
         } else {
-            return;
+            let t = across.atan2(along);
+            (t, t)
         };
-        self.centre[s] = c;
-        self.pull[s * self.n..(s + 1) * self.n].copy_from_slice(&pull[..self.n]);
-        self.derive_tips(k);
-        let c2 = c[0] * c[0] + c[1] * c[1];
-        if c2 > self.index.c_max * self.index.c_max {
-            self.index.c_max = c2.sqrt();
+        let to_coord = |off: f64| (a as f64 + off * self.d.inv_delta) / self.g() as f64;
+        [to_coord(lo) - BIN_PAD, to_coord(hi) + BIN_PAD]
+    }
+
+    /// Blade j's segment (k, k + G): its tips and the bins (unwrapped, `lo..=hi`) whose
+    /// rays its polar angles can reach.
+    #[inline]
+    fn segment(&self, k: i64, j: usize) -> ([f64; 2], [f64; 2], i64, i64) {
+        let (i0, i1) = (self.at(k, j), self.at(k + self.g(), j));
+        let (c0, mut c1) = (self.coord[i0], self.coord[i1]);
+        let m = self.wall.m as f64;
+        // Unwrap the second tip's coordinate next to the first one's.
+        if c1[0] < c0[0] - 0.5 * m {
+            c1 = [c1[0] + m, c1[1] + m];
+        } else if c1[0] > c0[0] + 0.5 * m {
+            c1 = [c1[0] - m, c1[1] - m];
         }
-        for &p in &pull[..self.n] {
-            self.index.pull_max = self.index.pull_max.max(p);
+        let (lo, hi) = (c0[0].min(c1[0]), c0[1].max(c1[1]));
+        let b_lo = -floor_i64(-lo);
+        let b_hi = floor_i64(hi).min(b_lo + self.wall.m as i64 - 1);
+        (self.tips[i0], self.tips[i1], b_lo, b_hi)
+    }
+
+    /// Bin `b` (unwrapped) wrapped into `0..M`: without a division when it lies within
+    /// one revolution of that range.
+    #[inline]
+    fn wrap(&self, b: i64) -> usize {
+        let m = self.wall.m as i64;
+        (if b < 0 && b >= -m {
+            b + m
+        } else if b >= m && b < 2 * m {
+            b - m
+        } else if (0..m).contains(&b) {
+            b
+        } else {
+            b.rem_euclid(m)
+        }) as usize
+    }
+
+    /// Deposits the segments (k, k + G) of every blade.
+    fn deposit(&mut self, k: i64) {
+        let k_oldest = self.k_oldest();
+        for j in 0..self.n {
+            let tag = (k << BLADE_BITS) | j as i64;
+            let (p0, p1, b_lo, b_hi) = self.segment(k, j);
+            for b in b_lo..=b_hi {
+                let bm = self.wrap(b);
+                if let Some(t) = ray_crossing(self.wall.unit[bm], p0, p1) {
+                    self.wall.insert(bm, tag, t, k_oldest);
+                }
+            }
         }
-        // A rewritten node (the bit came back over it) changes chunks already filed.
-        let (c0, c1) = ((k - 1).div_euclid(CHUNK), k.div_euclid(CHUNK));
-        if c0 <= self.index.chunk_filed {
-            self.file_chunk(c0);
+    }
+
+    /// Removes the deposits of the segments (k, k + G) of every blade.
+    fn withdraw(&mut self, k: i64) {
+        for j in 0..self.n {
+            let tag = (k << BLADE_BITS) | j as i64;
+            let (p0, p1, b_lo, b_hi) = self.segment(k, j);
+            for b in b_lo..=b_hi {
+                let bm = self.wrap(b);
+                if ray_crossing(self.wall.unit[bm], p0, p1).is_some() {
+                    self.wall.remove(bm, tag);
+                }
+            }
         }
-        if c1 != c0 && c1 <= self.index.chunk_filed {
-            self.file_chunk(c1);
+    }
+
+    /// Recomputes the deposit bounds exactly from the live deposits.
+    fn recompute_bounds(&mut self) {
+        let old_tag = self.k_oldest() << BLADE_BITS;
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        let w = &self.wall;
+        for b in 0..w.m {
+            let st = &w.state[b];
+            for i in 0..st.len {
+                let s = b * w.cap + w.slot(st, i);
+                if w.tag[s] >= old_tag {
+                    lo = lo.min(w.rad[s]);
+                    hi = hi.max(w.rad[s]);
+                }
+            }
+        }
+        let lossy = self.wall.state.iter().any(|st| st.lossy >= self.k_oldest());
+        if lossy {
+            // A dropped deposit may still be answered from its segment: keep its bound.
+            self.wall
+                .set_bounds(lo.min(self.wall.w_min), hi.max(self.wall.w_max));
+        } else {
+            self.wall.set_bounds(lo, hi);
+        }
+        self.wall.bounds_at = self.ring.k_hi();
+    }
+
+    /// Records lateral node k: bit centre `c` (m) at the crossing and each blade's
+    /// pull-back `pull[j]` (m).
+    fn put(&mut self, k: i64, c: [f64; 2], pull: &[f64]) {
+        let g = self.g();
+        if k > self.ring.k_hi() {
+            let s = self.ring.advance(k);
+            self.centre[s] = c;
+            self.pull[s * self.n..(s + 1) * self.n].copy_from_slice(&pull[..self.n]);
+            self.derive_tips(k);
+            if self.holds(k - g) {
+                self.deposit(k - g);
+            }
+            // Deposits below the new final node join their bin's queue when the bin is
+            // next filed; until then a query scans them with the pending ones.
+            self.wall.fin_node = self.fin_node();
+            if self.ring.k_hi() - self.wall.bounds_at >= self.ring.cap() {
+                self.recompute_bounds();
+            }
+        } else if self.holds(k) {
+            // The bit came back over node k: its two segments change.
+            let before = self.holds(k - g);
+            let after = k + g <= self.ring.k_hi();
+            if before {
+                self.withdraw(k - g);
+            }
+            if after {
+                self.withdraw(k);
+            }
+            let s = self.slot(k);
+            self.centre[s] = c;
+            self.pull[s * self.n..(s + 1) * self.n].copy_from_slice(&pull[..self.n]);
+            self.d.last_derived = (i64::MIN, 0);
+            self.derive_tips(k);
+            if before {
+                self.deposit(k - g);
+            }
+            if after {
+                self.deposit(k);
+            }
         }
     }
 
     /// Commits an accepted step: the bit turned from `theta0` to `theta1` while its centre
     /// moved from `c0` to `c1`; `pull[j]` is blade j's penetration beyond d_lc (m).
     pub fn commit(&mut self, theta0: f64, theta1: f64, c0: [f64; 2], c1: [f64; 2], pull: &[f64]) {
-        let mut crossed = false;
-        let before = (self.index.c_max, self.index.pull_max, self.index.span_max);
-        for (k, l) in self.grid.crossings(theta0, theta1) {
-            let c = [c0[0] + l * (c1[0] - c0[0]), c0[1] + l * (c1[1] - c0[1])];
-            self.put(k, c, pull);
-            crossed = true;
-        }
-        if !crossed {
+        let (a, b) = (self.grid.floor(theta0), self.grid.floor(theta1));
+        // The lateral nodes crossed: multiples of G in (a, b] going forward, in (b, a]
+        // going back, in the order of crossing.
+        let shift = self.d.shift;
+        let (la, lb) = (a >> shift, b >> shift);
+        if la == lb || theta0 == theta1 {
             return;
         }
-        if self.ring.k_hi() - self.index.bounds_at >= self.ring.cap() {
-            self.recompute_bounds();
+        let g = self.g();
+        let span = theta1 - theta0;
+        let delta = self.grid.delta;
+        let (first, count, step) = if lb > la {
+            ((la + 1) * g, lb - la, g)
+        } else {
+            (la * g, la - lb, -g)
+        };
+        for i in 0..count {
+            let k = first + i * step;
+            let l = ((k as f64 * delta - theta0) / span).clamp(0.0, 1.0);
+            let c = [c0[0] + l * (c1[0] - c0[0]), c0[1] + l * (c1[1] - c0[1])];
+            self.put(k, c, pull);
         }
-        self.file_up_to(self.ring.k_hi() - self.lag_min - 1);
-        if (self.index.c_max, self.index.pull_max, self.index.span_max) != before {
-            self.update_r_lo();
+    }
+
+    /// Wall of bin b (wrapped) for the window `lo..=hi`: the largest deposit, from the
+    /// segments themselves where the bin overflowed.
+    #[inline(always)]
+    fn wall_at(&self, b: usize, lo: i64, hi: i64) -> f64 {
+        match self.wall.max_in(b, lo, hi) {
+            Some(w) => w,
+            None => self.wall_from_segments(b, lo, hi),
         }
+    }
+
+    /// Wall of bin b for the window `lo..=hi` from the window's segments (the tips as
+    /// derived).
+    fn wall_from_segments(&self, b: usize, lo: i64, hi: i64) -> f64 {
+        let g = self.g();
+        let mut best = f64::NEG_INFINITY;
+        let v = self.wall.unit[b];
+        let mut k = lo.div_euclid(g) * g;
+        if k < lo {
+            k += g;
+        }
+        while k <= hi {
+            for j in 0..self.n {
+                let (p0, p1) = (self.tips[self.at(k, j)], self.tips[self.at(k + g, j)]);
+                if let Some(t) = ray_crossing(v, p0, p1) {
+                    best = best.max(t);
+                }
+            }
+            k += g;
+        }
+        best
     }
 
     /// Lateral depth (m) of blade `blade`, whose ray leaves the bit centre `c` (m) along
     /// the unit vector `e` of polar angle `phi` (unwrapped, rad), with the bit at rotation
-    /// angle `theta` (rad), by the index. Minus infinity where no history meets the ray.
+    /// angle `theta` (rad). Minus infinity where the ray meets no wall.
     pub fn depth(&self, c: [f64; 2], theta: f64, e: [f64; 2], phi: f64, blade: usize) -> f64 {
         let k_now = self.grid.floor(theta);
-        let ix = &self.index;
-        let r_hi = self.r + ix.c_max;
-        let r_lo = ix.r_lo;
+        let (lo, hi) = self.window(k_now, blade);
+        if hi < lo {
+            return f64::NEG_INFINITY;
+        }
+        let w = &self.wall;
         let cc = c[0] * c[0] + c[1] * c[1];
-        let ce = c[0] * e[0] + c[1] * e[1];
-        if r_lo * r_lo <= cc {
+        if !(w.r_lo > 0.0 && cc < w.r_lo * w.r_lo) {
             return self.depth_brute(c, theta, e, blade);
         }
-        let (k_lo, k_end) = self.window(k_now, blade);
-        // At distance R from the axis the ray's polar angle is phi + asin(x), x = (e x c) / R,
-        // and asin(x) lies between x and x / sqrt(1 - x^2).
+        // At distance R from the axis the ray's polar angle is phi + asin(x), x = (e x c) / R;
+        // the hits lie between R = r_lo and R = w_max. For |x| <= 1/2, asin(x) - x lies
+        // between 0 and x^3 / 5 (the series x^3 / 6 + 3 x^5 / 40 + ... is at most 0.192 x^3
+        // there).
         let across = e[0] * c[1] - e[1] * c[0];
-        let (mut lo, mut top) = (f64::INFINITY, f64::NEG_INFINITY);
-        for rad in [r_lo, r_hi] {
-            let x = across / rad;
-            let y = x / (1.0 - x * x).sqrt();
-            lo = lo.min(x.min(y));
-            top = top.max(x.max(y));
-        }
-        let pad = 1e-9;
-        let (lo, top) = (phi + lo - pad, phi + top + pad);
-        let (width, inv_delta) = (ix.width, ix.inv_delta);
-        let nb = ix.n_buckets;
-        let (b0, b1) = (self.bucket_of(lo), self.bucket_of(top));
-        let count = b1.min(b0 + nb as i64 - 1) - b0 + 1;
-        // Along the ray the polar angle moves monotonically from its value at r_lo (the
-        // inner end) towards phi, and beyond r_lo the distance from the axis grows with
-        // it. Visit the buckets from the outer end inwards: the farthest hit comes early,
-        // and once the ray's distance from the axis at a bucket boundary is below the
-        // best hit's, no later bucket can hold a farther one.
-        let inward_down = across < 0.0;
-        let (start, step) = if inward_down { (b1, -1i64) } else { (b0, 1) };
-        let q = -across;
-        // Distance from the axis of the ray's point on the polar half-line of the unit
-        // vector u, where that point lies ahead of c on the growing branch; NaN otherwise.
-        let ray_radius = |u: [f64; 2]| {
-            let d = u[0] * e[1] - u[1] * e[0];
-            let dot = u[0] * e[0] + u[1] * e[1];
-            let cu = c[0] * u[1] - c[1] * u[0];
-            if dot > 0.0 && q * d > 0.0 && cu * d > 0.0 {
-                q / d
+        let bound = |x: f64| {
+            if x.abs() <= 0.5 {
+                x + 0.2 * x * x * x
             } else {
-                f64::NAN
+                x / (1.0 - x * x).max(0.0).sqrt()
             }
         };
+        let (x0, x1) = (across * w.inv_lo, across * w.inv_hi);
+        let (y0, y1) = (bound(x0), bound(x1));
+        let a_min = x0.min(y0).min(x1.min(y1));
+        let a_max = x0.max(y0).max(x1.max(y1));
+        let pad = 1e-9;
+        let b_lo = floor_i64((phi + a_min - pad) * self.d.inv_bin);
+        let b_hi = floor_i64((phi + a_max + pad) * self.d.inv_bin);
+        let m = w.m as i64;
+        // Unwrapped bins of the first revolution: b_lo in 0..M, and every bin visited
+        // (at most M segments) and its successor below 2 M.
+        let turns = b_lo - b_lo.rem_euclid(m);
+        let (b_lo, b_hi) = (b_lo - turns, b_hi - turns);
+        let ce = c[0] * e[0] + c[1] * e[1];
+        if b_lo == b_hi {
+            // One wall segment can hold a hit (nearly always).
+            let (u0, u1) = (self.wrap(b_lo), self.wrap(b_lo + 1));
+            let best = self
+                .segment_hit(c, e, u0, u1, lo, hi)
+                .unwrap_or(f64::NEG_INFINITY);
+            return depth_from_hit(self.r, best);
+        }
+        let count = (b_hi - b_lo + 1).min(m);
+        // Along the ray the polar angle moves monotonically from its value at r_lo towards
+        // phi. Visit the wall segments from the outer end inwards: once the ray's distance
+        // from the axis at a bin ray is below the best hit's, no later segment can hold a
+        // farther one.
+        let up = across >= 0.0;
+        let (start, step) = if up { (b_lo, 1i64) } else { (b_hi, -1i64) };
+        let q = -across;
         let mut best = f64::NEG_INFINITY;
         let mut prune = f64::NEG_INFINITY;
-        let mut b = start.rem_euclid(nb as i64) as usize;
-        // The boundary between this bucket and the next one inwards: the upper one when
-        // going up, the lower one when going down.
-        let inner_of = |b: usize| {
-            if step > 0 {
-                if b + 1 == nb { 0 } else { b + 1 }
-            } else {
-                b
-            }
-        };
-        // The blades sweep forward: warm the next buckets for the coming steps.
-        touch(self.bucket(((b1 + 1).rem_euclid(nb as i64)) as usize));
-        let mut r_outer = f64::INFINITY;
-        let mut unwrapped = start;
+        let mut b = start;
         for i in 0..count {
-            if r_outer * (1.0 + RAY_RADIUS_SLACK) <= prune {
-                break;
+            let (u0, u1) = (self.wrap(b), self.wrap(b + 1));
+            if let Some(rho) = self.segment_hit(c, e, u0, u1, lo, hi) {
+                if rho > best {
+                    best = rho;
+                    prune = (cc + 2.0 * rho * ce + rho * rho).sqrt() - PRUNE_MARGIN;
+                }
             }
-            let r_inner = if i + 1 < count {
-                ray_radius(ix.bound_unit[inner_of(b)])
-            } else {
-                f64::NAN
-            };
-            let list = self.bucket(b);
-            // Within this bucket the ray lies at least r_inner from the axis.
-            let floor = r_inner * (1.0 - RAY_RADIUS_SLACK);
-            // The ray's polar angles inside this bucket, relative to its lower boundary (a
-            // hit lies in the bucket of its polar angle, whose list holds its segment).
-            let origin = unwrapped as f64 * width;
-            let clip = 1e-7;
-            let (t_lo, t_top) = ((lo - origin).max(-clip), (top - origin).min(width + clip));
-            for entry in list.iter().rev() {
-                if entry.hi <= prune.max(floor) {
+            if i + 1 < count {
+                // The ray's distance from the axis where it crosses the next bin ray.
+                let u = w.unit[if up { u1 } else { u0 }];
+                let d = u[0] * e[1] - u[1] * e[0];
+                let dot = u[0] * e[0] + u[1] * e[1];
+                let cu = c[0] * u[1] - c[1] * u[0];
+                let on_ray = dot > 0.0 && q * d > 0.0 && cu * d > 0.0;
+                if on_ray && (q / d) * (1.0 + RAY_RADIUS_SLACK) <= prune {
                     break;
                 }
-                let k0 = entry.chunk() * CHUNK;
-                // The chunk's segments whose polar-angle range meets the ray's: i from
-                // ceil(a) to floor(b), widened to the truncations (no libm call; one more
-                // segment at most is tested, none missed).
-                let a = (t_lo - entry.seg_hi as f64) * inv_delta;
-                let b = (t_top - entry.seg_lo as f64) * inv_delta;
-                if b.is_nan() || b < 0.0 {
-                    continue;
-                }
-                let (s_lo, s_end) = (a.max(0.0) as i64, (b as i64 + 1).min(CHUNK));
-                let (first, end) = ((k0 + s_lo).max(k_lo), (k0 + s_end).min(k_end));
-                if first >= end {
-                    continue;
-                }
-                let j = entry.blade();
-                let mut i0 = self.at(first, j);
-                let mut g0 = side(c, e, self.tips[i0]);
-                for k in first..end {
-                    let i1 = self.at(k + 1, j);
-                    let g1 = side(c, e, self.tips[i1]);
-                    // Only a segment whose ends lie on both sides of the ray's line (up to
-                    // round-off) can meet it; `ray_hit` decides.
-                    let straddles =
-                        (g0 >= 0.0 && g1 <= SIDE_SLACK) || (g0 <= 0.0 && g1 >= -SIDE_SLACK);
-                    if straddles && self.radius[i0].max(self.radius[i1]) > prune {
-                        if let Some(rho) = ray_hit(c, e, self.tips[i0], self.tips[i1]) {
-                            if rho > best {
-                                best = rho;
-                                prune = (cc + 2.0 * rho * ce + rho * rho).sqrt() - PRUNE_MARGIN;
-                            }
-                        }
-                    }
-                    i0 = i1;
-                    g0 = g1;
-                }
             }
-            r_outer = r_inner;
-            unwrapped += step;
-            b = if step > 0 {
-                if b + 1 == nb { 0 } else { b + 1 }
-            } else if b == 0 {
-                nb - 1
-            } else {
-                b - 1
-            };
+            b += step;
         }
         depth_from_hit(self.r, best)
     }
 
-    /// The same depth by scanning every segment of the window (test oracle), written from
-    /// the definition alone: the tips are computed afresh from the recorded centres and
-    /// pull-backs (with the grid's table of unit vectors), blade `blade`'s window is taken
-    /// literally node by node, and each segment is met by solving the 2 x 2 system of ray
-    /// and segment.
+    /// Where the ray `c + rho e` meets the wall segment between bins u0 and u1 (wrapped)
+    /// for the window `lo..=hi`, if it does.
+    #[inline(always)]
+    fn segment_hit(
+        &self,
+        c: [f64; 2],
+        e: [f64; 2],
+        u0: usize,
+        u1: usize,
+        lo: i64,
+        hi: i64,
+    ) -> Option<f64> {
+        let w0 = self.wall_at(u0, lo, hi);
+        if w0 == f64::NEG_INFINITY {
+            return None;
+        }
+        let w1 = self.wall_at(u1, lo, hi);
+        if w1 == f64::NEG_INFINITY {
+            return None;
+        }
+        let (v0, v1) = (self.wall.unit[u0], self.wall.unit[u1]);
+        ray_hit(c, e, [w0 * v0[0], w0 * v0[1]], [w1 * v1[0], w1 * v1[1]])
+    }
+
+    /// The same depth from the definition alone (test oracle): the tips are computed
+    /// afresh from the recorded centres and pull-backs, every bin's wall from every
+    /// segment of blade `blade`'s window taken literally, and every wall segment is met by
+    /// solving the 2 x 2 system of ray and segment.
     pub fn depth_brute(&self, c: [f64; 2], theta: f64, e: [f64; 2], blade: usize) -> f64 {
+        let g = Self::stride(&self.grid);
         let k_now = (theta / self.grid.delta).floor() as i64;
         let held = |k: i64| k <= self.ring.k_hi() && k > self.ring.k_hi() - self.ring.cap();
-        // The unit vectors of the grid angles: the table of (cos, sin)(a delta).
-        let unit = &self.index.unit;
+        let unit = &self.d.unit;
         let tip = |k: i64, j: usize| {
             let s = k.rem_euclid(self.ring.cap()) as usize;
-            let a = (k + self.index.blade_nodes[j] as i64).rem_euclid(self.grid.per_rev);
+            let a = (k + self.d.blade_nodes[j]).rem_euclid(self.grid.per_rev);
             let [cos, sin] = unit[a as usize];
             let rr = self.r - self.pull[s * self.n + j];
             [self.centre[s][0] + rr * cos, self.centre[s][1] + rr * sin]
         };
-        // Oldest node a window may reach: one blade spacing of backward rotation.
         let oldest = self.ring.k_hi() - self.lag_max - self.grid.per_blade;
-        let (lag_min, lag_max) = self.index.windows[blade];
-        let mut best = f64::NEG_INFINITY;
-        for k in k_now - lag_max..=k_now - lag_min - 1 {
-            if k < oldest || !held(k) || !held(k + 1) {
+        let (lag_min, lag_max) = self.d.windows[blade];
+        let m = (self.grid.per_rev / g) as usize;
+        let bin_width = g as f64 * self.grid.delta;
+        let mut wall = vec![f64::NEG_INFINITY; m];
+        for k in (k_now - lag_max)..=(k_now - lag_min - g) {
+            if k.rem_euclid(g) != 0 || k < oldest || !held(k) || !held(k + g) {
                 continue;
             }
             for j in 0..self.n {
-                if let Some(rho) = ray_meets_segment(c, e, tip(k, j), tip(k + 1, j)) {
-                    best = best.max(rho);
+                let (p0, p1) = (tip(k, j), tip(k + g, j));
+                // Bins whose rays lie within the segment's polar angles, one more each side.
+                let a0 = p0[1].atan2(p0[0]) / bin_width;
+                let mut a1 = p1[1].atan2(p1[0]) / bin_width;
+                let mf = m as f64;
+                if a1 < a0 - 0.5 * mf {
+                    a1 += mf;
+                } else if a1 > a0 + 0.5 * mf {
+                    a1 -= mf;
                 }
+                let (lo, hi) = (a0.min(a1).floor() as i64 - 1, a0.max(a1).ceil() as i64 + 1);
+                for b in lo..=hi {
+                    let b = b.rem_euclid(m as i64) as usize;
+                    if let Some(t) = ray_crossing(self.wall.unit[b], p0, p1) {
+                        wall[b] = wall[b].max(t);
+                    }
+                }
+            }
+        }
+        let mut best = f64::NEG_INFINITY;
+        for b in 0..m {
+            let b1 = (b + 1) % m;
+            let (w0, w1) = (wall[b], wall[b1]);
+            if w0 == f64::NEG_INFINITY || w1 == f64::NEG_INFINITY {
+                continue;
+            }
+            let (v0, v1) = (self.wall.unit[b], self.wall.unit[b1]);
+            let (q0, q1) = ([w0 * v0[0], w0 * v0[1]], [w1 * v1[0], w1 * v1[1]]);
+            if let Some(rho) = ray_meets_segment(c, e, q0, q1) {
+                best = best.max(rho);
             }
         }
         depth_from_hit(self.r, best)
     }
+
     /// Number of segments of the widest window, of all blades' trajectories (what the
-    /// brute-force scan tests per query at most).
+    /// brute-force scan files per query at most).
     pub fn window_segments(&self) -> usize {
-        (self.lag_max - self.lag_min) as usize * self.n
+        ((self.lag_max - self.lag_min) / Self::stride(&self.grid)) as usize * self.n
     }
 
-    /// Bytes held, including the derived index.
+    /// Bytes held, including the derived walls.
     pub fn memory_bytes(&self) -> usize {
         let nodes = self.centre.capacity() * 16 + self.pull.capacity() * 8;
         let derived = self.tips.capacity() * 16
-            + self.radius.capacity() * 8
-            + self.tip_offset.capacity() * 16
-            + self.index.unit.capacity() * 16;
-        let filed = self.index.entries.capacity() * std::mem::size_of::<Entry>()
-            + (self.index.lens.capacity() + self.index.purge_at.capacity())
-                * std::mem::size_of::<u32>();
-        nodes + derived + filed
+            + self.coord.capacity() * 16
+            + self.anode.capacity() * 8
+            + self.d.unit.capacity() * 16;
+        let w = &self.wall;
+        let wall = w.state.capacity() * std::mem::size_of::<BinState>()
+            + w.unit.capacity() * 16
+            + (w.tag.capacity() + w.rad.capacity()) * 8
+            + w.mono.capacity() * 4;
+        nodes + derived + wall
     }
 
     /// Checks a restored history against the parameters before anything is derived from
