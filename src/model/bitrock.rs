@@ -8,7 +8,7 @@
 //! model, BitRock.fmu and the C handle count the same events for the same motion.
 
 use super::blades::BladeLayout;
-use super::contact::{AxialBlade, Contact, Kinematics, penalty_damping};
+use super::contact::{AxialBlade, Contact, FaceLaw, Kinematics, penalty_damping};
 use super::delay::DelayLine;
 use super::lateral::LateralHistory;
 use super::nodes::{AngleGrid, MAX_NODE};
@@ -398,19 +398,40 @@ impl BitRock {
         c.d_a[..n].fill(d);
         c.d_l[..n].fill(f64::NEG_INFINITY);
         c.pull[..n].fill(0.0);
-        (c.t_lat, c.f_fixed, c.f_cut, c.f_fric) = (0.0, [0.0; 2], [0.0; 2], [0.0; 2]);
-        let p = &self.params;
-        match AxialBlade::new(p, d, kin.vz, self.c_pen) {
-            Some(a) => {
-                let k = n as f64;
-                c.fz_cut = k * a.fz_cut;
-                c.fz_pen = k * a.fz_pen;
-                c.fz_fric = k * a.fz_fric;
-                c.t_cut = k * a.t_cut;
-                c.t_fric = k * a.t_fric;
-            }
-            None => (c.fz_cut, c.fz_pen, c.fz_fric, c.t_cut, c.t_fric) = (0.0, 0.0, 0.0, 0.0, 0.0),
-        }
+        (c.f_fixed, c.f_cut, c.f_fric) = ([0.0; 2], [0.0; 2], [0.0; 2]);
+        c.set_face(&self.rgd_face(kin, d, n as f64));
+    }
+
+    /// The RGD law of `n` equally spaced blades at the common depth `d` (m) and the axial
+    /// speed of `kin`: the one-blade law times n.
+    #[inline(always)]
+    fn rgd_face(&self, kin: &Kinematics, d: f64, n: f64) -> FaceLaw {
+        FaceLaw::of_equal_blades(AxialBlade::new(&self.params, d, kin.vz, self.c_pen), n)
+    }
+
+    /// The commit of the RGD kernel (RGD with equally spaced blades, see
+    /// [`super::rgd_kernel`]): [`Self::commit_checked`] for a `contact` that already holds
+    /// an RGD interaction of this bit (its lateral fields and blade count, which the RGD
+    /// law never changes, are left as they are; the depths and the face law are
+    /// written). `n` is the blade count as a factor.
+    #[inline(always)]
+    pub(crate) fn commit_rgd(
+        &mut self,
+        from: &Kinematics,
+        to: &Kinematics,
+        contact: &mut Contact,
+        n: f64,
+    ) {
+        let AxialHistory::Delay(line) = &mut self.axial else {
+            return self.commit_checked(from, to, contact);
+        };
+        line.commit(from.theta, to.theta, from.z, to.z);
+        let d = to.z - line.delayed_z(to.theta);
+        let face = self.rgd_face(to, d, n);
+        let k = contact.n.min(MAX_BLADES);
+        contact.d_a[..k].fill(d);
+        contact.set_face(&face);
+        self.in_contact = 0;
     }
 
     /// RGD with blade angles: blade i's depth is the advance over its own leading gap

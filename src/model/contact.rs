@@ -243,6 +243,75 @@ impl Contact {
     /// and their limit in the direction of the drive otherwise (the motion starts). The
     /// axial factor is resolved first, since the friction torque scales with it.
     pub fn resolve(&self, omega: f64, vz: f64, f_drive: f64, t_drive: f64) -> Loads {
+        let (mut loads, s_c, sf) = self.face().resolve(omega, vz, f_drive, t_drive);
+        loads.fx = self.f_fixed[0] + s_c * self.f_cut[0] + sf * self.f_fric[0];
+        loads.fy = self.f_fixed[1] + s_c * self.f_cut[1] + sf * self.f_fric[1];
+        loads
+    }
+
+    /// Sets the axial force and torque parts of the interaction (the other fields are
+    /// left as they are).
+    #[inline]
+    pub fn set_face(&mut self, f: &FaceLaw) {
+        (self.fz_cut, self.fz_pen, self.fz_fric) = (f.fz_cut, f.fz_pen, f.fz_fric);
+        (self.t_cut, self.t_fric, self.t_lat) = (f.t_cut, f.t_fric, f.t_lat);
+    }
+
+    /// The axial force and torque parts of the interaction (what the switching factors
+    /// act on).
+    #[inline]
+    pub fn face(&self) -> FaceLaw {
+        FaceLaw {
+            fz_cut: self.fz_cut,
+            fz_pen: self.fz_pen,
+            fz_fric: self.fz_fric,
+            t_cut: self.t_cut,
+            t_fric: self.t_fric,
+            t_lat: self.t_lat,
+        }
+    }
+}
+
+/// The axial force and torque of an interaction by switching factor (the scalar fields of
+/// [`Contact`]): all that the resolution of the factors needs, and all of the RGD law.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct FaceLaw {
+    /// Axial cutting force, carries H(theta_dot), N.
+    pub fz_cut: f64,
+    /// Axial penalty force, N.
+    pub fz_pen: f64,
+    /// Axial wear-flat friction force, carries H(z_dot), N.
+    pub fz_fric: f64,
+    /// Cutting torque, carries H(theta_dot), N m.
+    pub t_cut: f64,
+    /// Axial friction torque, carries sign(theta_dot) H(z_dot), N m.
+    pub t_fric: f64,
+    /// Lateral friction torque, no set-valued factor, N m.
+    pub t_lat: f64,
+}
+
+impl FaceLaw {
+    /// `n` equal blades each with the axial law `a` (none: off bottom), no lateral torque.
+    #[inline]
+    pub fn of_equal_blades(a: Option<AxialBlade>, n: f64) -> FaceLaw {
+        match a {
+            Some(a) => FaceLaw {
+                fz_cut: n * a.fz_cut,
+                fz_pen: n * a.fz_pen,
+                fz_fric: n * a.fz_fric,
+                t_cut: n * a.t_cut,
+                t_fric: n * a.t_fric,
+                t_lat: 0.0,
+            },
+            None => FaceLaw::default(),
+        }
+    }
+
+    /// [`Contact::resolve`] without the lateral forces: the loads with `fx`, `fy` zero,
+    /// and the resolved factors H(theta_dot) and sign(theta_dot) H(z_dot) that the lateral
+    /// forces carry.
+    #[inline(always)]
+    pub fn resolve(&self, omega: f64, vz: f64, f_drive: f64, t_drive: f64) -> (Loads, f64, f64) {
         let fz_reg = heaviside(omega) * self.fz_cut + self.fz_pen;
         let force_range = [fz_reg, fz_reg + self.fz_fric];
         let mut held_axial = false;
@@ -298,16 +367,16 @@ impl Contact {
         } else {
             fz_reg + s_z * self.fz_fric
         };
-        let sf = s_f * s_z;
-        Loads {
-            fx: self.f_fixed[0] + s_c * self.f_cut[0] + sf * self.f_fric[0],
-            fy: self.f_fixed[1] + s_c * self.f_cut[1] + sf * self.f_fric[1],
+        let loads = Loads {
+            fx: 0.0,
+            fy: 0.0,
             fz,
             tb,
             held_rotation,
             held_axial,
             torque_range,
             force_range,
-        }
+        };
+        (loads, s_c, s_f * s_z)
     }
 }

@@ -19,6 +19,7 @@ pub mod nodes;
 pub mod params;
 pub mod persist;
 pub mod profile;
+mod rgd_kernel;
 pub mod spectrum;
 pub mod stability;
 pub mod stepper;

@@ -19,8 +19,27 @@ pub use super::bitrock::{CONTACT_THRESHOLD, lateral_contacts};
 use super::contact::{Contact, Kinematics, Loads, penalty_damping};
 use super::lateral_stick;
 use super::params::{AxialDrive, MAX_BLADES, ModelKind, ParamError, Params, StartMode};
+use super::rgd_kernel::RgdKernel;
 use serde::{Deserialize, Serialize};
 use std::fmt;
+
+/// Axial force (down, N) and torque (N m) that the string in state `s` applies to the bit
+/// under the inputs (omega0, v0, w0). Axial force with the imposed ROP (Eq. 1):
+/// `W0 - c_a (z_dot - v0) - k_a (z - z_hook)`; with the imposed WOB: `W0`.
+#[inline(always)]
+pub(crate) fn string_drive(
+    p: &Params,
+    (omega0, v0, w0): (f64, f64, f64),
+    s: &BitState,
+) -> (f64, f64) {
+    let k = &s.kin;
+    let f = match p.axial_drive {
+        AxialDrive::Rop => w0 - p.c_a * (k.vz - v0) - p.k_a * (k.z - s.z_hook),
+        AxialDrive::Wob => w0,
+    };
+    let t = -p.c_t * (k.omega - omega0) - p.k_t * (k.theta - s.phi);
+    (f, t)
+}
 
 /// Top-drive and hook inputs, possibly varying linearly in time between settings.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -362,6 +381,10 @@ pub struct Model {
     /// The state at the current time when it lies between whole steps (derived).
     #[serde(skip)]
     view: Option<View>,
+    /// The RGD kernel when it applies to the parameters (derived; chosen when the model
+    /// is built or restored).
+    #[serde(skip)]
+    kernel: Option<RgdKernel>,
 }
 
 fn events_until_v4<'de, D: serde::Deserializer<'de>>(d: D) -> Result<u64, D::Error> {
@@ -427,6 +450,7 @@ impl Model {
             contact: Contact::default(),
             applied: Loads::default(),
             view: None,
+            kernel: RgdKernel::of(&p),
         };
         m.contact = m.bit.evaluate(&m.state.kin);
         m.bit.settle_contacts(&m.contact);
@@ -447,6 +471,7 @@ impl Model {
     /// Recomputes derived data after deserialization.
     pub fn rebuild(&mut self) {
         self.bit.rebuild();
+        self.kernel = RgdKernel::of(&self.params);
         self.contact = self.bit.evaluate(&self.state.kin);
         self.view = None;
         if self.clock.extra > 0.0 {
@@ -549,15 +574,8 @@ impl Model {
 
     /// [`Model::drive`] for the inputs (omega0, v0, w0) already evaluated.
     #[inline]
-    fn drive_at(&self, (omega0, v0, w0): (f64, f64, f64), s: &BitState) -> (f64, f64) {
-        let p = &self.params;
-        let k = &s.kin;
-        let f = match p.axial_drive {
-            AxialDrive::Rop => w0 - p.c_a * (k.vz - v0) - p.k_a * (k.z - s.z_hook),
-            AxialDrive::Wob => w0,
-        };
-        let t = -p.c_t * (k.omega - omega0) - p.k_t * (k.theta - s.phi);
-        (f, t)
+    fn drive_at(&self, inputs: (f64, f64, f64), s: &BitState) -> (f64, f64) {
+        string_drive(&self.params, inputs, s)
     }
 
     /// Loads on the rock at the current state and inputs (with the lateral stick, the
@@ -685,7 +703,43 @@ impl Model {
     }
 
     /// One whole step from the last whole step (no lead).
+    #[inline]
     fn step_whole(&mut self) -> Result<(), ModelError> {
+        if let Some(kernel) = &self.kernel {
+            let face = self.contact.face();
+            let e0 = self.grid_elapsed();
+            if let Some((next, loads)) =
+                kernel.trial(&self.params, &self.state, &self.inputs, e0, &face)
+            {
+                let n = kernel.n;
+                self.bit
+                    .commit_rgd(&self.state.kin, &next.kin, &mut self.contact, n);
+                self.state = next;
+                self.applied = loads;
+                self.clock.steps += 1;
+                return Ok(());
+            }
+            // A check failed or needs the full test: the general step decides.
+        }
+        self.step_general()
+    }
+
+    /// Whether the steps go through the RGD kernel (for the tests that compare it with
+    /// the general step).
+    #[cfg(test)]
+    pub(crate) fn uses_kernel(&self) -> bool {
+        self.kernel.is_some()
+    }
+
+    /// This model stepping by the general step only (for the same tests).
+    #[cfg(test)]
+    pub(crate) fn without_kernel(mut self) -> Model {
+        self.kernel = None;
+        self
+    }
+
+    /// [`Self::step_whole`] by the general step (any model).
+    fn step_general(&mut self) -> Result<(), ModelError> {
         let (next, loads) = self.trial(self.params.dt)?;
         let k0 = self.state.kin;
         // `trial` has checked the motion (`BitRock::check_motion`); the interaction at
