@@ -63,7 +63,7 @@ impl DelayLine {
 
     /// Delayed axial position z(t - tau) for the bit at angle `theta`, m, one blade
     /// spacing back (equally spaced blades).
-    #[inline]
+    #[inline(always)]
     pub fn delayed_z(&self, theta: f64) -> f64 {
         let spacing = if self.spacing.is_nan() {
             blade_spacing(&self.grid)
@@ -75,7 +75,7 @@ impl DelayLine {
 
     /// Delayed axial position (m) for the bit at angle `theta` when it stood `lag` rad of
     /// rotation earlier (a blade's leading gap, at most the largest the line was made for).
-    #[inline]
+    #[inline(always)]
     pub fn delayed_z_by(&self, theta: f64, lag: f64) -> f64 {
         let q = theta - lag;
         let x = q / self.grid.delta;
@@ -92,7 +92,10 @@ impl DelayLine {
         z0 + frac * (z1 - z0)
     }
 
-    /// Commits an accepted step from (theta0, z0) to (theta1, z1).
+    /// Commits an accepted step from (theta0, z0) to (theta1, z1): every node crossed, in
+    /// the order of crossing, takes the axial position interpolated at its crossing (the
+    /// crossings of [`AngleGrid::crossings_between`], written out by direction).
+    #[inline(always)]
     pub fn commit(&mut self, theta0: f64, theta1: f64, z0: f64, z1: f64) {
         let (end, node) = self.last_end;
         let a = if theta0.to_bits() == end.to_bits() {
@@ -102,8 +105,22 @@ impl DelayLine {
         };
         let b = self.grid.floor(theta1);
         self.last_end = (theta1, b);
-        for (k, lambda) in self.grid.crossings_between(theta0, theta1, a, b) {
-            self.ring.put(k, z0 + lambda * (z1 - z0));
+        if a == b || theta0 == theta1 {
+            return;
+        }
+        let (span, dz, delta) = (theta1 - theta0, z1 - z0, self.grid.delta);
+        let at = |k: i64| z0 + ((k as f64 * delta - theta0) / span).clamp(0.0, 1.0) * dz;
+        if b > a {
+            // Nodes held are written again (after a backward rotation), newer ones extend
+            // the ring.
+            for k in a + 1..=b.min(self.ring.k_hi()) {
+                self.ring.put(k, at(k));
+            }
+            self.ring.extend_to(b, at);
+        } else {
+            for k in (b + 1..=a).rev() {
+                self.ring.put(k, at(k));
+            }
         }
     }
 

@@ -197,6 +197,14 @@ impl RingSpan {
         self.hi_slot
     }
 
+    /// Makes `k` (above `k_hi`) the newest node, now in `slot` (its slot, found by the
+    /// caller from the newest node's).
+    #[inline]
+    fn set_newest(&mut self, k: i64, slot: usize) {
+        debug_assert!(k > self.k_hi && slot == k.rem_euclid(self.cap) as usize);
+        (self.k_hi, self.hi_slot) = (k, slot);
+    }
+
     /// Checks a restored span: `cap` slots and a newest node within [`MAX_NODE`].
     pub(crate) fn check(&self, cap: usize) -> Result<(), String> {
         if self.cap != cap as i64 {
@@ -290,6 +298,26 @@ impl<T: Clone> NodeRing<T> {
             return;
         };
         self.slots[s] = value;
+    }
+
+    /// Writes the nodes from `k_hi + 1` to `upto` in that order, node k taking `value(k)`:
+    /// what [`Self::put`] of each in turn does, with the slots stepped one by one.
+    #[inline(always)]
+    pub fn extend_to(&mut self, upto: i64, mut value: impl FnMut(i64) -> T) {
+        let first = self.span.k_hi() + 1;
+        if upto < first {
+            return;
+        }
+        let mut s = self.span.advance(first);
+        self.slots[s] = value(first);
+        let cap = self.slots.len();
+        for k in first + 1..=upto {
+            s = if s + 1 == cap { 0 } else { s + 1 };
+            self.slots[s] = value(k);
+        }
+        if upto > first {
+            self.span.set_newest(upto, s);
+        }
     }
 
     /// Checks a restored ring: `cap` nodes held, a newest node within [`MAX_NODE`], and
