@@ -413,7 +413,9 @@ impl BitRock {
     /// [`super::rgd_kernel`]): [`Self::commit_checked`] for a `contact` that already holds
     /// an RGD interaction of this bit (its lateral fields and blade count, which the RGD
     /// law never changes, are left as they are; the depths and the face law are
-    /// written). `n` is the blade count as a factor.
+    /// written). `n` is the blade count as a factor, `guess` a guess of the delay line's
+    /// node at `to` ([`DelayLine::delayed_z_guessed`]); returns the quotient that node is
+    /// the floor of (NaN when there is no delay line).
     #[inline(always)]
     pub(crate) fn commit_rgd(
         &mut self,
@@ -421,17 +423,24 @@ impl BitRock {
         to: &Kinematics,
         contact: &mut Contact,
         n: f64,
-    ) {
+        guess: i64,
+    ) -> f64 {
         let AxialHistory::Delay(line) = &mut self.axial else {
-            return self.commit_checked(from, to, contact);
+            self.commit_checked(from, to, contact);
+            return f64::NAN;
         };
         line.commit(from.theta, to.theta, from.z, to.z);
-        let d = to.z - line.delayed_z(to.theta);
+        let (z_delayed, x) = line.delayed_z_guessed(to.theta, guess);
+        let d = to.z - z_delayed;
         let face = self.rgd_face(to, d, n);
-        let k = contact.n.min(MAX_BLADES);
-        contact.d_a[..k].fill(d);
+        match contact.n {
+            // (the default count, without the loop's set-up)
+            4 => contact.d_a[..4].fill(d),
+            n => contact.d_a[..n.min(MAX_BLADES)].fill(d),
+        }
         contact.set_face(&face);
         self.in_contact = 0;
+        x
     }
 
     /// RGD with blade angles: blade i's depth is the advance over its own leading gap

@@ -65,12 +65,46 @@ impl DelayLine {
     /// spacing back (equally spaced blades).
     #[inline(always)]
     pub fn delayed_z(&self, theta: f64) -> f64 {
-        let spacing = if self.spacing.is_nan() {
+        self.delayed_z_by(theta, self.delayed_spacing())
+    }
+
+    /// [`Self::delayed_z`] read with a guess `guess` of its node, floor((theta - 2 pi / N)
+    /// / delta): the value, the same whatever the guess, and the quotient (theta - 2 pi /
+    /// N) / delta. When the node is the guess or the next one (the guess is checked, not
+    /// trusted), both candidates are read and interpolated while the quotient is still
+    /// being divided out, and the node only picks one: the ring's slot arithmetic and its
+    /// reads leave the chain from one step to the next.
+    #[inline(always)]
+    pub fn delayed_z_guessed(&self, theta: f64, guess: i64) -> (f64, f64) {
+        let spacing = self.spacing;
+        if let (false, Some([z0, z1, z2])) = (spacing.is_nan(), self.ring.three(guess)) {
+            let x = (theta - spacing) / self.grid.delta;
+            let k = super::nodes::floor_i64(x);
+            // The interpolation of `delayed_z_by` at node k, for k = guess and guess + 1.
+            let at_guess = z0 + (x - guess as f64) * (z1 - z0);
+            let at_next = z1 + (x - (guess + 1) as f64) * (z2 - z1);
+            if k == guess {
+                return (at_guess, x);
+            }
+            if k == guess + 1 {
+                return (at_next, x);
+            }
+            return (self.delayed_z(theta), x);
+        }
+        (
+            self.delayed_z(theta),
+            (theta - self.delayed_spacing()) / self.grid.delta,
+        )
+    }
+
+    /// The blade spacing 2 pi / N, rad.
+    #[inline]
+    fn delayed_spacing(&self) -> f64 {
+        if self.spacing.is_nan() {
             blade_spacing(&self.grid)
         } else {
             self.spacing
-        };
-        self.delayed_z_by(theta, spacing)
+        }
     }
 
     /// Delayed axial position (m) for the bit at angle `theta` when it stood `lag` rad of
@@ -140,5 +174,43 @@ impl DelayLine {
         self.ring
             .check(cap.max(2), |z| z.is_finite())
             .map_err(|e| format!("delay line: {e}"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The guessed read is the plain one bit for bit whatever the guess (right, one
+    /// short, wrong, beyond the ring), at the ring's ends too, and before the derived
+    /// spacing is known (after a restore).
+    #[test]
+    fn a_guess_changes_no_delayed_position() {
+        let grid = AngleGrid::new(360, 4);
+        let mut line = DelayLine::new(grid, grid.per_blade, 200, |k| 1e-3 * k as f64);
+        let (mut theta, mut z) = (200.5 * grid.delta, 0.2);
+        for i in 0..400 {
+            // Forward mostly, now and then back by a few nodes.
+            let turn = if i % 37 == 36 { -4.3 } else { 1.7 } * grid.delta;
+            let z1 = z + 1e-4 * (i % 5) as f64;
+            line.commit(theta, theta + turn, z, z1);
+            (theta, z) = (theta + turn, z1);
+        }
+        let restored: DelayLine =
+            postcard::from_bytes(&postcard::to_stdvec(&line).unwrap()).unwrap();
+        let (lo, hi) = (line.ring.k_lo(), line.ring.k_hi());
+        let spacing = blade_spacing(&grid);
+        for l in [&line, &restored] {
+            for q in (-40..=(hi - lo + 140) * 4).map(|j| (lo - 10) as f64 + 0.25 * j as f64 + 0.1) {
+                let t = q * grid.delta + spacing;
+                let want = l.delayed_z(t);
+                let node = crate::model::nodes::floor_i64((t - spacing) / grid.delta);
+                for guess in [node, node - 1, node + 1, node - 2, lo - 5, hi, hi + 3, 0] {
+                    let (got, x) = l.delayed_z_guessed(t, guess);
+                    assert_eq!(got.to_bits(), want.to_bits(), "theta {t}, guess {guess}");
+                    assert_eq!(x.to_bits(), ((t - spacing) / grid.delta).to_bits());
+                }
+            }
+        }
     }
 }

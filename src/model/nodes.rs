@@ -286,6 +286,30 @@ impl<T: Clone> NodeRing<T> {
         (&self.slots[s], &self.slots[s1])
     }
 
+    /// The records of nodes `k`, `k + 1` and `k + 2`, if all three are held and the slot
+    /// of the newest node is derived.
+    #[inline(always)]
+    pub fn three(&self, k: i64) -> Option<[T; 3]>
+    where
+        T: Copy,
+    {
+        let span = &self.span;
+        // Nodes back from the newest: k + 2 held and k too.
+        let back = span.k_hi.wrapping_sub(k) as u64;
+        if span.hi_slot == UNKNOWN_SLOT || back < 2 || back >= span.cap as u64 {
+            return None;
+        }
+        let (back, cap) = (back as usize, self.slots.len());
+        let s0 = if back <= span.hi_slot {
+            span.hi_slot - back
+        } else {
+            span.hi_slot + cap - back
+        };
+        let s1 = if s0 + 1 == cap { 0 } else { s0 + 1 };
+        let s2 = if s1 + 1 == cap { 0 } else { s1 + 1 };
+        Some([self.slots[s0], self.slots[s1], self.slots[s2]])
+    }
+
     /// Writes node `k`. Writing above `k_hi` advances the ring (nodes skipped on the way
     /// are filled by the caller beforehand: crossings come one node at a time).
     #[inline]
@@ -309,11 +333,14 @@ impl<T: Clone> NodeRing<T> {
             return;
         }
         let mut s = self.span.advance(first);
-        self.slots[s] = value(first);
-        let cap = self.slots.len();
-        for k in first + 1..=upto {
+        let slots = &mut self.slots[..];
+        slots[s] = value(first);
+        let cap = slots.len();
+        let mut k = first;
+        while k < upto {
+            k += 1;
             s = if s + 1 == cap { 0 } else { s + 1 };
-            self.slots[s] = value(k);
+            slots[s] = value(k);
         }
         if upto > first {
             self.span.set_newest(upto, s);

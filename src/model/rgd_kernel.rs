@@ -31,6 +31,12 @@ pub(crate) struct RgdKernel {
     max_theta: f64,
     /// The bit node (no lateral support).
     node: bit_node::BitNode,
+    /// A guess of the delay line's node at the next step (see
+    /// [`super::delay::DelayLine::delayed_z_guessed`]); it changes no value, only how
+    /// soon the delayed position is known.
+    pub(crate) guess: i64,
+    /// Angle nodes per rad/s of angular speed over one step, dt / delta.
+    nodes_per_speed: f64,
 }
 
 impl RgdKernel {
@@ -47,11 +53,23 @@ impl RgdKernel {
                 inertia: p.j,
                 lateral: None,
             },
+            guess: 0,
+            nodes_per_speed: p.dt * p.angular_nodes as f64 / TAU,
         })
     }
 
-    /// The state after a whole step of `p.dt` from `s` under `inputs` at `e0` s after the
-    /// start, with the face law `face` of the state `s`, and the loads it applied; `None`
+    /// Guesses the delay line's node at the next step from the quotient `x` it was the
+    /// floor of at this one and the angular speed `omega` (rad/s): the node of the
+    /// quotient one step on at this speed, less a half so that the guess and the next
+    /// node cover it.
+    #[inline(always)]
+    pub(crate) fn guess_next(&mut self, x: f64, omega: f64) {
+        self.guess = super::nodes::floor_i64(x + omega * self.nodes_per_speed - 0.5);
+    }
+
+    /// The state after a whole step of `p.dt` from `s` under `inputs` after `steps` whole
+    /// steps from the start, with the face law `face` of the state `s`, and the loads it
+    /// applied; `None`
     /// when a check of the new state fails or cannot be decided by the quick test (the
     /// general step then decides and names the error).
     #[inline(always)]
@@ -60,15 +78,17 @@ impl RgdKernel {
         p: &Params,
         s: &BitState,
         inputs: &Inputs,
-        e0: f64,
+        steps: u64,
         face: &FaceLaw,
     ) -> Option<(BitState, Loads)> {
         let h = p.dt;
+        // (the time of the step start, as `Model::grid_elapsed` gives it)
+        let e0 = || steps as f64 * h;
         let constant = inputs.rates == [0.0; 3];
         let inputs_a = if constant {
             (inputs.omega0, inputs.v0, inputs.w0)
         } else {
-            inputs.at(e0)
+            inputs.at(e0())
         };
         let (f_drive, t_drive) = string_drive(p, inputs_a, s);
         let k0 = s.kin;
@@ -83,7 +103,7 @@ impl RgdKernel {
         let (om_b, v_b, _) = if constant {
             inputs_a
         } else {
-            inputs.at(e0 + h)
+            inputs.at(e0() + h)
         };
         let phi = s.phi + 0.5 * h * (om_a + om_b);
         let z_hook = match p.axial_drive {

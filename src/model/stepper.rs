@@ -705,15 +705,20 @@ impl Model {
     /// One whole step from the last whole step (no lead).
     #[inline]
     fn step_whole(&mut self) -> Result<(), ModelError> {
-        if let Some(kernel) = &self.kernel {
+        if let Some(kernel) = &mut self.kernel {
             let face = self.contact.face();
-            let e0 = self.grid_elapsed();
+            let steps = self.clock.steps;
             if let Some((next, loads)) =
-                kernel.trial(&self.params, &self.state, &self.inputs, e0, &face)
+                kernel.trial(&self.params, &self.state, &self.inputs, steps, &face)
             {
-                let n = kernel.n;
-                self.bit
-                    .commit_rgd(&self.state.kin, &next.kin, &mut self.contact, n);
+                let x = self.bit.commit_rgd(
+                    &self.state.kin,
+                    &next.kin,
+                    &mut self.contact,
+                    kernel.n,
+                    kernel.guess,
+                );
+                kernel.guess_next(x, next.kin.omega);
                 self.state = next;
                 self.applied = loads;
                 self.clock.steps += 1;
