@@ -197,6 +197,14 @@ impl RingSpan {
         self.hi_slot
     }
 
+    /// Makes `k` (above `k_hi`) the newest node, now in `slot` (its slot, found by the
+    /// caller from the newest node's).
+    #[inline]
+    fn set_newest(&mut self, k: i64, slot: usize) {
+        debug_assert!(k > self.k_hi && slot == k.rem_euclid(self.cap) as usize);
+        (self.k_hi, self.hi_slot) = (k, slot);
+    }
+
     /// Checks a restored span: `cap` slots and a newest node within [`MAX_NODE`].
     pub(crate) fn check(&self, cap: usize) -> Result<(), String> {
         if self.cap != cap as i64 {
@@ -278,6 +286,30 @@ impl<T: Clone> NodeRing<T> {
         (&self.slots[s], &self.slots[s1])
     }
 
+    /// The records of nodes `k`, `k + 1` and `k + 2`, if all three are held and the slot
+    /// of the newest node is derived.
+    #[inline(always)]
+    pub fn three(&self, k: i64) -> Option<[T; 3]>
+    where
+        T: Copy,
+    {
+        let span = &self.span;
+        // Nodes back from the newest: k + 2 held and k too.
+        let back = span.k_hi.wrapping_sub(k) as u64;
+        if span.hi_slot == UNKNOWN_SLOT || back < 2 || back >= span.cap as u64 {
+            return None;
+        }
+        let (back, cap) = (back as usize, self.slots.len());
+        let s0 = if back <= span.hi_slot {
+            span.hi_slot - back
+        } else {
+            span.hi_slot + cap - back
+        };
+        let s1 = if s0 + 1 == cap { 0 } else { s0 + 1 };
+        let s2 = if s1 + 1 == cap { 0 } else { s1 + 1 };
+        Some([self.slots[s0], self.slots[s1], self.slots[s2]])
+    }
+
     /// Writes node `k`. Writing above `k_hi` advances the ring (nodes skipped on the way
     /// are filled by the caller beforehand: crossings come one node at a time).
     #[inline]
@@ -290,6 +322,29 @@ impl<T: Clone> NodeRing<T> {
             return;
         };
         self.slots[s] = value;
+    }
+
+    /// Writes the nodes from `k_hi + 1` to `upto` in that order, node k taking `value(k)`:
+    /// what [`Self::put`] of each in turn does, with the slots stepped one by one.
+    #[inline(always)]
+    pub fn extend_to(&mut self, upto: i64, mut value: impl FnMut(i64) -> T) {
+        let first = self.span.k_hi() + 1;
+        if upto < first {
+            return;
+        }
+        let mut s = self.span.advance(first);
+        let slots = &mut self.slots[..];
+        slots[s] = value(first);
+        let cap = slots.len();
+        let mut k = first;
+        while k < upto {
+            k += 1;
+            s = if s + 1 == cap { 0 } else { s + 1 };
+            slots[s] = value(k);
+        }
+        if upto > first {
+            self.span.set_newest(upto, s);
+        }
     }
 
     /// Checks a restored ring: `cap` nodes held, a newest node within [`MAX_NODE`], and
