@@ -7,7 +7,7 @@
  *   string_bitrock FMU_DIR [ELEMENTS [DURATION [STEP [CSV [RPM]]]]]
  *
  * FMU_DIR is BitRock.fmu unzipped (modelDescription.xml, binaries/linux64/BitRock.so).
- * Defaults: 5 elements, 20 s, 1 ms steps, no CSV ("-" for none), top drive at 25 r/min (the
+ * Defaults: 5 elements, 30 s, 1 ms steps, no CSV ("-" for none), top drive at 25 r/min (the
  * paper's other parameters). CSV gets t, z, theta, omega, held_rotation, held_axial, Fz,
  * TOB, top_torque. The FMI 2.0 types come from include/dbtd_fmi2.h; the value references
  * are those of BitRock's modelDescription.xml. The string uses the
@@ -140,7 +140,7 @@ int main(int argc, char **argv) {
     static const fmi2ValueReference omega0_vr[1] = {VR_OMEGA0}, blades_vr[1] = {VR_N_BLADES};
     char path[4096], guid[128];
     int N = argc > 2 ? atoi(argv[2]) : 5;
-    double duration = argc > 3 ? atof(argv[3]) : 20.0;
+    double duration = argc > 3 ? atof(argv[3]) : 30.0;
     double h = argc > 4 ? atof(argv[4]) : 1e-3;
     FILE *csv = NULL;
     Api api;

@@ -16,7 +16,7 @@ What the example shows, in the order of the contract in docs/fmu.md:
 - fmi2Terminate and fmi2FreeInstance, also on an error.
 
     python examples/python/string_bitrock.py [--fmu target/fmu/BitRock.fmu] [--elements 5]
-        [--rpm 25] [--duration 20] [--step 1e-3] [--csv out.csv] [--set name=value]...
+        [--rpm 25] [--duration 30] [--step 1e-3] [--csv out.csv] [--set name=value]...
 
 At the default 25 r/min (the paper's other values) the five-element string sticks and slips.
 """
@@ -102,7 +102,7 @@ class BitRock:
             shutil.rmtree(self.dir, ignore_errors=True)
 
 
-def run_string(bitrock_fmu, string=PAPER_STRING, h=1e-3, duration=20.0, elements=1,
+def run_string(bitrock_fmu, string=PAPER_STRING, h=1e-3, duration=30.0, elements=1,
                bitrock_params=None, sample_every=1, events=None):
     """Runs the N-element string with BitRock.fmu at communication step h for `duration`
     seconds. Returns the samples (columns COLUMNS) every `sample_every` steps, t = 0
@@ -226,7 +226,7 @@ def main(argv=None):
     ap.add_argument("--fmu", default="target/fmu/BitRock.fmu", help="BitRock.fmu")
     ap.add_argument("--elements", type=int, default=5, help="lumped elements of the string")
     ap.add_argument("--rpm", type=float, default=25.0, help="top-drive speed, r/min")
-    ap.add_argument("--duration", type=float, default=20.0, help="simulated time, s")
+    ap.add_argument("--duration", type=float, default=30.0, help="simulated time, s")
     ap.add_argument("--step", type=float, default=1e-3, help="communication step, s")
     ap.add_argument("--csv", help="write the samples here")
     ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",

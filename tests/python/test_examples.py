@@ -27,8 +27,8 @@ def test_the_examples_string_is_dbtds(slave_factory):
 
 
 def test_multi_element_string_sticks_and_holds_the_bit_at_zero():
-    """The example's default case: five elements, 25 r/min, 20 s at 1 ms."""
-    s = example.run_string(BITROCK, example.PAPER_STRING, 1e-3, 20.0, elements=5,
+    """The example's default case: five elements, 25 r/min, 30 s at 1 ms."""
+    s = example.run_string(BITROCK, example.PAPER_STRING, 1e-3, 30.0, elements=5,
                            bitrock_params={"omega0": 25 * (np.pi / 30)})
     summary = example.summary(s, 5.0)
     assert summary["min_rpm"] >= 0.0, summary          # the stop logic: never backwards
