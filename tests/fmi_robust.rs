@@ -380,14 +380,34 @@ fn partial_communication_steps_neither_create_nor_release_sticking() {
         reference.stuck.iter().any(|&s| s),
         "the reference run sticks"
     );
+    // The internal trajectory, one point per internal step: point i is the state after
+    // i + 1 whole steps.
+    let dt = dbtd::model::Params::default().dt;
+    let fine = series(&api, dt, duration, false).stuck;
     for h in [0.3e-3, 0.7e-3, 1.3e-3] {
         for computed in [false, true] {
             let s = series(&api, h, duration, computed);
             let what = format!("h = {h} s, computed clock {computed}");
-            for k in 1..s.stuck.len() - 1 {
+            // A point between two whole steps is a partial step from the earlier one, never
+            // committed: it may be stuck only as one of the two whole steps around it is,
+            // and at a whole step it is that step's state. (A slip of a single internal step
+            // amid sticks, which this run has at 13.36 s, shows as flips at consecutive
+            // points of a 0.3 ms grid and is no artefact.)
+            for k in 0..s.stuck.len() {
+                let steps = (k + 1) as f64 * h / dt;
+                let whole = steps.round();
+                let ok = if (steps - whole).abs() < 1e-6 {
+                    s.stuck[k] == fine[whole as usize - 1]
+                } else {
+                    let before = steps.floor() as usize;
+                    let after = fine.get(before).copied().unwrap_or(fine[before - 1]);
+                    s.stuck[k] == fine[before - 1] || s.stuck[k] == after
+                };
                 assert!(
-                    !(s.stuck[k] != s.stuck[k - 1] && s.stuck[k + 1] != s.stuck[k]),
-                    "{what}: stuck flips at two consecutive points at step {k}"
+                    ok,
+                    "{what}: stuck = {} at {:.4} s, where the internal steps around it are not",
+                    s.stuck[k],
+                    (k + 1) as f64 * h
                 );
             }
             for k in 0..s.stuck.len() {
