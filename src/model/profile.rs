@@ -25,6 +25,12 @@ pub struct AxialProfile {
     /// [`Self::rebuild`] after deserialization).
     #[serde(skip)]
     offsets: Vec<usize>,
+    /// The rotation angle of the last commit's end (rad), its node `floor(theta / delta)`
+    /// and that node's global node, so that the next commit, which starts there, and the
+    /// depths read there divide by neither delta nor the node count (derived; the default
+    /// (0, 0, 0) is true of theta = 0).
+    #[serde(skip)]
+    last_end: (f64, i64, usize),
 }
 
 impl AxialProfile {
@@ -36,6 +42,7 @@ impl AxialProfile {
             n_blades: layout.n() as i64,
             u,
             offsets: Vec::new(),
+            last_end: (0.0, 0, 0),
         };
         p.rebuild(layout);
         p
@@ -44,6 +51,7 @@ impl AxialProfile {
     /// Derives the blade offsets again (after deserialization).
     pub fn rebuild(&mut self, layout: &BladeLayout) {
         self.offsets = layout.nodes().iter().map(|&o| o as usize).collect();
+        self.last_end = (0.0, 0, self.global(0));
     }
 
     /// Global node index of blade `i` standing at rotation node `k`.
@@ -68,18 +76,91 @@ impl AxialProfile {
         z - self.u[self.node(k, blade)]
     }
 
+    /// Global node of the first blade at the rotation node `k` (as [`Self::node`]).
+    #[inline]
+    fn global(&self, k: i64) -> usize {
+        self.node(k, 0)
+    }
+
+    /// The global node `d` nodes of rotation from the global node `g`.
+    #[inline]
+    fn moved(&self, g: usize, d: i64) -> usize {
+        let per_rev = self.grid.per_rev;
+        let m = g as i64 + d;
+        if (0..per_rev).contains(&m) {
+            m as usize
+        } else if (0..per_rev).contains(&(m + per_rev)) {
+            (m + per_rev) as usize
+        } else if (0..per_rev).contains(&(m - per_rev)) {
+            (m - per_rev) as usize
+        } else {
+            m.rem_euclid(per_rev) as usize
+        }
+    }
+
+    /// The node and global node of the rotation angle `theta` (rad): from the last
+    /// commit's end when `theta` is that angle, else by division.
+    #[inline]
+    fn node_of(&self, theta: f64) -> (i64, usize) {
+        let (end, k, a) = self.last_end;
+        if theta.to_bits() == end.to_bits() {
+            (k, a)
+        } else {
+            let k = self.grid.floor(theta);
+            (k, self.global(k))
+        }
+    }
+
+    /// The global node after `a`, round the revolution.
+    #[inline]
+    fn next_global(&self, a: usize) -> usize {
+        if a + 1 == self.grid.per_rev as usize {
+            0
+        } else {
+            a + 1
+        }
+    }
+
     /// Commits an accepted step: the bit turned from `theta0` to `theta1` while moving
     /// axially from `z0` to `z1`; every node each blade crossed is cut (limited to d_ac).
+    /// The crossings are those of [`AngleGrid::crossings_between`] in their order, their
+    /// global nodes stepped one by one from the first.
+    #[inline]
     pub fn commit(&mut self, theta0: f64, theta1: f64, z0: f64, z1: f64, d_ac: f64) {
-        for (k, lambda) in self.grid.crossings(theta0, theta1) {
-            let z = z0 + lambda * (z1 - z0);
-            let a0 = self.node(k, 0);
-            for blade in 0..self.offsets.len() {
-                let a = self.node_after_first(a0, blade);
-                let u = self.u[a];
+        let (a, _) = self.node_of(theta0);
+        let b = self.grid.floor(theta1);
+        let mut g = self.global(b);
+        self.last_end = (theta1, b, g);
+        if a == b || theta0 == theta1 {
+            return;
+        }
+        let (span, dz, delta) = (theta1 - theta0, z1 - z0, self.grid.delta);
+        let per_rev = self.grid.per_rev as usize;
+        // Forward the nodes a + 1 ..= b, backward a, a - 1, ..., b + 1.
+        let (first, step_back) = if b > a { (a + 1, false) } else { (a, true) };
+        g = self.moved(g, first - b);
+        let count = (a - b).unsigned_abs();
+        let mut k = first;
+        for _ in 0..count {
+            let lambda = ((k as f64 * delta - theta0) / span).clamp(0.0, 1.0);
+            let z = z0 + lambda * dz;
+            for &o in &self.offsets {
+                let i = if g + o >= per_rev {
+                    g + o - per_rev
+                } else {
+                    g + o
+                };
+                let u = self.u[i];
                 if z > u {
-                    self.u[a] = z.min(u + d_ac);
+                    self.u[i] = z.min(u + d_ac);
                 }
+            }
+            if step_back {
+                k -= 1;
+                g = if g == 0 { per_rev - 1 } else { g - 1 };
+            } else {
+                k += 1;
+                g = self.next_global(g);
             }
         }
     }
@@ -87,7 +168,8 @@ impl AxialProfile {
     /// Axial depths of cut of the first `out.len()` blades (as [`Self::depth`]), m.
     #[inline]
     pub fn depths(&self, theta: f64, z: f64, out: &mut [f64]) {
-        let a0 = self.node(self.grid.floor(theta) + 1, 0);
+        let (_, a) = self.node_of(theta);
+        let a0 = self.next_global(a);
         for (blade, d) in out.iter_mut().enumerate() {
             *d = z - self.u[self.node_after_first(a0, blade)];
         }
@@ -124,5 +206,63 @@ impl AxialProfile {
             return Err(format!("axial profile height {i} is {}", self.u[i]));
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::Params;
+
+    /// The cut of the profile as the crossings and the ring arithmetic of the definition
+    /// give it: every node of `AngleGrid::crossings`, each blade's global node by `rem_euclid`.
+    fn cut_by_definition(p: &mut [f64], grid: &AngleGrid, offsets: &[i64], mv: [f64; 5]) {
+        let [theta0, theta1, z0, z1, d_ac] = mv;
+        for (k, lambda) in grid.crossings(theta0, theta1) {
+            let z = z0 + lambda * (z1 - z0);
+            for &o in offsets {
+                let a = (k + o).rem_euclid(grid.per_rev) as usize;
+                if z > p[a] {
+                    p[a] = z.min(p[a] + d_ac);
+                }
+            }
+        }
+    }
+
+    /// Commits forward and backward, by less than a node, by many nodes, past a whole
+    /// revolution's worth and across theta = 0, with equal and unequal blades, cut the
+    /// profile bit for bit as the definition does, and read the same depths.
+    #[test]
+    fn the_stepped_commit_cuts_as_the_definition_does() {
+        for angles in [[0.0; 4], [0.0, 85.0, 180.0, 275.0]] {
+            let mut params = Params {
+                angular_nodes: 72,
+                ..Params::default()
+            };
+            params.blade_angles_deg[..4].copy_from_slice(&angles);
+            let layout = BladeLayout::of(&params);
+            let grid = AngleGrid::new(72, 4);
+            let height = |a: i64| -1e-3 * (a % 7) as f64;
+            let mut fast = AxialProfile::new(grid, &layout, height);
+            let mut slow: Vec<f64> = (0..72).map(height).collect();
+            let (mut theta, mut z) = (-3.3 * grid.delta, 0.0);
+            let turns = [
+                0.4, 1.0, 2.5, -0.3, -7.2, 30.0, 0.0, 71.0, -75.5, 144.2, 3.0, -1.0,
+            ];
+            for (i, &t) in turns.iter().cycle().take(120).enumerate() {
+                let (theta1, z1) = (theta + t * grid.delta, z + 1e-4 * (i % 3) as f64);
+                fast.commit(theta, theta1, z, z1, 2e-4);
+                let offsets = layout.nodes();
+                cut_by_definition(&mut slow, &grid, offsets, [theta, theta1, z, z1, 2e-4]);
+                (theta, z) = (theta1, z1);
+                let bits = |u: &[f64]| u.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                assert_eq!(bits(fast.heights()), bits(&slow), "move {i}");
+                let mut d = [0.0; 4];
+                fast.depths(theta, z, &mut d);
+                for (b, d) in d.iter().enumerate() {
+                    assert_eq!(d.to_bits(), fast.depth(theta, z, b).to_bits());
+                }
+            }
+        }
     }
 }
