@@ -113,3 +113,28 @@ fn an_interaction_evaluated_in_place_does_not_depend_on_what_the_buffer_held() {
         }
     }
 }
+
+#[test]
+fn a_rotation_too_large_to_record_is_refused_as_before() {
+    // A top drive far too fast: the first step that turns the bit by more than a
+    // revolution is refused and named (DBTD: the motion's angle tests after the step's
+    // own checks of the values and the centre; RGD: the kernel hands it to the general
+    // step). Messages as on main before the kernel.
+    for model in [ModelKind::Dbtd, ModelKind::Rgd] {
+        let mut m = Model::new(params(model, 120.0, 12, false)).unwrap();
+        m.set_inputs(1e7, 0.005, 5e4).unwrap();
+        let e = (0..1000).find_map(|_| m.step().err()).expect("refused");
+        let msg = e.to_string();
+        assert!(
+            msg.contains("in one step is too large to commit: the largest is one revolution"),
+            "{model:?}: {msg}"
+        );
+        let before = m.save_state();
+        assert!(m.step().is_err());
+        assert_eq!(
+            m.save_state(),
+            before,
+            "{model:?}: a refused step changes nothing"
+        );
+    }
+}

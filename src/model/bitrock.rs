@@ -500,6 +500,23 @@ impl BitRock {
         self.check_motion_full(from, to)
     }
 
+    /// [`Self::check_motion`] of a motion whose eight values are known to be finite and
+    /// whose centre is known to lie within half the bit radius (as
+    /// `Model::trial` has tested, with the same arithmetic: 0.25 r r is (r / 2)^2 bit for
+    /// bit): only the two angle tests are left to the usual case.
+    #[inline]
+    pub(crate) fn check_rotation(
+        &self,
+        from: &Kinematics,
+        to: &Kinematics,
+    ) -> Result<(), CommitError> {
+        if to.theta.abs() <= self.max_theta && (to.theta - from.theta).abs() <= MAX_COMMIT_ROTATION
+        {
+            return Ok(());
+        }
+        self.check_motion_full(from, to)
+    }
+
     /// Largest rotation angle the grid can index, rad.
     fn theta_range(&self) -> f64 {
         MAX_NODE as f64 * TAU / self.params.angular_nodes as f64

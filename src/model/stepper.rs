@@ -861,9 +861,10 @@ impl Model {
             return Err(ModelError::AxialRunaway { time, stretch });
         }
         // Refuse a rotation too large to record (an unstable step) before any loop over
-        // the nodes it crosses.
+        // the nodes it crosses (the values are finite and the centre is within half the
+        // bit radius: tested above).
         self.bit
-            .check_motion(&k0, &k1)
+            .check_rotation(&k0, &k1)
             .map_err(|error| ModelError::Commit { time, error })?;
         Ok((
             BitState {
