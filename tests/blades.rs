@@ -48,9 +48,9 @@ fn equal_angles_given_explicitly_reproduce_the_recorded_trajectories_bitwise() {
     // the same).
     let quarter = [0.0, 90.0, 180.0, 270.0];
     for (model, rpm, want) in [
-        (ModelKind::Dbtd, 40.0, 0x6ab015bbb1c7d2bcu64),
-        (ModelKind::Dbtd, 120.0, 0x7fff388348717300),
-        (ModelKind::Dbtd, 270.0, 0x7df59f91bd7149b8),
+        (ModelKind::Dbtd, 40.0, 0x66c053a199b2dc65u64),
+        (ModelKind::Dbtd, 120.0, 0x4a2fc053d6a89d56),
+        (ModelKind::Dbtd, 270.0, 0xb146bfebdcc31bc7),
         (ModelKind::Rgd, 120.0, 0x0974cc00b9776381),
     ] {
         let p = with_angles(case(model, rpm, 12), &quarter);

@@ -32,14 +32,14 @@ fn trajectories_are_bitwise_those_recorded_before_the_speed_work() {
     // (model, r/min, s, centred bit, hash of 4 s = 20,000 steps: RGD recorded on 78dd971,
     // DBTD on the sampled lateral wall)
     let cases = [
-        (ModelKind::Dbtd, 40.0, 12, false, 0x6ab015bbb1c7d2bcu64),
-        (ModelKind::Dbtd, 120.0, 12, false, 0x7fff388348717300),
-        (ModelKind::Dbtd, 270.0, 12, false, 0x7df59f91bd7149b8),
+        (ModelKind::Dbtd, 40.0, 12, false, 0x66c053a199b2dc65u64),
+        (ModelKind::Dbtd, 120.0, 12, false, 0x4a2fc053d6a89d56),
+        (ModelKind::Dbtd, 270.0, 12, false, 0xb146bfebdcc31bc7),
         (ModelKind::Rgd, 40.0, 12, false, 0x6e2e578c2669cc8a),
         (ModelKind::Rgd, 120.0, 12, false, 0x0974cc00b9776381),
-        (ModelKind::Dbtd, 120.0, 3, false, 0xf1b26371556c8acc),
-        (ModelKind::Dbtd, 120.0, 48, false, 0x7fff388348717300),
-        (ModelKind::Dbtd, 120.0, 12, true, 0x181b299d596b8ede),
+        (ModelKind::Dbtd, 120.0, 3, false, 0x338dd144deb95093),
+        (ModelKind::Dbtd, 120.0, 48, false, 0x4a2fc053d6a89d56),
+        (ModelKind::Dbtd, 120.0, 12, true, 0xd23473efa322d8b0),
     ];
     let mut wrong = Vec::new();
     for (model, rpm, s, centred, want) in cases {

@@ -93,12 +93,14 @@ fn ray_hit(c: [f64; 2], e: [f64; 2], p0: [f64; 2], p1: [f64; 2]) -> Option<f64> 
 /// Distance from the axis at which the segment p0-p1 crosses the half-line from the axis
 /// along the unit vector v, if it does: the definition of a deposit, used by the filing
 /// and by the oracle alike. With `s = v x p` the segment crosses where s changes sign,
-/// at `t = (p0 x p1) / (s1 - s0)`, which must be positive.
+/// at `t = (p0 x p1) / (s1 - s0)`, which must be positive. A tip exactly on the ray
+/// (s = 0, every tip of a centred bit may be) counts on the negative side, so that exactly
+/// one of its two segments deposits it: the bins then hold one deposit per pass.
 #[inline]
 pub(crate) fn ray_crossing(v: [f64; 2], p0: [f64; 2], p1: [f64; 2]) -> Option<f64> {
     let s0 = v[0] * p0[1] - v[1] * p0[0];
     let s1 = v[0] * p1[1] - v[1] * p1[0];
-    if (s0 > 0.0 && s1 > 0.0) || (s0 < 0.0 && s1 < 0.0) || s0 == s1 {
+    if (s0 > 0.0) == (s1 > 0.0) {
         return None;
     }
     let t = (p0[0] * p1[1] - p0[1] * p1[0]) / (s1 - s0);
@@ -1138,4 +1140,35 @@ fn ray_meets_segment(c: [f64; 2], e: [f64; 2], p0: [f64; 2], p1: [f64; 2]) -> Op
     let rho = (b[0] * -d[1] - -d[0] * b[1]) / det;
     let u = (e[0] * b[1] - b[0] * e[1]) / det;
     (rho > 0.0 && (0.0..=1.0).contains(&u)).then_some(rho)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::params::Params;
+
+    /// The initial wall (every centre on the axis) puts every tip exactly on a bin's ray:
+    /// each pass must deposit it once, not once per segment, or the bins of a large s
+    /// overflow and every query reads the window's segments (0.5 ms a step at s = 48).
+    #[test]
+    fn a_centred_wall_holds_one_deposit_per_pass_and_no_bin_overflows() {
+        for s in [3, 12, 48] {
+            let p = Params {
+                regen_order: s,
+                ..Params::default()
+            };
+            let grid = AngleGrid::new(p.angular_nodes, p.n_blades);
+            let layout = BladeLayout::of(&p);
+            let h = LateralHistory::new(grid, &layout, p.r, s, 12_345);
+            let passes = (h.ring.cap() - 1) / grid.per_blade + 1;
+            for (b, st) in h.wall.state.iter().enumerate() {
+                assert_eq!(st.lossy, i64::MIN, "s = {s}: bin {b} overflowed");
+                assert!(
+                    (st.len as i64) <= passes,
+                    "s = {s}: bin {b} holds {} deposits for {passes} passes",
+                    st.len
+                );
+            }
+        }
+    }
 }
