@@ -195,6 +195,11 @@ impl Trajectories {
 /// Where `c + rho e` (rho > 0) meets the segment from `p` to `q`: solve
 /// `rho e - u (q - p) = p - c` for (rho, u) by Cramer's rule, u in [0, 1].
 fn crossing(c: [f64; 2], e: [f64; 2], p: [f64; 2], q: [f64; 2]) -> Option<f64> {
+    solve(c, e, p, q, 0.0)
+}
+
+/// [`crossing`] with u in [-slack, 1 + slack].
+fn solve(c: [f64; 2], e: [f64; 2], p: [f64; 2], q: [f64; 2], slack: f64) -> Option<f64> {
     let w = [q[0] - p[0], q[1] - p[1]];
     let rhs = [p[0] - c[0], p[1] - c[1]];
     // Columns (e, -w).
@@ -204,21 +209,14 @@ fn crossing(c: [f64; 2], e: [f64; 2], p: [f64; 2], q: [f64; 2]) -> Option<f64> {
     }
     let rho = (rhs[0] * (-w[1]) - (-w[0]) * rhs[1]) / det;
     let u = (e[0] * rhs[1] - e[1] * rhs[0]) / det;
-    ((0.0..=1.0).contains(&u) && rho > 0.0).then_some(rho)
+    ((-slack..=1.0 + slack).contains(&u) && rho > 0.0).then_some(rho)
 }
 
-/// Where the half-line `t v` (t > 0) from the axis meets the segment from `p` to `q`:
-/// `t v - u (q - p) = p` by Cramer's rule, u in [0, 1] widened by 1e-9 at both ends (a tip
-/// of a centred bit lies on a ray: both of its segments may then count it, never neither).
+/// Where the half-line `t v` (t > 0) from the axis meets the segment from `p` to `q`: the
+/// system of [`crossing`] from the origin, u widened by 1e-9 at both ends (a tip of a
+/// centred bit lies on a ray: both of its segments may then count it, never neither).
 fn ray_crossing(v: [f64; 2], p: [f64; 2], q: [f64; 2]) -> Option<f64> {
-    let w = [q[0] - p[0], q[1] - p[1]];
-    let det = v[0] * (-w[1]) - (-w[0]) * v[1];
-    if det == 0.0 {
-        return None;
-    }
-    let t = (p[0] * (-w[1]) - (-w[0]) * p[1]) / det;
-    let u = (v[0] * p[1] - v[1] * p[0]) / det;
-    ((-1e-9..=1.0 + 1e-9).contains(&u) && t > 0.0).then_some(t)
+    solve([0.0, 0.0], v, p, q, 1e-9)
 }
 
 fn agree(have: f64, want: f64) -> bool {

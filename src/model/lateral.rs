@@ -107,6 +107,12 @@ pub(crate) fn ray_crossing(v: [f64; 2], p0: [f64; 2], p1: [f64; 2]) -> Option<f6
     (t > 0.0).then_some(t)
 }
 
+/// Rotation-angle nodes per lateral node for `per_rev` nodes per revolution: 4, or 2 or 1
+/// when `per_rev` is not a multiple of 4.
+fn stride_for(per_rev: u128) -> u128 {
+    [4, 2].into_iter().find(|g| per_rev % g == 0).unwrap_or(1)
+}
+
 /// Lateral depth r - rho for the farthest hit rho, m; minus infinity (no wall) when
 /// nothing met the ray (`best` is minus infinity), never r - (-inf) = +inf.
 #[inline]
@@ -256,9 +262,9 @@ impl Wall {
     }
 
     #[inline]
-    fn drop_front(&self, st: &mut BinState, _base: usize, s: usize) {
+    fn drop_front(&self, st: &mut BinState, base: usize, s: usize) {
         if st.fin > 0 {
-            if st.mlen > 0 && self.mono[_base + self.mono_slot(st, 0)] as usize == s {
+            if st.mlen > 0 && self.mono[base + self.mono_slot(st, 0)] as usize == s {
                 st.mhead = st.mhead.wrapping_add(1) & (self.cap as u32 - 1);
                 st.mlen -= 1;
             }
@@ -472,13 +478,7 @@ impl LateralHistory {
     /// Rotation-angle nodes per lateral node G: 4, or 2 or 1 when `angular_nodes` is not a
     /// multiple of 4.
     pub fn stride(grid: &AngleGrid) -> i64 {
-        if grid.per_rev % 4 == 0 {
-            4
-        } else if grid.per_rev % 2 == 0 {
-            2
-        } else {
-            1
-        }
+        stride_for(grid.per_rev as u128) as i64
     }
 
     /// Smallest and largest lag of the blades' windows and the ring length, nodes.
@@ -498,10 +498,7 @@ impl LateralHistory {
     /// a largest window end of `lag_max` nodes and `per_blade` nodes per blade spacing
     /// (the memory budget's estimate, [`super::budget`]; no value overflows).
     pub fn bytes_for(per_rev: u128, n: u128, lag_max: u128, per_blade: u128) -> u128 {
-        let g = [4, 2, 1]
-            .into_iter()
-            .find(|g| per_rev % g == 0)
-            .unwrap_or(1);
+        let g = stride_for(per_rev);
         let ring_cap = lag_max + per_blade + 4;
         let bin_cap = Self::bin_capacity(per_rev, n, ring_cap);
         let bins = (per_rev / g).max(1);
@@ -928,14 +925,7 @@ impl LateralHistory {
         let turns = b_lo - b_lo.rem_euclid(m);
         let (b_lo, b_hi) = (b_lo - turns, b_hi - turns);
         let ce = c[0] * e[0] + c[1] * e[1];
-        if b_lo == b_hi {
-            // One wall segment can hold a hit (nearly always).
-            let (u0, u1) = (self.wrap(b_lo), self.wrap(b_lo + 1));
-            let best = self
-                .segment_hit(c, e, u0, u1, lo, hi)
-                .unwrap_or(f64::NEG_INFINITY);
-            return depth_from_hit(self.r, best);
-        }
+        // Nearly always one segment (count = 1): its hit is the answer, no pruning needed.
         let count = (b_hi - b_lo + 1).min(m);
         // Along the ray the polar angle moves monotonically from its value at r_lo towards
         // phi. Visit the wall segments from the outer end inwards: once the ray's distance
@@ -949,13 +939,16 @@ impl LateralHistory {
         let mut b = start;
         for i in 0..count {
             let (u0, u1) = (self.wrap(b), self.wrap(b + 1));
+            let last = i + 1 == count;
             if let Some(rho) = self.segment_hit(c, e, u0, u1, lo, hi) {
                 if rho > best {
                     best = rho;
-                    prune = (cc + 2.0 * rho * ce + rho * rho).sqrt() - PRUNE_MARGIN;
+                    if !last {
+                        prune = (cc + 2.0 * rho * ce + rho * rho).sqrt() - PRUNE_MARGIN;
+                    }
                 }
             }
-            if i + 1 < count {
+            if !last {
                 // The ray's distance from the axis where it crosses the next bin ray.
                 let u = w.unit[if up { u1 } else { u0 }];
                 let d = u[0] * e[1] - u[1] * e[0];
