@@ -42,11 +42,9 @@ pub const CONTACT_THRESHOLD: f64 = 1e-6;
 /// is positive. Applying it twice to the same interaction changes nothing.
 pub fn lateral_contacts(c: &Contact, before: u32) -> u32 {
     let mut mask = 0;
-    for (i, &d) in c.d_l.iter().enumerate().take(c.n) {
-        let was = before & (1 << i) != 0;
-        if d > CONTACT_THRESHOLD || (was && d > 0.0) {
-            mask |= 1 << i;
-        }
+    for (i, &d) in c.d_l[..c.n.min(MAX_BLADES)].iter().enumerate() {
+        let was = (before >> i) & 1 != 0;
+        mask |= u32::from(d > CONTACT_THRESHOLD || (was && d > 0.0)) << i;
     }
     mask
 }
@@ -377,12 +375,13 @@ impl BitRock {
                 self.directions(kin.theta, &mut dirs);
                 u.depths(kin.theta, kin.z, &mut out.d_a[..n]);
                 match &self.lateral {
-                    Some(lat) => {
-                        let c = [kin.x, kin.y];
-                        for (i, (d, e)) in out.d_l[..n].iter_mut().zip(&dirs).enumerate() {
-                            *d = lat.depth(c, kin.theta, *e, kin.theta + self.phis[i], i);
-                        }
-                    }
+                    Some(lat) => lat.depths(
+                        [kin.x, kin.y],
+                        kin.theta,
+                        &dirs[..n],
+                        &self.phis,
+                        &mut out.d_l[..n],
+                    ),
                     None => out.d_l[..n].fill(f64::NEG_INFINITY),
                 }
                 out.apply_law(&self.params, kin, &dirs[..n], self.c_pen);

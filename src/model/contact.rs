@@ -189,8 +189,7 @@ impl Contact {
         let r = p.r;
         for (i, e) in dirs.iter().enumerate() {
             let et = [-e[1], e[0]];
-            let (mut f_n_fixed, mut f_t_fixed, mut f_n_cut, mut f_t_cut, mut f_t_fric) =
-                (0.0, 0.0, 0.0, 0.0, 0.0);
+            let (mut f_t_cut, mut f_t_fric) = (0.0, 0.0);
             if let Some(a) = AxialBlade::new(p, c.d_a[i], kin.vz, c_pen) {
                 c.fz_cut += a.fz_cut;
                 c.fz_pen += a.fz_pen;
@@ -209,7 +208,7 @@ impl Contact {
                 let cut = dl.min(p.d_lc);
                 let ll = (p.kappa * dl).min(p.l_lm);
                 let h_tip = heaviside(tip);
-                f_n_cut += p.zeta * p.eps * p.b * cut * h_tip;
+                let f_n_cut = p.zeta * p.eps * p.b * cut * h_tip;
                 let t_cut = p.eps * p.b * cut * h_tip;
                 f_t_cut += t_cut;
                 c.t_cut += r * t_cut;
@@ -220,17 +219,23 @@ impl Contact {
                 } else {
                     0.0
                 };
-                f_n_fixed += fric + collision + p.c_contact * vn;
-                let t_fric = p.gamma * p.mu * fric * sign(tip);
-                f_t_fixed += t_fric;
-                c.t_lat += r * t_fric;
+                let f_n_fixed = fric + collision + p.c_contact * vn;
+                let f_t_fixed = p.gamma * p.mu * fric * sign(tip);
+                c.t_lat += r * f_t_fixed;
                 c.pull[i] = excess;
+                for a in 0..2 {
+                    c.f_fixed[a] += f_n_fixed * e[a] + f_t_fixed * et[a];
+                    c.f_cut[a] += f_n_cut * e[a] + f_t_cut * et[a];
+                }
+            } else {
+                // Without lateral contact the normal and fixed parts are zero: the sums
+                // take only the tangential cutting force (adding a zero product changes no
+                // sum, which is never -0).
+                c.f_cut[0] += f_t_cut * et[0];
+                c.f_cut[1] += f_t_cut * et[1];
             }
-            for a in 0..2 {
-                c.f_fixed[a] += f_n_fixed * e[a] + f_t_fixed * et[a];
-                c.f_cut[a] += f_n_cut * e[a] + f_t_cut * et[a];
-                c.f_fric[a] += f_t_fric * et[a];
-            }
+            c.f_fric[0] += f_t_fric * et[0];
+            c.f_fric[1] += f_t_fric * et[1];
         }
     }
 

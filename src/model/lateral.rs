@@ -68,10 +68,25 @@ const PRUNE_MARGIN: f64 = 1e-15;
 /// about 1e-15 relative).
 const RAY_RADIUS_SLACK: f64 = 1e-9;
 
+/// Fraction of a wall segment within which a hit counts as near its end: a hit farther
+/// from the end shared with the next segment a query visits is the farthest (see
+/// [`LateralHistory::depth`]).
+const NEAR_END: f64 = 1e-6;
+
+/// Where a ray meets a wall segment.
+#[derive(Clone, Copy, Debug)]
+struct Hit {
+    /// Distance along the ray, m.
+    rho: f64,
+    /// The hit lies within [`NEAR_END`] of the segment's first end (p0) or second (p1).
+    near0: bool,
+    near1: bool,
+}
+
 /// Distance along the ray `c + rho e` (rho > 0) to the segment p0-p1, if they meet.
 /// Misses are decided without a division.
 #[inline]
-fn ray_hit(c: [f64; 2], e: [f64; 2], p0: [f64; 2], p1: [f64; 2]) -> Option<f64> {
+fn ray_hit(c: [f64; 2], e: [f64; 2], p0: [f64; 2], p1: [f64; 2]) -> Option<Hit> {
     let w = [p1[0] - p0[0], p1[1] - p0[1]];
     let den = e[0] * w[1] - e[1] * w[0];
     let a = [p0[0] - c[0], p0[1] - c[1]];
@@ -87,7 +102,15 @@ fn ray_hit(c: [f64; 2], e: [f64; 2], p0: [f64; 2], p1: [f64; 2]) -> Option<f64> 
     } else {
         false
     };
-    inside.then(|| rn / den)
+    inside.then(|| {
+        // u = t / |den|, without the division.
+        let (t, d) = if den > 0.0 { (un, den) } else { (-un, -den) };
+        Hit {
+            rho: rn / den,
+            near0: t <= NEAR_END * d,
+            near1: t >= (1.0 - NEAR_END) * d,
+        }
+    })
 }
 
 /// Distance from the axis at which the segment p0-p1 crosses the half-line from the axis
@@ -388,6 +411,23 @@ impl Wall {
     }
 }
 
+/// What the queries of every blade at one bit state share ([`LateralHistory::depths`]).
+struct QueryFrame {
+    /// Bit centre, m, and its squared distance from the axis, m^2.
+    c: [f64; 2],
+    cc: f64,
+    /// Rotation angle, rad, and the node at or below it.
+    theta: f64,
+    k_now: i64,
+    /// Lowest node any window may reach and highest first node of a window's segment.
+    lo_floor: i64,
+    hi_cap: i64,
+    /// First bin of the revolution theta lies in, about (unwrapped).
+    bin_base: i64,
+    /// Whether the bracketed query applies (the centre lies inside the wall).
+    fast: bool,
+}
+
 /// Derived constants and tables (rebuilt, not serialized).
 #[derive(Clone, Debug, Default)]
 struct Derived {
@@ -542,17 +582,6 @@ impl LateralHistory {
     #[inline]
     fn k_oldest(&self) -> i64 {
         self.ring.k_hi() - self.lag_max - self.grid.per_blade
-    }
-
-    /// Blade `blade`'s window for the bit at node `k_now`: the segments (k, k + G) with k
-    /// a lateral node in `lo..=hi`. Both nodes of each are held.
-    #[inline]
-    fn window(&self, k_now: i64, blade: usize) -> (i64, i64) {
-        let (lag_min, lag_max) = self.d.windows[blade];
-        // k_oldest lies above the ring's oldest node (its length has 3 nodes to spare).
-        let lo = (k_now - lag_max).max(self.k_oldest());
-        let hi = (k_now - lag_min).min(self.ring.k_hi()) - self.g();
-        (lo, hi)
     }
 
     /// Recomputes the derived tips and the walls from the recorded nodes, for the blades
@@ -890,46 +919,114 @@ impl LateralHistory {
     /// the unit vector `e` of polar angle `phi` (unwrapped, rad), with the bit at rotation
     /// angle `theta` (rad). Minus infinity where the ray meets no wall.
     pub fn depth(&self, c: [f64; 2], theta: f64, e: [f64; 2], phi: f64, blade: usize) -> f64 {
+        self.depth_at(&self.frame(c, theta), e, phi, blade)
+    }
+
+    /// The lateral depths (m) of blades `0..out.len()` at one state: blade i's ray leaves
+    /// the bit centre `c` (m) along `dirs[i]`, of polar angle `theta + phis[i]` (rad), with
+    /// the bit at rotation angle `theta` (rad). Each is [`Self::depth`] of that blade, bit for
+    /// bit; what the blades share is computed once.
+    #[inline]
+    pub fn depths(
+        &self,
+        c: [f64; 2],
+        theta: f64,
+        dirs: &[[f64; 2]],
+        phis: &[f64],
+        out: &mut [f64],
+    ) {
+        let f = self.frame(c, theta);
+        for (i, ((d, e), dphi)) in out.iter_mut().zip(dirs).zip(phis).enumerate() {
+            *d = self.depth_at(&f, *e, theta + dphi, i);
+        }
+    }
+
+    /// What every blade's query at the bit centre `c` (m) and rotation angle `theta` (rad)
+    /// shares.
+    #[inline]
+    fn frame(&self, c: [f64; 2], theta: f64) -> QueryFrame {
         let k_now = self.grid.floor(theta);
-        let (lo, hi) = self.window(k_now, blade);
+        let cc = c[0] * c[0] + c[1] * c[1];
+        let w = &self.wall;
+        QueryFrame {
+            c,
+            theta,
+            k_now,
+            cc,
+            lo_floor: self.k_oldest(),
+            hi_cap: self.ring.k_hi() - self.g(),
+            // (a revolution count off by one is fine: `wrap` takes bins within one
+            // revolution of 0..M)
+            bin_base: floor_i64(theta * (1.0 / std::f64::consts::TAU)) * w.m as i64,
+            // The bracket below needs the centre inside every wall point's distance from the
+            // axis; otherwise (never in a run: the centre stays within r / 2) the scan.
+            fast: w.r_lo > 0.0 && cc < w.r_lo * w.r_lo,
+        }
+    }
+
+    /// [`Self::depth`] of blade `blade` within the frame `f`.
+    #[inline(always)]
+    fn depth_at(&self, f: &QueryFrame, e: [f64; 2], phi: f64, blade: usize) -> f64 {
+        // Blade `blade`'s window for the bit at node k_now: the segments (k, k + G) with k
+        // a lateral node in lo..=hi, both nodes held (the ring's length has 3 nodes to
+        // spare below the lowest node a window may reach).
+        let (lag_min, lag_max) = self.d.windows[blade];
+        let lo = (f.k_now - lag_max).max(f.lo_floor);
+        let hi = (f.k_now - lag_min - self.g()).min(f.hi_cap);
         if hi < lo {
             return f64::NEG_INFINITY;
         }
-        let w = &self.wall;
-        let cc = c[0] * c[0] + c[1] * c[1];
-        if !(w.r_lo > 0.0 && cc < w.r_lo * w.r_lo) {
-            return self.depth_brute(c, theta, e, blade);
+        if !f.fast {
+            return self.depth_brute(f.c, f.theta, e, blade);
         }
+        let (c, cc) = (f.c, f.cc);
+        let w = &self.wall;
         // At distance R from the axis the ray's polar angle is phi + asin(x), x = (e x c) / R;
         // the hits lie between R = r_lo and R = w_max. For |x| <= 1/2, asin(x) - x lies
         // between 0 and x^3 / 5 (the series x^3 / 6 + 3 x^5 / 40 + ... is at most 0.192 x^3
-        // there).
+        // there); beyond, x / sqrt(1 - x^2) bounds it. Both bounds have the sign of x and grow
+        // with |x|, and |x| is largest at r_lo: the bracket runs from x at w_max to the
+        // bound at r_lo, whichever way round the sign of x puts them.
         let across = e[0] * c[1] - e[1] * c[0];
-        let bound = |x: f64| {
-            if x.abs() <= 0.5 {
-                x + 0.2 * x * x * x
-            } else {
-                x / (1.0 - x * x).max(0.0).sqrt()
-            }
-        };
         let (x0, x1) = (across * w.inv_lo, across * w.inv_hi);
-        let (y0, y1) = (bound(x0), bound(x1));
-        let a_min = x0.min(y0).min(x1.min(y1));
-        let a_max = x0.max(y0).max(x1.max(y1));
+        let y0 = if x0.abs() <= 0.5 {
+            x0 + 0.2 * x0 * x0 * x0
+        } else {
+            x0 / (1.0 - x0 * x0).max(0.0).sqrt()
+        };
+        let (a_min, a_max) = if across >= 0.0 { (x1, y0) } else { (y0, x1) };
         let pad = 1e-9;
         let b_lo = floor_i64((phi + a_min - pad) * self.d.inv_bin);
         let b_hi = floor_i64((phi + a_max + pad) * self.d.inv_bin);
         let m = w.m as i64;
         // Unwrapped bins of the first revolution: b_lo in 0..M, and every bin visited
-        // (at most M segments) and its successor below 2 M.
-        let turns = b_lo - b_lo.rem_euclid(m);
+        // (at most M segments) and its successor below 2 M. The frame's revolution brings
+        // b_lo within one revolution of 0..M, where `wrap` needs no division.
+        let (b_lo, b_hi) = (b_lo - f.bin_base, b_hi - f.bin_base);
+        let turns = b_lo - self.wrap(b_lo) as i64;
         let (b_lo, b_hi) = (b_lo - turns, b_hi - turns);
+        if b_hi == b_lo {
+            // One wall segment (nearly always): its hit is the answer.
+            let u0 = b_lo as usize;
+            let u1 = if u0 + 1 == w.m { 0 } else { u0 + 1 };
+            let w0 = self.wall_at(u0, lo, hi);
+            let best = if w0 == f64::NEG_INFINITY {
+                f64::NEG_INFINITY
+            } else {
+                let w1 = self.wall_at(u1, lo, hi);
+                self.segment_hit(c, e, (u0, w0), (u1, w1))
+                    .map_or(f64::NEG_INFINITY, |h| h.rho)
+            };
+            return depth_from_hit(self.r, best);
+        }
         let ce = c[0] * e[0] + c[1] * e[1];
-        // Nearly always one segment (count = 1): its hit is the answer, no pruning needed.
         let count = (b_hi - b_lo + 1).min(m);
         // Along the ray the polar angle moves monotonically from its value at r_lo towards
-        // phi. Visit the wall segments from the outer end inwards: once the ray's distance
-        // from the axis at a bin ray is below the best hit's, no later segment can hold a
+        // phi. Visit the wall segments from the outer end inwards: each later segment lies
+        // at polar angles the ray reaches only nearer its start, so the first hit is the
+        // farthest unless it lies at the end shared with the next segment (there rounding
+        // may give that segment the larger distance); beyond, once the ray's distance from
+        // the axis at a bin ray is below the best hit's, no later segment can hold a
         // farther one.
         let up = across >= 0.0;
         let (start, step) = if up { (b_lo, 1i64) } else { (b_hi, -1i64) };
@@ -937,15 +1034,29 @@ impl LateralHistory {
         let mut best = f64::NEG_INFINITY;
         let mut prune = f64::NEG_INFINITY;
         let mut b = start;
+        // The wall of the bin the next segment shares with this one.
+        let mut shared = None;
         for i in 0..count {
             let (u0, u1) = (self.wrap(b), self.wrap(b + 1));
             let last = i + 1 == count;
-            if let Some(rho) = self.segment_hit(c, e, u0, u1, lo, hi) {
-                if rho > best {
-                    best = rho;
-                    if !last {
-                        prune = (cc + 2.0 * rho * ce + rho * rho).sqrt() - PRUNE_MARGIN;
-                    }
+            let (w0, w1) = if up {
+                let w0 = shared.unwrap_or_else(|| self.wall_at(u0, lo, hi));
+                (w0, self.wall_at(u1, lo, hi))
+            } else {
+                let w1 = shared.unwrap_or_else(|| self.wall_at(u1, lo, hi));
+                (self.wall_at(u0, lo, hi), w1)
+            };
+            shared = Some(if up { w1 } else { w0 });
+            if let Some(h) = self.segment_hit(c, e, (u0, w0), (u1, w1)) {
+                let farther = h.rho > best;
+                if farther {
+                    best = h.rho;
+                }
+                if !(if up { h.near1 } else { h.near0 }) {
+                    break;
+                }
+                if farther && !last {
+                    prune = (cc + 2.0 * h.rho * ce + h.rho * h.rho).sqrt() - PRUNE_MARGIN;
                 }
             }
             if !last {
@@ -964,24 +1075,17 @@ impl LateralHistory {
         depth_from_hit(self.r, best)
     }
 
-    /// Where the ray `c + rho e` meets the wall segment between bins u0 and u1 (wrapped)
-    /// for the window `lo..=hi`, if it does.
+    /// Where the ray `c + rho e` meets the wall segment between bins u0 and u1 (wrapped),
+    /// whose walls are w0 and w1 (m; minus infinity: none), if it does.
     #[inline(always)]
     fn segment_hit(
         &self,
         c: [f64; 2],
         e: [f64; 2],
-        u0: usize,
-        u1: usize,
-        lo: i64,
-        hi: i64,
-    ) -> Option<f64> {
-        let w0 = self.wall_at(u0, lo, hi);
-        if w0 == f64::NEG_INFINITY {
-            return None;
-        }
-        let w1 = self.wall_at(u1, lo, hi);
-        if w1 == f64::NEG_INFINITY {
+        (u0, w0): (usize, f64),
+        (u1, w1): (usize, f64),
+    ) -> Option<Hit> {
+        if w0 == f64::NEG_INFINITY || w1 == f64::NEG_INFINITY {
             return None;
         }
         let (v0, v1) = (self.wall.unit[u0], self.wall.unit[u1]);
@@ -1133,6 +1237,97 @@ fn ray_meets_segment(c: [f64; 2], e: [f64; 2], p0: [f64; 2], p1: [f64; 2]) -> Op
     let rho = (b[0] * -d[1] - -d[0] * b[1]) / det;
     let u = (e[0] * b[1] - b[0] * e[1]) / det;
     (rho > 0.0 && (0.0..=1.0).contains(&u)).then_some(rho)
+}
+
+/// The query's walk over several wall segments, against the brute-force scan.
+#[cfg(test)]
+mod query_tests {
+    use super::*;
+    use crate::model::params::Params;
+    use std::f64::consts::TAU;
+
+    /// A history whose bit turned four revolutions about a centre that moved round a
+    /// small circle (a wall that is not a circle about the axis), from the defaults.
+    fn whirled(s: u32) -> (LateralHistory, Params) {
+        let p = Params {
+            regen_order: s,
+            ..Params::default()
+        };
+        let grid = AngleGrid::new(p.angular_nodes, p.n_blades);
+        let layout = BladeLayout::of(&p);
+        let mut h = LateralHistory::new(grid, &layout, p.r, s, 0);
+        let pull = vec![0.0; layout.n()];
+        let steps = 4 * grid.per_rev;
+        let centre = |i: i64| {
+            let a = 1.7 * i as f64 * grid.delta;
+            [0.004 * a.cos(), 0.003 * a.sin()]
+        };
+        for i in 0..steps {
+            let (t0, t1) = (
+                grid.angle(i) + 0.3 * grid.delta,
+                grid.angle(i + 1) + 0.3 * grid.delta,
+            );
+            h.commit(t0, t1, centre(i), centre(i + 1), &pull);
+        }
+        (h, p)
+    }
+
+    /// Rays aimed next to wall vertices (a hit at the end two segments share, where the
+    /// walk must go on to the next segment) and at points between, from centres on
+    /// both sides of the ray (both directions of the walk): every depth equals the scan's.
+    #[test]
+    fn rays_through_wall_vertices_and_between_match_the_scan() {
+        let (h, p) = whirled(12);
+        let theta = h.grid.angle(h.ring.k_hi()) + 0.5 * h.grid.delta;
+        let mut checked = 0;
+        for b in (0..h.wall.m).step_by(37) {
+            let lo_hi = |blade: usize| {
+                let (lag_min, lag_max) = h.d.windows[blade];
+                let k = h.grid.floor(theta);
+                (k - lag_max, k - lag_min - h.g())
+            };
+            for blade in 0..p.n_blades as usize {
+                let (lo, hi) = lo_hi(blade);
+                let w = h.wall_at(b, lo, hi);
+                if w == f64::NEG_INFINITY {
+                    continue;
+                }
+                let v = h.wall.unit[b];
+                let vertex = [w * v[0], w * v[1]];
+                for c in [
+                    [0.006, 0.002],
+                    [-0.004, 0.005],
+                    [0.0, -0.007],
+                    [0.003, -0.003],
+                ] {
+                    // Points on the way to the next bin's ray, two within NEAR_END of the
+                    // segment's ends (the scan, without the query's slack at the ends, may
+                    // miss a ray through a vertex itself by rounding).
+                    for along in [1e-7, 0.25, 0.5, 1.0 - 1e-7] {
+                        let nb = (b + 1) % h.wall.m;
+                        let next = h.wall.unit[nb];
+                        let target = [
+                            vertex[0] + along * (w * next[0] - vertex[0]),
+                            vertex[1] + along * (w * next[1] - vertex[1]),
+                        ];
+                        let d = [target[0] - c[0], target[1] - c[1]];
+                        let len = d[0].hypot(d[1]);
+                        let e = [d[0] / len, d[1] / len];
+                        // (the ray's polar angle in theta's revolution)
+                        let phi = e[1].atan2(e[0]) + TAU * (theta / TAU).floor();
+                        let got = h.depth(c, theta, e, phi, blade);
+                        let want = h.depth_brute(c, theta, e, blade);
+                        assert!(
+                            (got - want).abs() <= 1e-12 || got == want,
+                            "bin {b}, blade {blade}, c {c:?}, along {along}: {got} != {want}"
+                        );
+                        checked += 1;
+                    }
+                }
+            }
+        }
+        assert!(checked > 500, "only {checked} rays checked");
+    }
 }
 
 #[cfg(test)]
