@@ -34,7 +34,12 @@
 //! window's upper end ("final") are kept in a monotone queue (each entry larger than all
 //! later ones), so the largest final deposit within a window is the queue's first entry
 //! at or above the window's lower end; the one or two newer ("pending") deposits are
-//! scanned. A query visits the one or two wall segments its ray can reach at the radii
+//! scanned. A bin's deposits (tag and distance side by side) and its queue (copies of
+//! deposits) lie in one block of slots; a deposit newer than the bin's others, the usual
+//! case, is filed in one pass over the bin's bookkeeping (expiry, append, promotion). Each
+//! tip keeps the first and last bin its polar angle's bounds reach, so filing a segment
+//! takes no division and no float-to-integer conversion.
+//! A query visits the one or two wall segments its ray can reach at the radii
 //! present. Nothing in a query or a filing depends on s, on the number of passes or on
 //! where the bit is.
 //! [`LateralHistory::depth_brute`] is the oracle: it computes every bin's wall from the
@@ -107,6 +112,80 @@ pub(crate) fn ray_crossing(v: [f64; 2], p0: [f64; 2], p1: [f64; 2]) -> Option<f6
     (t > 0.0).then_some(t)
 }
 
+/// Bounds of the bin coordinate of the point `p` whose nominal direction is the unit
+/// vector `u`, at bin coordinate `base`; `inv_bin` is 1 / bin width (1/rad). In the frame
+/// of u the point is (p.u, u x p), its angle from u is atan(x) with x = (u x p) / (p.u),
+/// and for |x| < 1 atan(x) lies between the series' partial sums x - x^3/3 and
+/// x - x^3/3 + x^5/5.
+#[inline(always)]
+fn coord_bounds(p: [f64; 2], u: [f64; 2], base: f64, inv_bin: f64) -> [f64; 2] {
+    let along = p[0] * u[0] + p[1] * u[1];
+    let across = u[0] * p[1] - u[1] * p[0];
+    let (lo, hi) = if along > 0.0 && across.abs() <= 0.25 * along {
+        let x = across / along;
+        let x3 = x * x * x;
+        let y3 = x - x3 * (1.0 / 3.0);
+        let y5 = y3 + x3 * x * x * 0.2;
+        // x^5 / 5 has the sign of x.
+        if x >= 0.0 { (y3, y5) } else { (y5, y3) }
+    } else {
+        let t = across.atan2(along);
+        (t, t)
+    };
+    [base + lo * inv_bin - BIN_PAD, base + hi * inv_bin + BIN_PAD]
+}
+
+/// Where a tip lies among the bins, in bin coordinates (its polar angle in bin widths:
+/// bin b's ray is at coordinate b, unwrapped from the tip's nominal node): a lower bound
+/// `lo` of its coordinate and the first and last bins its coordinate's bounds reach.
+#[derive(Clone, Copy, Debug, Default)]
+struct Reach {
+    lo: f64,
+    first: i64,
+    last: i64,
+}
+
+impl Reach {
+    /// The reach of a coordinate within `lo..=hi` (each of magnitude below 2^51; bin
+    /// coordinates lie within 1.5 M of zero).
+    #[inline(always)]
+    fn of([lo, hi]: [f64; 2]) -> Reach {
+        Reach {
+            lo,
+            first: -floor_small(-lo),
+            last: floor_small(hi),
+        }
+    }
+}
+
+/// floor(x) for |x| < 2^51, without the range checks of a float-to-integer conversion:
+/// adding 1.5 * 2^52 rounds x to the nearest integer, which the sum's low bits then hold.
+#[inline(always)]
+fn floor_small(x: f64) -> i64 {
+    const SHIFT: f64 = 6_755_399_441_055_744.0;
+    let sum = x + SHIFT;
+    let nearest = sum.to_bits() as i64 - SHIFT.to_bits() as i64;
+    nearest - ((sum - SHIFT) > x) as i64
+}
+
+/// Bin `b` (unwrapped) wrapped into `0..m`, without a division when it lies within one
+/// revolution of that range.
+#[inline(always)]
+fn wrap_bin(b: i64, m: i64) -> usize {
+    let w = if b < 0 {
+        b + m
+    } else if b >= m {
+        b - m
+    } else {
+        b
+    };
+    (if (0..m).contains(&w) {
+        w
+    } else {
+        b.rem_euclid(m)
+    }) as usize
+}
+
 /// Rotation-angle nodes per lateral node for `per_rev` nodes per revolution: 4, or 2 or 1
 /// when `per_rev` is not a multiple of 4.
 fn stride_for(per_rev: u128) -> u128 {
@@ -124,9 +203,17 @@ fn depth_from_hit(r: f64, best: f64) -> f64 {
     }
 }
 
+/// One deposit: the tag `(k << BLADE_BITS) | blade` of the segment that filed it and its
+/// distance from the hole axis, m.
+#[derive(Clone, Copy, Debug, Default)]
+struct Deposit {
+    tag: i64,
+    rad: f64,
+}
+
 /// Bookkeeping of one bin: its deposits are slots `head .. head + len` (mod the bin's
-/// capacity) sorted by tag, the first `fin` of them final; the monotone queue of final
-/// deposits is `mhead .. mhead + mlen`.
+/// capacity) sorted by tag, the first `fin` of them final; its monotone queue of final
+/// deposits (copies, each larger than all later ones) is `mhead .. mhead + mlen`.
 #[derive(Clone, Copy, Debug, Default)]
 struct BinState {
     head: u32,
@@ -140,6 +227,216 @@ struct BinState {
     lossy: i64,
 }
 
+/// One bin taken out for an update: its deposit slots and its queue (rings of the bin's
+/// capacity, a power of two) and a copy of its bookkeeping, which the caller stores back.
+struct BinMut<'a> {
+    dep: &'a mut [Deposit],
+    mono: &'a mut [Deposit],
+    st: BinState,
+}
+
+impl BinMut<'_> {
+    /// Ring position `from + i`.
+    #[inline(always)]
+    fn pos(&self, from: u32, i: u32) -> usize {
+        (from.wrapping_add(i) as usize) & (self.dep.len() - 1)
+    }
+
+    /// The bin's i-th deposit, oldest first.
+    #[inline(always)]
+    fn nth(&self, i: u32) -> Deposit {
+        self.dep[self.pos(self.st.head, i)]
+    }
+
+    #[inline(always)]
+    fn set_nth(&mut self, i: u32, d: Deposit) {
+        let p = self.pos(self.st.head, i);
+        self.dep[p] = d;
+    }
+
+    /// Drops the oldest deposit (and its queue entry, if it heads the queue) and returns
+    /// it. The tags of a bin are distinct: a segment crosses a bin's ray at most once.
+    #[inline(always)]
+    fn drop_front(&mut self) -> Deposit {
+        let d = self.nth(0);
+        if self.st.fin > 0 {
+            let front = self.pos(self.st.mhead, 0);
+            if self.st.mlen > 0 && self.mono[front].tag == d.tag {
+                self.st.mhead = self.pos(self.st.mhead, 1) as u32;
+                self.st.mlen -= 1;
+            }
+            self.st.fin -= 1;
+        }
+        self.st.head = self.pos(self.st.head, 1) as u32;
+        self.st.len -= 1;
+        d
+    }
+
+    /// Drops the deposits tagged below `old_tag` (no window reaches them).
+    #[inline(always)]
+    fn expire(&mut self, old_tag: i64) {
+        while self.st.len > 0 && self.nth(0).tag < old_tag {
+            self.drop_front();
+        }
+    }
+
+    /// Makes room for one more deposit in a full bin by dropping its oldest, which a
+    /// window may still need: the bin becomes lossy down to that deposit's node.
+    #[inline(always)]
+    fn make_room(&mut self) {
+        if self.st.len as usize == self.dep.len() {
+            let d = self.drop_front();
+            self.st.lossy = self.st.lossy.max(d.tag >> BLADE_BITS);
+        }
+    }
+
+    /// Files `d` in tag order (at the end unless the bit came back). Returns whether it
+    /// went among the final deposits, whose queue must then be rebuilt.
+    #[inline(always)]
+    fn file(&mut self, d: Deposit) -> bool {
+        let len = self.st.len;
+        if len == 0 || self.nth(len - 1).tag <= d.tag {
+            self.set_nth(len, d);
+            self.st.len += 1;
+            return false;
+        }
+        let mut i = len;
+        while i > 0 && self.nth(i - 1).tag > d.tag {
+            let later = self.nth(i - 1);
+            self.set_nth(i, later);
+            i -= 1;
+        }
+        self.set_nth(i, d);
+        self.st.len += 1;
+        let among_final = i < self.st.fin;
+        if among_final {
+            self.st.fin += 1;
+        }
+        among_final
+    }
+
+    /// Removes the deposit tagged `tag`, if the bin holds it. Returns whether it was
+    /// final (the queue must then be rebuilt).
+    fn remove(&mut self, tag: i64) -> bool {
+        let Some(i) = (0..self.st.len).find(|&i| self.nth(i).tag == tag) else {
+            return false;
+        };
+        for j in i..self.st.len - 1 {
+            let later = self.nth(j + 1);
+            self.set_nth(j, later);
+        }
+        self.st.len -= 1;
+        let was_final = i < self.st.fin;
+        if was_final {
+            self.st.fin -= 1;
+        }
+        was_final
+    }
+
+    /// Files `d`, newer than every deposit of the bin, in one pass: drops the deposits
+    /// tagged below `old_tag`, appends `d` and makes final the pending deposits tagged at
+    /// most `fin_tag`. Returns false, having changed nothing, when `d` is not the newest
+    /// or the bin has no room left: [`Wall::insert`]'s general path then files it.
+    #[inline(always)]
+    fn file_newest(&mut self, d: Deposit, old_tag: i64, fin_tag: i64) -> bool {
+        let (dep, mono) = (&mut *self.dep, &mut *self.mono);
+        let (cap, mask) = (dep.len(), dep.len().wrapping_sub(1));
+        if cap == 0 || mono.len() != cap {
+            return false;
+        }
+        let BinState {
+            head,
+            len,
+            fin,
+            mhead,
+            mlen,
+            lossy,
+        } = self.st;
+        let (mut head, mut len, mut fin) = (head as usize, len as usize, fin as usize);
+        let (mut mhead, mut mlen) = (mhead as usize, mlen as usize);
+        while len > 0 {
+            let front = dep[head & mask].tag;
+            if front >= old_tag {
+                break;
+            }
+            if fin > 0 {
+                if mlen > 0 && mono[mhead & mask].tag == front {
+                    mhead = (mhead + 1) & mask;
+                    mlen -= 1;
+                }
+                fin -= 1;
+            }
+            head = (head + 1) & mask;
+            len -= 1;
+        }
+        if len == cap || (len > 0 && dep[(head + len - 1) & mask].tag > d.tag) {
+            return false;
+        }
+        dep[(head + len) & mask] = d;
+        len += 1;
+        while fin < len {
+            let e = dep[(head + fin) & mask];
+            if e.tag > fin_tag {
+                break;
+            }
+            while mlen > 0 && mono[(mhead + mlen - 1) & mask].rad <= e.rad {
+                mlen -= 1;
+            }
+            mono[(mhead + mlen) & mask] = e;
+            mlen += 1;
+            fin += 1;
+        }
+        self.st = BinState {
+            head: head as u32,
+            len: len as u32,
+            fin: fin as u32,
+            mhead: mhead as u32,
+            mlen: mlen as u32,
+            lossy,
+        };
+        true
+    }
+
+    /// Appends `d` to the queue, dropping the entries it dominates.
+    #[inline(always)]
+    fn push_mono(&mut self, d: Deposit) {
+        while self.st.mlen > 0 {
+            let back = self.pos(self.st.mhead, self.st.mlen - 1);
+            if self.mono[back].rad <= d.rad {
+                self.st.mlen -= 1;
+            } else {
+                break;
+            }
+        }
+        let end = self.pos(self.st.mhead, self.st.mlen);
+        self.mono[end] = d;
+        self.st.mlen += 1;
+    }
+
+    /// Makes final the pending deposits tagged at most `fin_tag`.
+    #[inline(always)]
+    fn promote(&mut self, fin_tag: i64) {
+        while self.st.fin < self.st.len {
+            let d = self.nth(self.st.fin);
+            if d.tag > fin_tag {
+                break;
+            }
+            self.push_mono(d);
+            self.st.fin += 1;
+        }
+    }
+
+    /// Rebuilds the queue from the final deposits.
+    fn rebuild_mono(&mut self) {
+        self.st.mhead = 0;
+        self.st.mlen = 0;
+        for i in 0..self.st.fin {
+            let d = self.nth(i);
+            self.push_mono(d);
+        }
+    }
+}
+
 /// The sampled walls: per bin, the deposits and their monotone queue (derived, rebuilt
 /// from the recorded nodes; not serialized).
 #[derive(Clone, Debug, Default)]
@@ -149,11 +446,8 @@ struct Wall {
     /// Deposit slots per bin (a power of two).
     cap: usize,
     state: Vec<BinState>,
-    tag: Vec<i64>,
-    /// Distance of each deposit from the hole axis, m.
-    rad: Vec<f64>,
-    /// Monotone queue of each bin: slot numbers.
-    mono: Vec<u32>,
+    /// Per bin, `2 cap` slots: its deposits, then its monotone queue.
+    slots: Vec<Deposit>,
     /// Unit vector of each bin's ray.
     unit: Vec<[f64; 2]>,
     /// Deposits with node at most `fin_node` are final.
@@ -175,140 +469,62 @@ struct Wall {
 }
 
 impl Wall {
+    /// Largest tag of a final deposit.
     #[inline]
-    fn slot(&self, st: &BinState, i: u32) -> usize {
-        (st.head.wrapping_add(i) as usize) & (self.cap - 1)
+    fn fin_tag(&self) -> i64 {
+        (self.fin_node << BLADE_BITS) | ((1 << BLADE_BITS) - 1)
     }
 
-    #[inline]
-    fn mono_slot(&self, st: &BinState, i: u32) -> usize {
-        (st.mhead.wrapping_add(i) as usize) & (self.cap - 1)
+    /// Bin b's deposit slots and queue.
+    #[inline(always)]
+    fn bin(&self, b: usize) -> (&[Deposit], &[Deposit]) {
+        let cap = self.cap;
+        self.slots[2 * b * cap..2 * (b + 1) * cap].split_at(cap)
     }
 
-    /// Rebuilds bin b's monotone queue from its final deposits.
-    fn rebuild_mono(&mut self, b: usize) {
-        let mut st = self.state[b];
-        let base = b * self.cap;
-        st.mhead = 0;
-        st.mlen = 0;
-        for i in 0..st.fin {
-            let s = self.slot(&st, i);
-            Self::push_mono(
-                &mut self.mono[base..base + self.cap],
-                &self.rad[base..],
-                &mut st,
-                s,
-            );
+    /// Bin b taken out for an update ([`Wall::put_back`] stores its bookkeeping).
+    #[inline(always)]
+    fn take(&mut self, b: usize) -> BinMut<'_> {
+        let cap = self.cap;
+        let (dep, mono) = self.slots[2 * b * cap..2 * (b + 1) * cap].split_at_mut(cap);
+        BinMut {
+            dep,
+            mono,
+            st: self.state[b],
         }
+    }
+
+    #[inline(always)]
+    fn put_back(&mut self, b: usize, st: BinState) {
         self.state[b] = st;
-    }
-
-    /// Appends slot `s` to the queue, dropping the entries it dominates.
-    #[inline]
-    fn push_mono(mono: &mut [u32], rad: &[f64], st: &mut BinState, s: usize) {
-        let mask = mono.len() - 1;
-        while st.mlen > 0 {
-            let back = mono[(st.mhead.wrapping_add(st.mlen - 1) as usize) & mask] as usize;
-            if rad[back] <= rad[s] {
-                st.mlen -= 1;
-            } else {
-                break;
-            }
-        }
-        mono[(st.mhead.wrapping_add(st.mlen) as usize) & mask] = s as u32;
-        st.mlen += 1;
     }
 
     /// Makes final bin b's deposits with node at most `fin_node`.
-    #[inline]
     fn promote(&mut self, b: usize) {
-        let mut st = self.state[b];
-        let base = b * self.cap;
-        let fin_tag = (self.fin_node << BLADE_BITS) | ((1 << BLADE_BITS) - 1);
-        let mut changed = false;
-        while st.fin < st.len {
-            let s = self.slot(&st, st.fin);
-            if self.tag[base + s] > fin_tag {
-                break;
-            }
-            Self::push_mono(
-                &mut self.mono[base..base + self.cap],
-                &self.rad[base..],
-                &mut st,
-                s,
-            );
-            st.fin += 1;
-            changed = true;
-        }
-        if changed {
-            self.state[b] = st;
-        }
+        let fin_tag = self.fin_tag();
+        let mut bin = self.take(b);
+        bin.promote(fin_tag);
+        let st = bin.st;
+        self.put_back(b, st);
     }
 
-    /// Drops bin b's deposits below node `k_oldest` (no window reaches them).
+    /// Files a deposit: distance `rad` (m) of segment `tag` at bin b, after dropping the
+    /// bin's deposits tagged below `old_tag`.
     #[inline]
-    fn expire(&mut self, b: usize, k_oldest: i64) {
-        let mut st = self.state[b];
-        let base = b * self.cap;
-        let old_tag = k_oldest << BLADE_BITS;
-        while st.len > 0 {
-            let s = self.slot(&st, 0);
-            if self.tag[base + s] >= old_tag {
-                break;
+    fn insert(&mut self, b: usize, tag: i64, rad: f64, old_tag: i64) {
+        let fin_tag = self.fin_tag();
+        let mut bin = self.take(b);
+        let d = Deposit { tag, rad };
+        if !bin.file_newest(d, old_tag, fin_tag) {
+            bin.expire(old_tag);
+            bin.make_room();
+            if bin.file(d) {
+                bin.rebuild_mono();
             }
-            self.drop_front(&mut st, base, s);
+            bin.promote(fin_tag);
         }
-        self.state[b] = st;
-    }
-
-    #[inline]
-    fn drop_front(&self, st: &mut BinState, base: usize, s: usize) {
-        if st.fin > 0 {
-            if st.mlen > 0 && self.mono[base + self.mono_slot(st, 0)] as usize == s {
-                st.mhead = st.mhead.wrapping_add(1) & (self.cap as u32 - 1);
-                st.mlen -= 1;
-            }
-            st.fin -= 1;
-        }
-        st.head = st.head.wrapping_add(1) & (self.cap as u32 - 1);
-        st.len -= 1;
-    }
-
-    /// Files a deposit: distance `rad` (m) of segment `tag` at bin b.
-    fn insert(&mut self, b: usize, tag: i64, rad: f64, k_oldest: i64) {
-        self.expire(b, k_oldest);
-        let base = b * self.cap;
-        let mut st = self.state[b];
-        if st.len as usize == self.cap {
-            let s = self.slot(&st, 0);
-            st.lossy = st.lossy.max(self.tag[base + s] >> BLADE_BITS);
-            self.drop_front(&mut st, base, s);
-        }
-        // Position among the sorted deposits: at the end unless the bit came back.
-        let mut i = st.len;
-        while i > 0 && self.tag[base + self.slot(&st, i - 1)] > tag {
-            i -= 1;
-        }
-        let mut j = st.len;
-        while j > i {
-            let (to, from) = (self.slot(&st, j), self.slot(&st, j - 1));
-            self.tag[base + to] = self.tag[base + from];
-            self.rad[base + to] = self.rad[base + from];
-            j -= 1;
-        }
-        let s = self.slot(&st, i);
-        self.tag[base + s] = tag;
-        self.rad[base + s] = rad;
-        st.len += 1;
-        let shifted_final = i < st.fin;
-        if shifted_final {
-            st.fin += 1;
-        }
-        self.state[b] = st;
-        if shifted_final {
-            self.rebuild_mono(b);
-        }
-        self.promote(b);
+        let st = bin.st;
+        self.put_back(b, st);
         if rad < self.w_min || rad > self.w_max {
             self.set_bounds(self.w_min.min(rad), self.w_max.max(rad));
         }
@@ -325,36 +541,42 @@ impl Wall {
 
     /// Removes the deposit of segment `tag` from bin b, if it holds one.
     fn remove(&mut self, b: usize, tag: i64) {
-        let base = b * self.cap;
-        let mut st = self.state[b];
-        let Some(i) = (0..st.len).find(|&i| self.tag[base + self.slot(&st, i)] == tag) else {
-            return;
-        };
-        for j in i..st.len - 1 {
-            let (to, from) = (self.slot(&st, j), self.slot(&st, j + 1));
-            self.tag[base + to] = self.tag[base + from];
-            self.rad[base + to] = self.rad[base + from];
+        let mut bin = self.take(b);
+        if bin.remove(tag) {
+            bin.rebuild_mono();
         }
-        st.len -= 1;
-        let was_final = i < st.fin;
-        if was_final {
-            st.fin -= 1;
+        let st = bin.st;
+        self.put_back(b, st);
+    }
+
+    /// Smallest and largest distance from the axis (m) of the deposits tagged at least
+    /// `old_tag` (infinite, reversed, when none).
+    fn live_bounds(&self, old_tag: i64) -> (f64, f64) {
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for (b, st) in self.state.iter().enumerate() {
+            let (dep, _) = self.bin(b);
+            let mask = self.cap - 1;
+            for i in 0..st.len {
+                let d = dep[(st.head.wrapping_add(i) as usize) & mask];
+                if d.tag >= old_tag {
+                    lo = lo.min(d.rad);
+                    hi = hi.max(d.rad);
+                }
+            }
         }
-        self.state[b] = st;
-        if was_final {
-            self.rebuild_mono(b);
-        }
+        (lo, hi)
     }
 
     /// Largest deposit of bin b whose node lies in `lo..=hi` (minus infinity when none);
     /// `None` when the bin dropped a deposit the window may need.
     #[inline(always)]
     fn max_in(&self, b: usize, lo: i64, hi: i64) -> Option<f64> {
-        let st = &self.state[b];
+        let st = self.state[b];
         if st.lossy >= lo {
             return None;
         }
-        let base = b * self.cap;
+        let (dep, mono) = self.bin(b);
+        let mask = self.cap - 1;
         let (lo_tag, hi_tag) = (
             lo << BLADE_BITS,
             (hi << BLADE_BITS) | ((1 << BLADE_BITS) - 1),
@@ -364,9 +586,9 @@ impl Wall {
             // Every final deposit lies at or below hi: the queue's first entry at or
             // above lo is their largest within the window.
             for i in 0..st.mlen {
-                let s = self.mono[base + self.mono_slot(st, i)] as usize;
-                if self.tag[base + s] >= lo_tag {
-                    best = self.rad[base + s];
+                let d = mono[(st.mhead.wrapping_add(i) as usize) & mask];
+                if d.tag >= lo_tag {
+                    best = d.rad;
                     break;
                 }
             }
@@ -375,13 +597,12 @@ impl Wall {
             0
         };
         for i in first_pending..st.len {
-            let s = base + self.slot(st, i);
-            let t = self.tag[s];
-            if t > hi_tag {
+            let d = dep[(st.head.wrapping_add(i) as usize) & mask];
+            if d.tag > hi_tag {
                 break;
             }
-            if t >= lo_tag && self.rad[s] > best {
-                best = self.rad[s];
+            if d.tag >= lo_tag && d.rad > best {
+                best = d.rad;
             }
         }
         Some(best)
@@ -403,10 +624,12 @@ struct Derived {
     windows: Vec<(i64, i64)>,
     /// Largest `lag_min_i`, nodes.
     lag_min_max: i64,
-    /// 1 / node spacing, rad^-1.
-    inv_delta: f64,
     /// 1 / bin width, rad^-1.
     inv_bin: f64,
+    /// 1 / G.
+    inv_g: f64,
+    /// Bins per revolution M.
+    bins: f64,
     /// The last lateral node whose tips were derived and its global angle node.
     last_derived: (i64, i64),
 }
@@ -431,11 +654,9 @@ pub struct LateralHistory {
     /// Per lateral node (ring) and blade: the tip, m.
     #[serde(skip)]
     tips: Vec<[f64; 2]>,
-    /// Per lateral node (ring) and blade: bounds of the tip's bin coordinate (its polar
-    /// angle in bin widths: bin b's ray is at coordinate b), unwrapped from the tip's
-    /// nominal node.
+    /// Per lateral node (ring) and blade: where the tip lies among the bins.
     #[serde(skip)]
-    coord: Vec<[f64; 2]>,
+    coord: Vec<Reach>,
     /// Per lateral node (ring): global angle node of blade 0.
     #[serde(skip)]
     anode: Vec<i64>,
@@ -504,8 +725,9 @@ impl LateralHistory {
         let bins = (per_rev / g).max(1);
         let nodes = ring_cap * (16 + 8 * n);
         let lateral = (ring_cap / g + 2).next_power_of_two();
-        let derived = lateral * (n * 32 + 8) + per_rev * 16;
-        let wall = bins * (std::mem::size_of::<BinState>() as u128 + 16 + bin_cap * 20);
+        let derived =
+            lateral * (n * (16 + std::mem::size_of::<Reach>() as u128) + 8) + per_rev * 16;
+        let wall = bins * (std::mem::size_of::<BinState>() as u128 + 16 + bin_cap * 32);
         nodes + derived + wall
     }
 
@@ -580,8 +802,9 @@ impl LateralHistory {
             blade_nodes: layout.nodes().to_vec(),
             lag_min_max: windows.iter().map(|w| w.0).max().unwrap_or(1),
             windows,
-            inv_delta: 1.0 / self.grid.delta,
             inv_bin: 1.0 / bin_width,
+            inv_g: 1.0 / g as f64,
+            bins: (self.grid.per_rev / g) as f64,
             last_derived: (i64::MIN, 0),
         };
         let m = (self.grid.per_rev / g) as usize;
@@ -600,9 +823,7 @@ impl LateralHistory {
                 };
                 m
             ],
-            tag: vec![0; m * cap],
-            rad: vec![0.0; m * cap],
-            mono: vec![0; m * cap],
+            slots: vec![Deposit::default(); 2 * m * cap],
             // The rays of the lateral nodes' angles, from the node table itself: the tips of
             // a centred bit lie exactly on them.
             unit: (0..m).map(|b| self.d.unit[b * g as usize]).collect(),
@@ -616,7 +837,7 @@ impl LateralHistory {
             bounds_at: self.ring.k_hi(),
         };
         self.tips = vec![[0.0; 2]; lateral * self.n];
-        self.coord = vec![[0.0; 2]; lateral * self.n];
+        self.coord = vec![Reach::default(); lateral * self.n];
         self.anode = vec![0; lateral];
         let first = self.first_lateral();
         let mut k = first;
@@ -662,55 +883,47 @@ impl LateralHistory {
         self.d.last_derived = (k, a0);
         let l = self.lat(k);
         self.anode[l] = a0;
-        for j in 0..self.n {
-            let mut a = a0 + self.d.blade_nodes[j];
+        let n = self.n;
+        let d = &self.d;
+        let pull = &self.pull[s * n..(s + 1) * n];
+        let tips = &mut self.tips[l * n..(l + 1) * n];
+        let coord = &mut self.coord[l * n..(l + 1) * n];
+        let rows = tips.iter_mut().zip(coord.iter_mut());
+        for (((tip, coord), &node), &pull) in rows.zip(&d.blade_nodes).zip(pull) {
+            let mut a = a0 + node;
             if a >= per_rev {
                 a -= per_rev;
             }
-            let u = self.d.unit[a as usize];
-            let rr = self.r - self.pull[s * self.n + j];
+            let u = d.unit[a as usize];
+            let rr = self.r - pull;
             let p = [c[0] + rr * u[0], c[1] + rr * u[1]];
-            let i = l * self.n + j;
-            self.tips[i] = p;
-            self.coord[i] = self.coord_bounds(p, u, a);
+            *tip = p;
+            *coord = Reach::of(coord_bounds(p, u, a as f64 * d.inv_g, d.inv_bin));
         }
-    }
-
-    /// Bounds of the bin coordinate of the point `p` whose nominal direction is the unit
-    /// vector `u` of node `a`: in the frame of u the point is (p.u, u x p), its angle from u
-    /// is atan(x) with x = (u x p) / (p.u), and atan(x) lies between x and x - x^3/3.
-    #[inline]
-    fn coord_bounds(&self, p: [f64; 2], u: [f64; 2], a: i64) -> [f64; 2] {
-        let along = p[0] * u[0] + p[1] * u[1];
-        let across = u[0] * p[1] - u[1] * p[0];
-        let (lo, hi) = if along > 0.0 && across.abs() <= 0.25 * along {
-            let x = across / along;
-            let y = x - x * x * x / 3.0;
-            (x.min(y), x.max(y))
-        } else {
-            let t = across.atan2(along);
-            (t, t)
-        };
-        let to_coord = |off: f64| (a as f64 + off * self.d.inv_delta) / self.g() as f64;
-        [to_coord(lo) - BIN_PAD, to_coord(hi) + BIN_PAD]
     }
 
     /// Blade j's segment (k, k + G): its tips and the bins (unwrapped, `lo..=hi`) whose
     /// rays its polar angles can reach.
     #[inline]
     fn segment(&self, k: i64, j: usize) -> ([f64; 2], [f64; 2], i64, i64) {
-        let (i0, i1) = (self.at(k, j), self.at(k + self.g(), j));
-        let (c0, mut c1) = (self.coord[i0], self.coord[i1]);
-        let m = self.wall.m as f64;
-        // Unwrap the second tip's coordinate next to the first one's.
-        if c1[0] < c0[0] - 0.5 * m {
-            c1 = [c1[0] + m, c1[1] + m];
-        } else if c1[0] > c0[0] + 0.5 * m {
-            c1 = [c1[0] - m, c1[1] - m];
-        }
-        let (lo, hi) = (c0[0].min(c1[0]), c0[1].max(c1[1]));
-        let b_lo = -floor_i64(-lo);
-        let b_hi = floor_i64(hi).min(b_lo + self.wall.m as i64 - 1);
+        self.segment_at(self.at(k, j), self.at(k + self.g(), j))
+    }
+
+    /// The segment between the tips at derived indices i0 and i1, as [`Self::segment`].
+    #[inline(always)]
+    fn segment_at(&self, i0: usize, i1: usize) -> ([f64; 2], [f64; 2], i64, i64) {
+        let (r0, r1) = (self.coord[i0], self.coord[i1]);
+        let (m, half) = (self.wall.m as i64, 0.5 * self.d.bins);
+        // Unwrap the second tip's bins next to the first one's.
+        let shift = if r1.lo < r0.lo - half {
+            m
+        } else if r1.lo > r0.lo + half {
+            -m
+        } else {
+            0
+        };
+        let b_lo = r0.first.min(r1.first + shift);
+        let b_hi = r0.last.max(r1.last + shift).min(b_lo + m - 1);
         (self.tips[i0], self.tips[i1], b_lo, b_hi)
     }
 
@@ -732,15 +945,19 @@ impl LateralHistory {
 
     /// Deposits the segments (k, k + G) of every blade.
     fn deposit(&mut self, k: i64) {
-        let k_oldest = self.k_oldest();
-        for j in 0..self.n {
+        let old_tag = self.k_oldest() << BLADE_BITS;
+        let n = self.n;
+        let (l0, l1) = (self.lat(k) * n, self.lat(k + self.g()) * n);
+        let m = self.wall.m;
+        for j in 0..n {
             let tag = (k << BLADE_BITS) | j as i64;
-            let (p0, p1, b_lo, b_hi) = self.segment(k, j);
-            for b in b_lo..=b_hi {
-                let bm = self.wrap(b);
-                if let Some(t) = ray_crossing(self.wall.unit[bm], p0, p1) {
-                    self.wall.insert(bm, tag, t, k_oldest);
+            let (p0, p1, b_lo, b_hi) = self.segment_at(l0 + j, l1 + j);
+            let mut b = wrap_bin(b_lo, m as i64);
+            for _ in b_lo..=b_hi {
+                if let Some(t) = ray_crossing(self.wall.unit[b], p0, p1) {
+                    self.wall.insert(b, tag, t, old_tag);
                 }
+                b = if b + 1 == m { 0 } else { b + 1 };
             }
         }
     }
@@ -761,19 +978,7 @@ impl LateralHistory {
 
     /// Recomputes the deposit bounds exactly from the live deposits.
     fn recompute_bounds(&mut self) {
-        let old_tag = self.k_oldest() << BLADE_BITS;
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        let w = &self.wall;
-        for b in 0..w.m {
-            let st = &w.state[b];
-            for i in 0..st.len {
-                let s = b * w.cap + w.slot(st, i);
-                if w.tag[s] >= old_tag {
-                    lo = lo.min(w.rad[s]);
-                    hi = hi.max(w.rad[s]);
-                }
-            }
-        }
+        let (lo, hi) = self.wall.live_bounds(self.k_oldest() << BLADE_BITS);
         let lossy = self.wall.state.iter().any(|st| st.lossy >= self.k_oldest());
         if lossy {
             // A dropped deposit may still be answered from its segment: keep its bound.
@@ -1059,14 +1264,13 @@ impl LateralHistory {
     pub fn memory_bytes(&self) -> usize {
         let nodes = self.centre.capacity() * 16 + self.pull.capacity() * 8;
         let derived = self.tips.capacity() * 16
-            + self.coord.capacity() * 16
+            + self.coord.capacity() * std::mem::size_of::<Reach>()
             + self.anode.capacity() * 8
             + self.d.unit.capacity() * 16;
         let w = &self.wall;
         let wall = w.state.capacity() * std::mem::size_of::<BinState>()
             + w.unit.capacity() * 16
-            + (w.tag.capacity() + w.rad.capacity()) * 8
-            + w.mono.capacity() * 4;
+            + w.slots.capacity() * std::mem::size_of::<Deposit>();
         nodes + derived + wall
     }
 
@@ -1162,6 +1366,167 @@ mod tests {
                     st.len
                 );
             }
+        }
+    }
+
+    #[test]
+    fn floor_small_is_floor_on_and_near_integers_of_either_sign() {
+        for x in [
+            0.0f64,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            2.5,
+            -2.5,
+            1_799.999_999,
+            -1e-300,
+            1e-300,
+            4_095.5,
+            -4_096.0,
+            1e15 + 0.5,
+            -1e15 - 0.5,
+        ] {
+            for y in [x, x.next_up(), x.next_down()] {
+                assert_eq!(floor_small(y), y.floor() as i64, "{y:e}");
+            }
+        }
+    }
+
+    #[test]
+    fn wrap_bin_wraps_one_revolution_either_way_and_far_bins_too() {
+        let m = 1800;
+        for (b, want) in [
+            (0, 0),
+            (1799, 1799),
+            (1800, 0),
+            (3599, 1799),
+            (-1, 1799),
+            (-1800, 0),
+            (-1801, 1799),
+            (3600, 0),
+            (9001, 1),
+        ] {
+            assert_eq!(wrap_bin(b, m), want, "{b}");
+        }
+    }
+
+    /// A bin's deposits as plainly as possible: sorted by tag, the same expiry and
+    /// overflow rules.
+    #[derive(Default)]
+    struct PlainBin {
+        dep: Vec<(i64, f64)>,
+        lossy: Option<i64>,
+    }
+
+    impl PlainBin {
+        fn insert(&mut self, tag: i64, rad: f64, old_tag: i64, cap: usize) {
+            self.dep.retain(|d| d.0 >= old_tag);
+            if self.dep.len() == cap {
+                let dropped = self.dep.remove(0).0 >> BLADE_BITS;
+                self.lossy = Some(self.lossy.map_or(dropped, |l| l.max(dropped)));
+            }
+            let i = self.dep.partition_point(|d| d.0 <= tag);
+            self.dep.insert(i, (tag, rad));
+        }
+
+        fn max_in(&self, lo: i64, hi: i64) -> Option<f64> {
+            if self.lossy.is_some_and(|l| l >= lo) {
+                return None;
+            }
+            let (lo_tag, hi_tag) = (lo << BLADE_BITS, (hi << BLADE_BITS) | 15);
+            Some(
+                self.dep
+                    .iter()
+                    .filter(|d| (lo_tag..=hi_tag).contains(&d.0))
+                    .fold(f64::NEG_INFINITY, |a, d| a.max(d.1)),
+            )
+        }
+    }
+
+    /// Random filings into small bins (so that the rings wrap around and bins fill up),
+    /// most in order, some below the newest (a bit that came back) and some withdrawn,
+    /// against [`PlainBin`]: every window's largest deposit agrees, and so do the bounds.
+    #[test]
+    fn the_wall_answers_every_window_as_a_plain_sorted_list_does() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move |n: u64| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed % n
+        };
+        for cap in [4usize, 16] {
+            let m = 3;
+            let mut wall = Wall {
+                m,
+                cap,
+                state: vec![
+                    BinState {
+                        lossy: i64::MIN,
+                        ..BinState::default()
+                    };
+                    m
+                ],
+                slots: vec![Deposit::default(); 2 * m * cap],
+                fin_node: -12,
+                w_min: f64::INFINITY,
+                w_max: f64::NEG_INFINITY,
+                cos_half: 1.0,
+                ..Wall::default()
+            };
+            let mut plain: Vec<PlainBin> = (0..m).map(|_| PlainBin::default()).collect();
+            let (mut lo_rad, mut hi_rad) = (f64::INFINITY, f64::NEG_INFINITY);
+            let mut k = 0i64;
+            let mut answered = [0u32; 2];
+            for round in 0..20_000 {
+                let b = next(m as u64) as usize;
+                let rad = 0.1 + next(1000) as f64 * 1e-5;
+                let old = k - 40;
+                let roll = next(10);
+                let node = match roll {
+                    0 => k - 4 * next(6) as i64,
+                    _ => {
+                        if next(3) == 0 {
+                            k += 4;
+                        }
+                        k
+                    }
+                };
+                let tag = (node << BLADE_BITS) | next(4) as i64;
+                // Never lowered: a bin's final deposits stay final.
+                wall.fin_node = k - 12;
+                if roll == 1 {
+                    wall.remove(b, tag);
+                    plain[b].dep.retain(|d| d.0 != tag);
+                } else if !plain[b].dep.iter().any(|d| d.0 == tag) {
+                    wall.insert(b, tag, rad, old << BLADE_BITS);
+                    plain[b].insert(tag, rad, old << BLADE_BITS, cap);
+                    (lo_rad, hi_rad) = (lo_rad.min(rad), hi_rad.max(rad));
+                }
+                for _ in 0..4 {
+                    let lo = old + next(40) as i64;
+                    let hi = lo + next(40) as i64 - 8;
+                    for (bin, want) in plain.iter().enumerate() {
+                        answered[want.max_in(lo, hi).is_some() as usize] += 1;
+                        assert_eq!(
+                            wall.max_in(bin, lo, hi),
+                            want.max_in(lo, hi),
+                            "cap {cap} round {round} bin {bin} window {lo}..={hi}"
+                        );
+                    }
+                }
+                if round % 7 == 0 {
+                    wall.promote(next(m as u64) as usize);
+                }
+            }
+            assert_eq!((wall.w_min, wall.w_max), (lo_rad, hi_rad));
+            // Both the answered and the lossy case came up (the small bins overflow).
+            assert!(
+                answered[1] > 1000 && (cap > 4 || answered[0] > 1000),
+                "{answered:?}"
+            );
         }
     }
 }
