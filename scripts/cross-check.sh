@@ -60,10 +60,13 @@ wine=$(command -v wine64 || echo /usr/lib/wine/wine64)
 if [ "${1:-}" = "--no-build" ]; then
   packager=("$root/target/release/fmu")
 else
-  cargo build --release --lib --no-default-features -q
-  cargo run --release -q -p fmu -- --all-platforms --no-run
+  # The packager with the workspace's features (what scripts/test-all.sh built), so that
+  # target/release is not rebuilt with other features; it builds the lean native library
+  # in target/lean and every platform's in target/TRIPLE.
+  cargo build --release --workspace --bin fmu -q
+  packager=("$root/target/release/fmu")
+  "${packager[@]}" --all-platforms --no-run
   echo "cross-check: builds done at $(( $(date +%s) - started )) s"
-  packager=(cargo run --release -q -p fmu --)
 fi
 
 work="$root/target/cross-check"
@@ -140,8 +143,8 @@ x86_64-w64-mingw32-gcc "${cc_flags[@]}" -shared tests/cross/wine_bcryptprimitive
 "$zig" cc -target aarch64-linux-gnu.2.17 "${cc_flags[@]}" tests/cross/driver.c -o "$work/driver-aarch64" -ldl
 
 mkdir -p "$work/native"
-cp target/release/libdbtd.so "$work/native/DBTD.so"
-cp target/release/libdbtd.so "$work/native/BitRock.so"
+cp target/lean/release/libdbtd.so "$work/native/DBTD.so"
+cp target/lean/release/libdbtd.so "$work/native/BitRock.so"
 "$work/driver" "$work/native" so "$g_dbtd" "$g_bitrock" >"$work/native.txt"
 
 compare() {

@@ -28,7 +28,10 @@ fi
 
 # Build the library, the tool and the FMUs, then run every test.
 cargo build --release --workspace --all-targets
-cargo run --release -q -p fmu -- --no-run
+# The packager as the workspace build made it (`cargo run -p fmu` would build it again with
+# the library's features of the fmu package alone, and the test build after it would then
+# rebuild the library: a cdylib has one fingerprint in target/release whatever its features).
+"${CARGO_TARGET_DIR:-target}/release/fmu" --no-run
 cargo test --release --workspace
 # Windows, old-glibc Linux and ARM binaries into the same FMUs, each loaded and run on its
 # platform (Wine, qemu-user); sets up its own toolchains. The Python tests then run on them.

@@ -8,9 +8,13 @@
 //! cargo run --release -p fmu -- --write-description   # regenerates the root modelDescription.xml
 //! cargo run --release -p fmu -- --native-summary F.json --duration 5 [--set lateral_cutting=0]
 //! ```
-//! The native shared object is `$CARGO_TARGET_DIR/release/libdbtd.so` (or `target/release/`),
-//! built first with `cargo build --release --lib -p dbtd --no-default-features` (the
-//! library without the command-line tool's crates) unless `--no-build`. With
+//! The native shared object is `$CARGO_TARGET_DIR/lean/release/libdbtd.so` (or
+//! `target/lean/release/`), built first with `cargo build --release --lib -p dbtd
+//! --no-default-features` (the library without the command-line tool's crates) unless
+//! `--no-build`. It has a target directory of its own: a cdylib's build in `target/release`
+//! has one fingerprint whatever its features, so the lean build there and the workspace's
+//! (with the tool's features) would each make the other rebuild the library and everything
+//! that depends on it. With
 //! `--all-platforms` every binary comes from a `--target` build (`target/TRIPLE/release/`,
 //! linux64 from `target/glibc-2.17/`; see [`platforms`]) and `DIR/dist/` receives one C API
 //! archive per platform.
@@ -59,6 +63,11 @@ fn target_dir() -> PathBuf {
         }
         _ => workspace_root().join("target"),
     }
+}
+
+/// Target directory of the native lean library (see the module doc).
+fn lean_dir() -> PathBuf {
+    target_dir().join("lean")
 }
 
 fn parse_args() -> Result<Args, String> {
@@ -127,6 +136,7 @@ fn parse_args() -> Result<Args, String> {
 
 fn build_library() -> Result<(), String> {
     let status = platforms::lean_library_build(&workspace_root())
+        .env("CARGO_TARGET_DIR", lean_dir())
         .status()
         .map_err(|e| format!("running cargo build: {e}"))?;
     if status.success() {
@@ -352,11 +362,11 @@ fn real_main() -> Result<(), String> {
     if args.build {
         build_library()?;
     }
-    let so_path = target_dir().join("release").join("libdbtd.so");
+    let so_path = lean_dir().join("release").join("libdbtd.so");
     let read_lib = |path: &Path| {
         std::fs::read(path).map_err(|e| {
             format!(
-                "{}: {e} (build it with cargo build --release --lib, or drop --no-build)",
+                "{}: {e} (run the packager without --no-build to build it)",
                 path.display()
             )
         })
