@@ -58,7 +58,7 @@
  * Minor version of the C API: bumped when functions, status codes or struct fields are
  * appended.
  */
-#define DBTD_VERSION_MINOR 5
+#define DBTD_VERSION_MINOR 6
 
 /**
  * Patch version of the C API: bumped for fixes that change no declaration.
@@ -69,7 +69,7 @@
  * The version as one number, `major * 1000000 + minor * 1000 + patch`, as returned by
  * `dbtd_version()`.
  */
-#define DBTD_VERSION 1005000
+#define DBTD_VERSION 1006000
 
 /**
  * Largest top-drive speed `dbtd_model_set_inputs` accepts, rad/s (the bound of the
@@ -633,7 +633,8 @@ typedef struct dbtd_stick_slip {
 
 /**
  * Every output of the model at its current time, SI units (`dbtd_model_outputs`). Set
- * `struct_size = sizeof(dbtd_outputs)` before the call.
+ * `struct_size = sizeof(dbtd_outputs)` before the call (a program built against 1.5 or
+ * earlier passes its smaller size and gets the fields it knows).
  */
 typedef struct dbtd_outputs {
     /**
@@ -724,6 +725,16 @@ typedef struct dbtd_outputs {
      * Number of blades (the length of the per-blade depth arrays).
      */
     uint32_t n_blades;
+    /**
+     * 1 if the rigid lateral wall (`lateral_stick = 1`) holds the bit centre, else 0.
+     * Appended in 1.6.
+     */
+    uint32_t stuck_lateral;
+    /**
+     * Always 0: fills the struct to its 8-byte alignment, so that no byte the library
+     * writes is undefined. Appended in 1.6.
+     */
+    uint32_t reserved;
 } dbtd_outputs;
 
 /**
@@ -772,7 +783,7 @@ uint32_t dbtd_version(void);
 
 /**
  * The C API version and the library's package version as static text, e.g.
- * `"1.5.0 (dbtd 0.1.0)"`. The pointer is valid for the life of the process.
+ * `"1.6.0 (dbtd 0.1.0)"`. The pointer is valid for the life of the process.
  *
  * # Safety
  * Always safe to call; do not free the result.

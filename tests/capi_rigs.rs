@@ -301,6 +301,11 @@ fn c_program_built_against_the_1_4_params_layout_keeps_the_penalty_wall() {
 }
 
 #[test]
+fn c_program_built_against_the_1_5_outputs_layout_keeps_working() {
+    run_checks("tests/c/abi_1_5.c", &[]);
+}
+
+#[test]
 fn c_save_restore_is_bitwise() {
     run_checks("tests/c/state.c", &[]);
 }

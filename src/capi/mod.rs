@@ -24,12 +24,12 @@ use std::ffi::c_char;
 pub const DBTD_VERSION_MAJOR: u32 = 1;
 /// Minor version of the C API: bumped when functions, status codes or struct fields are
 /// appended.
-pub const DBTD_VERSION_MINOR: u32 = 5;
+pub const DBTD_VERSION_MINOR: u32 = 6;
 /// Patch version of the C API: bumped for fixes that change no declaration.
 pub const DBTD_VERSION_PATCH: u32 = 0;
 /// The version as one number, `major * 1000000 + minor * 1000 + patch`, as returned by
 /// `dbtd_version()`.
-pub const DBTD_VERSION: u32 = 1_005_000;
+pub const DBTD_VERSION: u32 = 1_006_000;
 
 /// Status returned by every function that can fail. The numbers are fixed: new codes are
 /// only ever appended, and existing numbers never change meaning. On any status other than
@@ -191,7 +191,7 @@ pub unsafe extern "C" fn dbtd_version() -> u32 {
 }
 
 /// The C API version and the library's package version as static text, e.g.
-/// `"1.5.0 (dbtd 0.1.0)"`. The pointer is valid for the life of the process.
+/// `"1.6.0 (dbtd 0.1.0)"`. The pointer is valid for the life of the process.
 ///
 /// # Safety
 /// Always safe to call; do not free the result.
@@ -201,7 +201,7 @@ pub unsafe extern "C" fn dbtd_version_string() -> *const c_char {
 }
 
 const VERSION_TEXT: &std::ffi::CStr = match std::ffi::CStr::from_bytes_with_nul(
-    concat!("1.5.0 (dbtd ", env!("CARGO_PKG_VERSION"), ")\0").as_bytes(),
+    concat!("1.6.0 (dbtd ", env!("CARGO_PKG_VERSION"), ")\0").as_bytes(),
 ) {
     Ok(s) => s,
     Err(_) => panic!("version text has an interior NUL"),

@@ -20,7 +20,8 @@ pub struct dbtd_model(Handle<Model>);
 opaque!(dbtd_model, Model, "model");
 
 /// Every output of the model at its current time, SI units (`dbtd_model_outputs`). Set
-/// `struct_size = sizeof(dbtd_outputs)` before the call.
+/// `struct_size = sizeof(dbtd_outputs)` before the call (a program built against 1.5 or
+/// earlier passes its smaller size and gets the fields it knows).
 #[allow(non_camel_case_types)]
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default)]
@@ -69,11 +70,18 @@ pub struct dbtd_outputs {
     pub stuck_axial: u32,
     /// Number of blades (the length of the per-blade depth arrays).
     pub n_blades: u32,
+    /// 1 if the rigid lateral wall (`lateral_stick = 1`) holds the bit centre, else 0.
+    /// Appended in 1.6.
+    pub stuck_lateral: u32,
+    /// Always 0: fills the struct to its 8-byte alignment, so that no byte the library
+    /// writes is undefined. Appended in 1.6.
+    pub reserved: u32,
 }
 
 // SAFETY: repr(C), first field usize struct_size, only f64, u64 and u32 fields.
 unsafe impl SizedStruct for dbtd_outputs {
-    const MIN_SIZE: usize = std::mem::size_of::<dbtd_outputs>();
+    // 1.5 and earlier ended before `stuck_lateral`.
+    const MIN_SIZE: usize = std::mem::offset_of!(dbtd_outputs, stuck_lateral);
     const NAME: &'static str = "dbtd_outputs";
     fn set_size(&mut self, size: usize) {
         self.struct_size = size;
@@ -106,6 +114,8 @@ impl dbtd_outputs {
             stuck: o.stuck as u32,
             stuck_axial: o.stuck_axial as u32,
             n_blades,
+            stuck_lateral: o.stuck_lateral as u32,
+            reserved: 0,
         }
     }
 }

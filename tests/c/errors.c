@@ -16,7 +16,10 @@ static dbtd_params defaults(void) {
 static void check_version_and_messages(void) {
     CHECK(dbtd_version() == DBTD_VERSION);
     CHECK(dbtd_version() / 1000000 == DBTD_VERSION_MAJOR);
-    CHECK(strncmp(dbtd_version_string(), "1.5.0", 5) == 0);
+    char api[32];
+    snprintf(api, sizeof api, "%d.%d.%d ", DBTD_VERSION_MAJOR, DBTD_VERSION_MINOR,
+             DBTD_VERSION_PATCH);
+    CHECK(strncmp(dbtd_version_string(), api, strlen(api)) == 0);
     CHECK(strcmp(dbtd_status_name(DBTD_STATUS_OK), "DBTD_STATUS_OK") == 0);
     CHECK(strcmp(dbtd_status_name(DBTD_STATUS_PANIC), "DBTD_STATUS_PANIC") == 0);
     CHECK(strcmp(dbtd_status_name(999), "DBTD_STATUS_UNKNOWN") == 0);
