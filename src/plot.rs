@@ -135,7 +135,8 @@ fn runs(x: &[f64], y: &[f64]) -> Vec<Vec<(f64, f64)>> {
     out
 }
 
-/// A line chart of several named series sharing an x axis, the legend at the upper right.
+/// A line chart of several named series sharing an x axis, the legend in a corner it
+/// leaves the lines visible in ([`legend_place`]).
 fn lines<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
@@ -144,24 +145,65 @@ fn lines<DB: DrawingBackend>(
     series: &[Line],
     x_range: Option<(f64, f64)>,
 ) -> Result<(), String> {
-    lines_at(
-        area,
-        title,
-        (x_label, y_label),
-        series,
-        x_range,
-        SeriesLabelPosition::UpperRight,
-    )
+    lines_at(area, title, (x_label, y_label), series, x_range, None)
 }
 
-/// [`lines`] with the legend at `legend`.
+/// The corners a legend may take, in order of preference (0 to 3).
+fn legend_corner(i: usize) -> SeriesLabelPosition {
+    match i {
+        0 => SeriesLabelPosition::UpperRight,
+        1 => SeriesLabelPosition::UpperLeft,
+        2 => SeriesLabelPosition::LowerRight,
+        _ => SeriesLabelPosition::LowerLeft,
+    }
+}
+
+/// Where a legend box taking the fractions `box_frac` (of the plot's width and height)
+/// covers no line of `series` drawn over `xr` x `yr`: the first corner of
+/// [`legend_corner`] holding none of their points, or else the upper right with the top
+/// of the y range raised so that the box lies above every point. Returns the corner and
+/// the (possibly raised) y range.
+fn legend_place(
+    series: &[Line],
+    xr: (f64, f64),
+    yr: (f64, f64),
+    box_frac: (f64, f64),
+) -> (SeriesLabelPosition, (f64, f64)) {
+    let (fx, fy) = (box_frac.0.clamp(0.0, 1.0), box_frac.1.clamp(0.0, 0.8));
+    let (sx, sy) = (xr.1 - xr.0, yr.1 - yr.0);
+    let mut counts = [0usize; 4];
+    for s in series {
+        for (x, y) in s.x.iter().zip(s.y) {
+            let (u, v) = ((x - xr.0) / sx, (y - yr.0) / sy);
+            if !(u.is_finite() && v.is_finite() && (0.0..=1.0).contains(&u)) {
+                continue;
+            }
+            let (left, right) = (u <= fx, u >= 1.0 - fx);
+            let (low, high) = (v <= fy, v >= 1.0 - fy);
+            counts[0] += (high && right) as usize;
+            counts[1] += (high && left) as usize;
+            counts[2] += (low && right) as usize;
+            counts[3] += (low && left) as usize;
+        }
+    }
+    match counts.iter().position(|c| *c == 0) {
+        Some(i) => (legend_corner(i), yr),
+        // Raise the top so that the data end below the box (a little gap beneath it).
+        None => (
+            SeriesLabelPosition::UpperRight,
+            (yr.0, yr.0 + sy / (1.0 - fy) * 1.03),
+        ),
+    }
+}
+
+/// [`lines`] with the legend at `legend` (`None`: where [`legend_place`] puts it).
 fn lines_at<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
     (x_label, y_label): (&str, &str),
     series: &[Line],
     x_range: Option<(f64, f64)>,
-    legend: SeriesLabelPosition,
+    legend: Option<SeriesLabelPosition>,
 ) -> Result<(), String> {
     let xr = x_range.unwrap_or_else(|| range(series.iter().flat_map(|s| s.x.iter().copied())));
     let yr = range(series.iter().flat_map(|s| {
@@ -170,6 +212,23 @@ fn lines_at<DB: DrawingBackend>(
             .filter(|(x, _)| **x >= xr.0 && **x <= xr.1)
             .map(|(_, y)| *y)
     }));
+    let (legend, yr) = match legend {
+        Some(at) => (at, yr),
+        None => {
+            // The plot's size (the area less margins, label areas and caption) and the
+            // legend's at its 14-point font (about 7.5 pixels a character, the symbol,
+            // the padding; 20 pixels a row).
+            let (pw, ph) = area.dim_in_pixel();
+            let (w, h) = (
+                (pw as f64 - 16.0 - 66.0).max(1.0),
+                (ph as f64 - 16.0 - 40.0 - 30.0).max(1.0),
+            );
+            let chars = series.iter().map(|s| s.name.chars().count()).max();
+            let box_w = chars.unwrap_or(0) as f64 * 7.5 + 50.0;
+            let box_h = series.len() as f64 * 20.0 + 14.0;
+            legend_place(series, xr, yr, (box_w / w, box_h / h))
+        }
+    };
     let mut chart = ChartBuilder::on(area)
         .caption(title, ("sans-serif", 19))
         .margin(8)
@@ -553,6 +612,35 @@ fn reach_of(xs: &[f64], ys: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
+/// Rows of the orbit's legend.
+const ORBIT_LEGEND_ROWS: f64 = 4.0;
+
+/// Width and height (pixels) of the orbit's legend box at its 13-point font, from its
+/// longest label (an estimate on the generous side: about 7 pixels a character, the
+/// symbol, the padding).
+fn legend_size(labels: &[&str]) -> (f64, f64) {
+    let chars = labels.iter().map(|l| l.chars().count()).max().unwrap_or(0);
+    (chars as f64 * 7.0 + 45.0, ORBIT_LEGEND_ROWS * 19.0 + 12.0)
+}
+
+/// Axis ranges (mm) of an orbit drawn at equal aspect in a plotting area of `w` x `h`
+/// pixels: the disc of radius `extent` (mm) about the axis fits, and a free strip at the
+/// left or at the top, whichever leaves the disc larger, holds the legend box (`legend`,
+/// pixels) at the upper left without covering the orbit.
+fn orbit_ranges(w: f64, h: f64, extent: f64, legend: (f64, f64)) -> ((f64, f64), (f64, f64)) {
+    let (lw, lh) = (legend.0 + 10.0, legend.1 + 10.0);
+    // Pixels a millimetre with the strip at the left, and at the top.
+    let left = h.min(w - lw).max(1.0) / (2.0 * extent);
+    let top = w.min(h - lh).max(1.0) / (2.0 * extent);
+    if left >= top {
+        let half_h = 0.5 * h / left;
+        ((extent - w / left, extent), (-half_h, half_h))
+    } else {
+        let half_w = 0.5 * w / top;
+        ((-half_w, half_w), (-extent, h / top - extent))
+    }
+}
+
 /// The bit centre's orbit at equal aspect, with the circle of its largest offset (where
 /// the gauge meets the hole wall), arrowheads in the direction of travel and the whirl.
 /// `reach` (mm) fixes the axis scale (panels compared on one scale); `caption` replaces
@@ -587,17 +675,20 @@ fn orbit<DB: DrawingBackend>(
     let (margin, xl, yl, cap) = (8.0, 40.0, 66.0, 30.0);
     let w = (pw as f64 - 2.0 * margin - yl).max(10.0);
     let h = (ph as f64 - 2.0 * margin - xl - cap).max(10.0);
-    let (ex, ey) = if w > h {
-        (extent * w / h, extent)
+    let offset_label = format!("largest offset {reach:.1} mm (gauge on the wall)");
+    let sense = if omega0 >= 0.0 {
+        "counter-clockwise"
     } else {
-        (extent, extent * h / w)
+        "clockwise"
     };
+    let sense_label = format!("bit turns {sense}");
+    let (xr, yr) = orbit_ranges(w, h, extent, legend_size(&[&offset_label, &sense_label]));
     let mut chart = ChartBuilder::on(area)
         .caption(caption, ("sans-serif", 19))
         .margin(margin as u32)
         .x_label_area_size(xl as u32)
         .y_label_area_size(yl as u32)
-        .build_cartesian_2d(-ex..ex, -ey..ey)
+        .build_cartesian_2d(xr.0..xr.1, yr.0..yr.1)
         .map_err(err)?;
     chart
         .configure_mesh()
@@ -617,9 +708,7 @@ fn orbit<DB: DrawingBackend>(
     chart
         .draw_series(DashedLineSeries::new(circle, 6, 5, BLACK.stroke_width(1)))
         .map_err(err)?
-        .label(format!(
-            "largest offset {reach:.1} mm: gauge at the hole wall"
-        ))
+        .label(offset_label)
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(1)));
     chart
         .draw_series(LineSeries::new(
@@ -666,15 +755,10 @@ fn orbit<DB: DrawingBackend>(
                 COLORS[1].filled(),
             )
         });
-    let sense = if omega0 >= 0.0 {
-        "counter-clockwise"
-    } else {
-        "clockwise"
-    };
     chart
         .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
         .map_err(err)?
-        .label(format!("bit turns {sense}"))
+        .label(sense_label)
         .legend(move |(x, y)| {
             // A ring with an arrowhead at its top pointing the way the bit turns.
             let head = if omega0 >= 0.0 {
@@ -1363,7 +1447,7 @@ pub fn plot_curves(
                 (x_label, y_label),
                 &series,
                 None,
-                SeriesLabelPosition::LowerRight,
+                Some(SeriesLabelPosition::LowerRight),
             )
         },
         |r| {
@@ -1373,8 +1457,69 @@ pub fn plot_curves(
                 (x_label, y_label),
                 &series,
                 None,
-                SeriesLabelPosition::LowerRight,
+                Some(SeriesLabelPosition::LowerRight),
             )
         },
     )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The legend goes to the first free corner; with none free, above every point.
+    #[test]
+    fn a_legend_takes_a_free_corner_or_room_above_the_lines() {
+        let x: Vec<f64> = (0..=100).map(|i| i as f64 / 100.0).collect();
+        // A line along the top: the lower right is the first free corner.
+        let top = vec![1.0; x.len()];
+        let s = [Line::new("a", &x, &top, BLACK)];
+        let (at, yr) = legend_place(&s, (0.0, 1.0), (0.0, 1.0), (0.3, 0.2));
+        assert!(matches!(at, SeriesLabelPosition::LowerRight), "{at:?}");
+        assert_eq!(yr, (0.0, 1.0));
+        // A rising line from corner to corner: the upper left.
+        let s = [Line::new("a", &x, &x, BLACK)];
+        let (at, _) = legend_place(&s, (0.0, 1.0), (0.0, 1.0), (0.3, 0.2));
+        assert!(matches!(at, SeriesLabelPosition::UpperLeft), "{at:?}");
+        // Lines along the top and the bottom: the top is raised clear of the box.
+        let bottom = vec![0.0; x.len()];
+        let s = [
+            Line::new("a", &x, &top, BLACK),
+            Line::new("b", &x, &bottom, BLACK),
+        ];
+        let (at, yr) = legend_place(&s, (0.0, 1.0), (0.0, 1.0), (0.3, 0.2));
+        assert!(matches!(at, SeriesLabelPosition::UpperRight), "{at:?}");
+        assert!((1.0 - yr.0) / (yr.1 - yr.0) < 1.0 - 0.2, "{yr:?}");
+        // NaN gaps are no points.
+        let gaps = vec![f64::NAN; x.len()];
+        let s = [Line::new("a", &x, &gaps, BLACK)];
+        let (at, _) = legend_place(&s, (0.0, 1.0), (0.0, 1.0), (0.3, 0.2));
+        assert!(matches!(at, SeriesLabelPosition::UpperRight), "{at:?}");
+    }
+
+    /// In wide, tall and nearly square areas the orbit's axes keep equal aspect, hold the
+    /// disc, and leave the legend a strip of its size beside or above the disc.
+    #[test]
+    fn the_orbit_legend_gets_a_strip_of_its_own() {
+        let legend = legend_size(&["largest offset 12.3 mm (gauge on the wall)"]);
+        for (w, h) in [
+            (620.0, 320.0),
+            (320.0, 620.0),
+            (500.0, 480.0),
+            (300.0, 300.0),
+        ] {
+            for extent in [0.01, 9.4, 250.0] {
+                let ((x0, x1), (y0, y1)) = orbit_ranges(w, h, extent, legend);
+                let (px, py) = (w / (x1 - x0), h / (y1 - y0));
+                assert!((px / py - 1.0).abs() < 1e-12, "{w} {h} {extent}: aspect");
+                assert!(x0 <= -extent && x1 >= extent && y0 <= -extent && y1 >= extent);
+                let strip_left = (-extent - x0) * px;
+                let strip_top = (y1 - extent) * py;
+                assert!(
+                    strip_left >= legend.0 || strip_top >= legend.1,
+                    "{w} x {h}, extent {extent}: strips {strip_left} and {strip_top} px"
+                );
+            }
+        }
+    }
 }
