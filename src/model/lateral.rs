@@ -36,19 +36,31 @@
 //! at or above the window's lower end; the one or two newer ("pending") deposits are
 //! scanned. A bin's deposits (tag and distance side by side) and its queue (copies of
 //! deposits) lie in one block of slots; a deposit newer than the bin's others, the usual
-//! case, is filed in one pass over the bin's bookkeeping (expiry, append, promotion). Each
-//! tip keeps the first and last bin its polar angle's bounds reach, so filing a segment
-//! takes no division and no float-to-integer conversion.
+//! case, is filed in one pass over the bin's bookkeeping (expiry, append, promotion), the
+//! rest (a bit that came back, a full bin) by the general path. Each tip keeps its bin
+//! (the bin ray it lies beyond and the next it does not), found by testing the sides of
+//! the rays from the bin one past its blade's previous tip's, two tests nearly always;
+//! a tip beyond the search's reach keeps the first and last bin the bounds of its polar
+//! angle reach instead. A segment then tests only the bin rays between its tips' bins
+//! (one, nearly always), with no float-to-integer conversion and no division but its
+//! crossing's, and a new node's tips are derived and their segments filed in one pass; a
+//! commit that starts where the last ended takes that end's node instead of a division.
 //! A query visits the one or two wall segments its ray can reach at the radii
-//! present. Nothing in a query or a filing depends on s, on the number of passes or on
-//! where the bit is.
+//! present. Each blade keeps the walls of the last two bins its queries met, with the
+//! windows each holds for (`BinMemo`): while the blade stays in a bin (about four steps
+//! at 40 r/min) a wall costs a few comparisons instead of the queue's and the pending
+//! scan; a blade that enters new bins every step (270 r/min) pays the scans and a little
+//! bookkeeping. Nothing in a query or a filing depends on s, on the number of passes or
+//! on where the bit is, and no answer on the queries made before.
 //! [`LateralHistory::depth_brute`] is the oracle: it computes every bin's wall from the
 //! window's segments (tips recomputed from the records) and scans every wall segment;
 //! the two agree to round-off (tested to 1e-12 m on every query of recorded runs).
 
 use super::blades::BladeLayout;
 use super::nodes::{AngleGrid, RingSpan, floor_i64};
+use super::params::MAX_BLADES;
 use serde::{Deserialize, Serialize};
+use std::cell::Cell;
 
 /// Bits of a deposit's tag that hold the blade: the tag is `(k << BLADE_BITS) | blade`.
 const BLADE_BITS: u32 = 4;
@@ -159,26 +171,87 @@ fn coord_bounds(p: [f64; 2], u: [f64; 2], base: f64, inv_bin: f64) -> [f64; 2] {
 }
 
 /// Where a tip lies among the bins, in bin coordinates (its polar angle in bin widths:
-/// bin b's ray is at coordinate b, unwrapped from the tip's nominal node): a lower bound
-/// `lo` of its coordinate and the first and last bins its coordinate's bounds reach.
+/// bin b's ray is at coordinate b, unwrapped from the tip's nominal node): the first and
+/// last bins its coordinate's bounds reach. A tip whose bin is known exactly, strictly
+/// beyond ray f and not beyond ray f + 1 (the sides [`ray_crossing`] tells apart), has
+/// `first = f + 1` and `last = f`: no bin.
 #[derive(Clone, Copy, Debug, Default)]
 struct Reach {
-    lo: f64,
     first: i64,
     last: i64,
 }
 
 impl Reach {
-    /// The reach of a coordinate within `lo..=hi` (each of magnitude below 2^51; bin
+    /// The reach of a coordinate within `lo..=hi` (of magnitude below 2^51; bin
     /// coordinates lie within 1.5 M of zero).
     #[inline(always)]
     fn of([lo, hi]: [f64; 2]) -> Reach {
+        let first = -floor_small(-lo);
+        let above = hi - first as f64;
+        // Nearly always no bin or one lies within lo..=hi (a small part of a bin wide).
+        let last = if above < 0.0 {
+            first - 1
+        } else if above < 1.0 {
+            first
+        } else {
+            floor_small(hi)
+        };
+        Reach { first, last }
+    }
+
+    /// The reach of a tip strictly beyond bin f's ray and not beyond bin f + 1's.
+    #[inline(always)]
+    fn between(f: i64) -> Reach {
         Reach {
-            lo,
-            first: -floor_small(-lo),
-            last: floor_small(hi),
+            first: f + 1,
+            last: f,
         }
     }
+}
+
+/// Bins on either side of a tip's nominal bin within which [`bin_below`] looks for the
+/// tip's bin.
+const WALK_BINS: usize = 2;
+
+/// Fewest bins per revolution for which [`bin_below`] is used (its bins then lie well
+/// within a quarter turn of the tip's nominal direction).
+const WALK_MIN_BINS: usize = 16;
+
+/// Whether the point p lies strictly beyond the ray of the unit vector v: `v x p > 0`,
+/// the very expression and side of [`ray_crossing`].
+#[inline(always)]
+fn beyond(v: [f64; 2], p: [f64; 2]) -> bool {
+    v[0] * p[1] - v[1] * p[0] > 0.0
+}
+
+/// The bin f (unwrapped, within [`WALK_BINS`] of bin `b`, whose wrapped index is `w`)
+/// such that the point p lies beyond f's ray and not beyond f + 1's (`rays`: the bins'
+/// unit vectors), found by testing the sides of the rays from bin b on; `None` when it is
+/// not within reach. Going round, the rays' sides change from beyond to not beyond once,
+/// where the ray passes p's polar angle (for p away from the axis; p = 0 is beyond no
+/// ray): the f found is p's bin, and a segment meets the ray of bin b on its near side
+/// only if f0 < b <= f1 for its tips' bins, one way round or the other.
+#[inline(always)]
+fn bin_below(p: [f64; 2], b: i64, w: usize, rays: &[[f64; 2]]) -> Option<i64> {
+    let m = rays.len();
+    let (mut f, mut w) = (b, w);
+    if beyond(rays[w], p) {
+        for _ in 0..WALK_BINS {
+            let up = if w + 1 == m { 0 } else { w + 1 };
+            if !beyond(rays[up], p) {
+                return Some(f);
+            }
+            (f, w) = (f + 1, up);
+        }
+    } else {
+        for _ in 0..WALK_BINS {
+            (f, w) = (f - 1, if w == 0 { m - 1 } else { w - 1 });
+            if beyond(rays[w], p) {
+                return Some(f);
+            }
+        }
+    }
+    None
 }
 
 /// floor(x) for |x| < 2^51, without the range checks of a float-to-integer conversion:
@@ -207,6 +280,59 @@ fn wrap_bin(b: i64, m: i64) -> usize {
     } else {
         b.rem_euclid(m)
     }) as usize
+}
+
+/// Node `a` (`0..2 per_rev`) wrapped into `0..per_rev`.
+#[inline(always)]
+fn wrap_node(a: i64, per_rev: i64) -> i64 {
+    if a >= per_rev { a - per_rev } else { a }
+}
+
+/// The tip of a blade at global angle node a (`0..per_rev`) of the bit centred at `c`
+/// (m) with the blade pulled back by `pull` (m), for a bit of radius r (m), and where it
+/// lies among the bins (`rays`: their unit vectors): from the sides of the rays next to
+/// bin `guess` (unwrapped from a's bin, within a quarter turn of it), else from the
+/// bounds of its polar angle.
+#[inline(always)]
+fn tip_at(
+    d: &Derived,
+    rays: &[[f64; 2]],
+    r: f64,
+    (c, pull): ([f64; 2], f64),
+    a: i64,
+    guess: i64,
+) -> ([f64; 2], Reach) {
+    let u = d.unit[a as usize];
+    let rr = r - pull;
+    let p = [c[0] + rr * u[0], c[1] + rr * u[1]];
+    let found = if d.walk {
+        bin_below(p, guess, wrap_bin(guess, rays.len() as i64), rays)
+    } else {
+        None
+    };
+    let reach = match found {
+        Some(f) => Reach::between(f),
+        None => Reach::of(coord_bounds(p, u, a as f64 * d.inv_g, d.inv_bin)),
+    };
+    (p, reach)
+}
+
+/// The bins (unwrapped, `lo..=hi`, at most `m` of them) whose rays a segment between
+/// tips of reaches r0 and r1 can meet, the second tip's bins unwrapped next to the
+/// first's.
+#[inline(always)]
+fn bins_between(r0: Reach, r1: Reach, m: i64) -> (i64, i64) {
+    let apart = 2 * (r1.first - r0.first);
+    let shift = if apart < -m {
+        m
+    } else if apart > m {
+        -m
+    } else {
+        0
+    };
+    let b_lo = r0.first.min(r1.first + shift);
+    let b_hi = r0.last.max(r1.last + shift).min(b_lo + m - 1);
+    (b_lo, b_hi)
 }
 
 /// Rotation-angle nodes per lateral node for `per_rev` nodes per revolution: 4, or 2 or 1
@@ -356,70 +482,6 @@ impl BinMut<'_> {
         was_final
     }
 
-    /// Files `d`, newer than every deposit of the bin, in one pass: drops the deposits
-    /// tagged below `old_tag`, appends `d` and makes final the pending deposits tagged at
-    /// most `fin_tag`. Returns false, having changed nothing, when `d` is not the newest
-    /// or the bin has no room left: [`Wall::insert`]'s general path then files it.
-    #[inline(always)]
-    fn file_newest(&mut self, d: Deposit, old_tag: i64, fin_tag: i64) -> bool {
-        let (dep, mono) = (&mut *self.dep, &mut *self.mono);
-        let (cap, mask) = (dep.len(), dep.len().wrapping_sub(1));
-        if cap == 0 || mono.len() != cap {
-            return false;
-        }
-        let BinState {
-            head,
-            len,
-            fin,
-            mhead,
-            mlen,
-            lossy,
-        } = self.st;
-        let (mut head, mut len, mut fin) = (head as usize, len as usize, fin as usize);
-        let (mut mhead, mut mlen) = (mhead as usize, mlen as usize);
-        while len > 0 {
-            let front = dep[head & mask].tag;
-            if front >= old_tag {
-                break;
-            }
-            if fin > 0 {
-                if mlen > 0 && mono[mhead & mask].tag == front {
-                    mhead = (mhead + 1) & mask;
-                    mlen -= 1;
-                }
-                fin -= 1;
-            }
-            head = (head + 1) & mask;
-            len -= 1;
-        }
-        if len == cap || (len > 0 && dep[(head + len - 1) & mask].tag > d.tag) {
-            return false;
-        }
-        dep[(head + len) & mask] = d;
-        len += 1;
-        while fin < len {
-            let e = dep[(head + fin) & mask];
-            if e.tag > fin_tag {
-                break;
-            }
-            while mlen > 0 && mono[(mhead + mlen - 1) & mask].rad <= e.rad {
-                mlen -= 1;
-            }
-            mono[(mhead + mlen) & mask] = e;
-            mlen += 1;
-            fin += 1;
-        }
-        self.st = BinState {
-            head: head as u32,
-            len: len as u32,
-            fin: fin as u32,
-            mhead: mhead as u32,
-            mlen: mlen as u32,
-            lossy,
-        };
-        true
-    }
-
     /// Appends `d` to the queue, dropping the entries it dominates.
     #[inline(always)]
     fn push_mono(&mut self, d: Deposit) {
@@ -460,6 +522,64 @@ impl BinMut<'_> {
     }
 }
 
+/// Files `d`, newer than every deposit of a bin, in one pass: drops the deposits tagged
+/// below `old_tag`, appends `d` and makes final the pending deposits tagged at most
+/// `fin_tag`. `dep` and `mono` are the bin's slots and queue (rings of one power-of-two
+/// length), `st` its bookkeeping. Returns false, having changed nothing, when `d` is not
+/// the newest or the bin has no room left: [`Wall::insert`]'s general path then files it.
+#[inline(always)]
+fn file_newest(
+    dep: &mut [Deposit],
+    mono: &mut [Deposit],
+    st: &mut BinState,
+    d: Deposit,
+    old_tag: i64,
+    fin_tag: i64,
+) -> bool {
+    let cap = dep.len();
+    if cap == 0 || mono.len() != cap {
+        return false;
+    }
+    let mask = cap - 1;
+    let (mut head, mut len, mut fin) = (st.head as usize, st.len as usize, st.fin as usize);
+    let (mut mhead, mut mlen) = (st.mhead as usize, st.mlen as usize);
+    while len > 0 {
+        let front = dep[head & mask].tag;
+        if front >= old_tag {
+            break;
+        }
+        if fin > 0 {
+            if mlen > 0 && mono[mhead & mask].tag == front {
+                mhead = (mhead + 1) & mask;
+                mlen -= 1;
+            }
+            fin -= 1;
+        }
+        head = (head + 1) & mask;
+        len -= 1;
+    }
+    if len == cap || (len > 0 && dep[(head + len - 1) & mask].tag > d.tag) {
+        return false;
+    }
+    dep[(head + len) & mask] = d;
+    len += 1;
+    while fin < len {
+        let e = dep[(head + fin) & mask];
+        if e.tag > fin_tag {
+            break;
+        }
+        while mlen > 0 && mono[(mhead + mlen - 1) & mask].rad <= e.rad {
+            mlen -= 1;
+        }
+        mono[(mhead + mlen) & mask] = e;
+        mlen += 1;
+        fin += 1;
+    }
+    (st.head, st.len, st.fin) = (head as u32, len as u32, fin as u32);
+    (st.mhead, st.mlen) = (mhead as u32, mlen as u32);
+    true
+}
+
 /// The sampled walls: per bin, the deposits and their monotone queue (derived, rebuilt
 /// from the recorded nodes; not serialized).
 #[derive(Clone, Debug, Default)]
@@ -492,6 +612,34 @@ struct Wall {
 }
 
 impl Wall {
+    /// A wall of `m` bins of `cap` slots each (a power of two) holding no deposit, with the
+    /// bins' rays `unit`, final deposits up to node `fin_node`, and `cos_half` the cosine
+    /// of half a bin width.
+    fn empty(m: usize, cap: usize, unit: Vec<[f64; 2]>, fin_node: i64, cos_half: f64) -> Wall {
+        debug_assert!(cap.is_power_of_two() && unit.len() == m);
+        Wall {
+            m,
+            cap,
+            state: vec![
+                BinState {
+                    lossy: i64::MIN,
+                    ..BinState::default()
+                };
+                m
+            ],
+            slots: vec![Deposit::default(); 2 * m * cap],
+            unit,
+            fin_node,
+            w_min: f64::INFINITY,
+            w_max: f64::NEG_INFINITY,
+            cos_half,
+            r_lo: f64::INFINITY,
+            inv_lo: 0.0,
+            inv_hi: 0.0,
+            bounds_at: i64::MIN,
+        }
+    }
+
     /// Largest tag of a final deposit.
     #[inline]
     fn fin_tag(&self) -> i64 {
@@ -533,24 +681,56 @@ impl Wall {
 
     /// Files a deposit: distance `rad` (m) of segment `tag` at bin b, after dropping the
     /// bin's deposits tagged below `old_tag`.
-    #[inline]
+    #[inline(always)]
     fn insert(&mut self, b: usize, tag: i64, rad: f64, old_tag: i64) {
         let fin_tag = self.fin_tag();
-        let mut bin = self.take(b);
         let d = Deposit { tag, rad };
-        if !bin.file_newest(d, old_tag, fin_tag) {
-            bin.expire(old_tag);
-            bin.make_room();
-            if bin.file(d) {
-                bin.rebuild_mono();
-            }
-            bin.promote(fin_tag);
+        let cap = self.cap;
+        let (dep, mono) = self.slots[2 * b * cap..2 * (b + 1) * cap].split_at_mut(cap);
+        if !file_newest(dep, mono, &mut self.state[b], d, old_tag, fin_tag) {
+            self.insert_general(b, d, old_tag, fin_tag);
         }
-        let st = bin.st;
-        self.put_back(b, st);
         if rad < self.w_min || rad > self.w_max {
             self.set_bounds(self.w_min.min(rad), self.w_max.max(rad));
         }
+    }
+
+    /// Files the deposits of segment `tag` from p0 to p1 (m) at the bins `b_lo..=b_hi`
+    /// (unwrapped, at most M) whose rays it crosses, after dropping their deposits tagged
+    /// below `old_tag`.
+    #[inline(always)]
+    fn file_segment(
+        &mut self,
+        tag: i64,
+        p0: [f64; 2],
+        p1: [f64; 2],
+        b_lo: i64,
+        b_hi: i64,
+        old_tag: i64,
+    ) {
+        let m = self.m;
+        let mut b = wrap_bin(b_lo, m as i64);
+        for _ in b_lo..=b_hi {
+            if let Some(t) = ray_crossing(self.unit[b], p0, p1) {
+                self.insert(b, tag, t, old_tag);
+            }
+            b = if b + 1 == m { 0 } else { b + 1 };
+        }
+    }
+
+    /// Files `d` at bin b wherever it goes among the deposits (a bit that came back, a
+    /// full bin).
+    #[cold]
+    fn insert_general(&mut self, b: usize, d: Deposit, old_tag: i64, fin_tag: i64) {
+        let mut bin = self.take(b);
+        bin.expire(old_tag);
+        bin.make_room();
+        if bin.file(d) {
+            bin.rebuild_mono();
+        }
+        bin.promote(fin_tag);
+        let st = bin.st;
+        self.put_back(b, st);
     }
 
     /// Sets the bounds of the deposits' distance from the axis (m) and what follows.
@@ -578,12 +758,16 @@ impl Wall {
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
         for (b, st) in self.state.iter().enumerate() {
             let (dep, _) = self.bin(b);
-            let mask = self.cap - 1;
-            for i in 0..st.len {
-                let d = dep[(st.head.wrapping_add(i) as usize) & mask];
+            if dep.is_empty() {
+                continue;
+            }
+            let mask = dep.len() - 1;
+            for i in 0..st.len as usize {
+                let d = dep[(st.head as usize + i) & mask];
+                // The distances are positive numbers: plain comparisons are min and max.
                 if d.tag >= old_tag {
-                    lo = lo.min(d.rad);
-                    hi = hi.max(d.rad);
+                    lo = if d.rad < lo { d.rad } else { lo };
+                    hi = if d.rad > hi { d.rad } else { hi };
                 }
             }
         }
@@ -592,8 +776,15 @@ impl Wall {
 
     /// Largest deposit of bin b whose node lies in `lo..=hi` (minus infinity when none);
     /// `None` when the bin dropped a deposit the window may need.
-    #[inline(always)]
+    #[cfg(test)]
     fn max_in(&self, b: usize, lo: i64, hi: i64) -> Option<f64> {
+        self.window_wall(b, lo, hi).map(|w| w.wall)
+    }
+
+    /// [`Wall::max_in`] with what tells for which other windows it holds: the node of the
+    /// deposit that gave the wall and of the first deposit above `hi` the search met.
+    #[inline(always)]
+    fn window_wall(&self, b: usize, lo: i64, hi: i64) -> Option<WindowWall> {
         let st = self.state[b];
         if st.lossy >= lo {
             return None;
@@ -605,13 +796,14 @@ impl Wall {
             (hi << BLADE_BITS) | ((1 << BLADE_BITS) - 1),
         );
         let mut best = f64::NEG_INFINITY;
+        let mut best_tag = i64::MAX;
         let first_pending = if hi >= self.fin_node {
             // Every final deposit lies at or below hi: the queue's first entry at or
             // above lo is their largest within the window.
             for i in 0..st.mlen {
                 let d = mono[(st.mhead.wrapping_add(i) as usize) & mask];
                 if d.tag >= lo_tag {
-                    best = d.rad;
+                    (best, best_tag) = (d.rad, d.tag);
                     break;
                 }
             }
@@ -619,18 +811,97 @@ impl Wall {
         } else {
             0
         };
+        let mut above_tag = i64::MAX;
         for i in first_pending..st.len {
             let d = dep[(st.head.wrapping_add(i) as usize) & mask];
             if d.tag > hi_tag {
+                above_tag = d.tag;
                 break;
             }
             if d.tag >= lo_tag && d.rad > best {
-                best = d.rad;
+                (best, best_tag) = (d.rad, d.tag);
             }
         }
-        Some(best)
+        Some(WindowWall {
+            wall: best,
+            at: best_tag >> BLADE_BITS,
+            above: above_tag >> BLADE_BITS,
+        })
     }
 }
+
+/// A bin's wall for one window and what bounds the windows it holds for
+/// ([`Wall::window_wall`]).
+#[derive(Clone, Copy, Debug)]
+struct WindowWall {
+    /// The largest deposit in the window, m (minus infinity when none).
+    wall: f64,
+    /// Node of the deposit that is the wall (`i64::MAX >> BLADE_BITS`, above every
+    /// window, when none).
+    at: i64,
+    /// Node of the first deposit above the window the search met (`i64::MAX >>
+    /// BLADE_BITS` when none): every deposit between the window's upper end and it is
+    /// newer than the newest segment filed.
+    above: i64,
+}
+
+/// A bin's wall as a blade's query last found it, with the windows `lo..=hi` it holds
+/// for: `lo` in `lo_min..=at` and `hi` in `at..=hi_max`, `at` the node of the deposit that
+/// is the wall. Such a window holds that deposit, gains none that the window found lacked
+/// (none lies between the found window's upper end and `hi_max`, and `hi_max` is at most
+/// the newest segment's node when found: later filings lie above it) and holds no
+/// deposit that expired (those lie below every window). Only a withdrawal (the bit came
+/// back), an overflow of the bin (its `lossy` node, checked on use) or a rebuild of the
+/// walls changes that; a withdrawal forgets the memos, a rebuild starts afresh. A bin
+/// without a deposit in the window is not kept (`at` above every `hi`).
+#[derive(Clone, Copy, Debug)]
+struct BinMemo {
+    /// Bin (wrapped), `usize::MAX` when the memo holds nothing.
+    bin: usize,
+    /// Its wall, m.
+    wall: f64,
+    lo_min: i64,
+    at: i64,
+    hi_max: i64,
+}
+
+impl Default for BinMemo {
+    fn default() -> Self {
+        BinMemo {
+            bin: usize::MAX,
+            wall: f64::NEG_INFINITY,
+            lo_min: i64::MAX,
+            at: i64::MAX,
+            hi_max: i64::MIN,
+        }
+    }
+}
+
+impl BinMemo {
+    /// The memo of the wall `w` of bin b found for a window from `lo` up, with the newest
+    /// segment filed at node `newest`.
+    #[inline(always)]
+    fn of(b: usize, w: WindowWall, lo: i64, newest: i64) -> BinMemo {
+        BinMemo {
+            bin: b,
+            wall: w.wall,
+            lo_min: lo,
+            at: w.at,
+            hi_max: (w.above - 1).min(newest),
+        }
+    }
+
+    /// Whether the memo holds bin b's wall for the window `lo..=hi`.
+    #[inline(always)]
+    fn holds(&self, b: usize, lo: i64, hi: i64) -> bool {
+        self.bin == b && lo >= self.lo_min && lo <= self.at && hi >= self.at && hi <= self.hi_max
+    }
+}
+
+/// Per blade, the walls of the last two bins its queries met, by the bins' parity
+/// (derived, not serialized; see [`BinMemo`]).
+#[derive(Clone, Debug, Default)]
+struct WallMemos([[Cell<BinMemo>; 2]; MAX_BLADES]);
 
 /// What the queries of every blade at one bit state share ([`LateralHistory::depths`]).
 struct QueryFrame {
@@ -668,10 +939,14 @@ struct Derived {
     inv_bin: f64,
     /// 1 / G.
     inv_g: f64,
-    /// Bins per revolution M.
-    bins: f64,
+    /// Whether a tip's bin is searched for from its nominal bin ([`bin_below`]): M is at
+    /// least [`WALK_MIN_BINS`].
+    walk: bool,
     /// The last lateral node whose tips were derived and its global angle node.
     last_derived: (i64, i64),
+    /// The bits of the last rotation angle a commit ended at (rad) and its node: the
+    /// next commit's start, nearly always.
+    floor_at: (u64, i64),
 }
 
 /// The trajectory history of all blades.
@@ -697,13 +972,13 @@ pub struct LateralHistory {
     /// Per lateral node (ring) and blade: where the tip lies among the bins.
     #[serde(skip)]
     coord: Vec<Reach>,
-    /// Per lateral node (ring): global angle node of blade 0.
-    #[serde(skip)]
-    anode: Vec<i64>,
     #[serde(skip)]
     wall: Wall,
     #[serde(skip)]
     d: Derived,
+    /// The walls the queries last met, per blade.
+    #[serde(skip)]
+    memo: WallMemos,
 }
 
 impl LateralHistory {
@@ -728,9 +1003,9 @@ impl LateralHistory {
             pull: vec![0.0; slots * n],
             tips: Vec::new(),
             coord: Vec::new(),
-            anode: Vec::new(),
             wall: Wall::default(),
             d: Derived::default(),
+            memo: WallMemos::default(),
         };
         h.rebuild(layout, regen_order);
         h
@@ -765,8 +1040,7 @@ impl LateralHistory {
         let bins = (per_rev / g).max(1);
         let nodes = ring_cap * (16 + 8 * n);
         let lateral = (ring_cap / g + 2).next_power_of_two();
-        let derived =
-            lateral * (n * (16 + std::mem::size_of::<Reach>() as u128) + 8) + per_rev * 16;
+        let derived = lateral * n * (16 + std::mem::size_of::<Reach>() as u128) + per_rev * 16;
         let wall = bins * (std::mem::size_of::<BinState>() as u128 + 16 + bin_cap * 32);
         nodes + derived + wall
     }
@@ -833,8 +1107,9 @@ impl LateralHistory {
             windows,
             inv_bin: 1.0 / bin_width,
             inv_g: 1.0 / g as f64,
-            bins: (self.grid.per_rev / g) as f64,
+            walk: (self.grid.per_rev / g) as usize >= WALK_MIN_BINS,
             last_derived: (i64::MIN, 0),
+            floor_at: (0f64.to_bits(), self.grid.floor(0.0)),
         };
         let m = (self.grid.per_rev / g) as usize;
         let cap = Self::bin_capacity(
@@ -842,32 +1117,13 @@ impl LateralHistory {
             self.n as u128,
             self.ring.cap() as u128,
         ) as usize;
-        self.wall = Wall {
-            m,
-            cap,
-            state: vec![
-                BinState {
-                    lossy: i64::MIN,
-                    ..BinState::default()
-                };
-                m
-            ],
-            slots: vec![Deposit::default(); 2 * m * cap],
-            // The rays of the lateral nodes' angles, from the node table itself: the tips of
-            // a centred bit lie exactly on them.
-            unit: (0..m).map(|b| self.d.unit[b * g as usize]).collect(),
-            fin_node: self.fin_node(),
-            w_min: f64::INFINITY,
-            w_max: f64::NEG_INFINITY,
-            cos_half: (0.5 * bin_width).cos(),
-            r_lo: f64::INFINITY,
-            inv_lo: 0.0,
-            inv_hi: 0.0,
-            bounds_at: self.ring.k_hi(),
-        };
+        // The rays of the lateral nodes' angles, from the node table itself: the tips of a
+        // centred bit lie exactly on them.
+        let rays = (0..m).map(|b| self.d.unit[b * g as usize]).collect();
+        self.wall = Wall::empty(m, cap, rays, self.fin_node(), (0.5 * bin_width).cos());
+        self.wall.bounds_at = self.ring.k_hi();
         self.tips = vec![[0.0; 2]; lateral * self.n];
         self.coord = vec![Reach::default(); lateral * self.n];
-        self.anode = vec![0; lateral];
         let first = self.first_lateral();
         let mut k = first;
         while k <= self.ring.k_hi() {
@@ -896,38 +1152,67 @@ impl LateralHistory {
         self.ring.k_hi() - self.grid.per_blade - self.d.lag_min_max - self.g()
     }
 
-    /// Derives the tips of lateral node k and their bin-coordinate bounds.
-    fn derive_tips(&mut self, k: i64) {
-        let s = self.slot(k);
-        let c = self.centre[s];
-        let g = self.g();
+    /// Global angle node (`0..per_rev`) of lateral node k, the next one's from the last
+    /// without a division.
+    #[inline(always)]
+    fn node_angle(&mut self, k: i64) -> i64 {
         let per_rev = self.grid.per_rev;
         let (last_k, last_a) = self.d.last_derived;
-        let a0 = if k == last_k.wrapping_add(g) {
-            let a = last_a + g;
+        let a = if k == last_k.wrapping_add(self.g()) {
+            let a = last_a + self.g();
             if a >= per_rev { a - per_rev } else { a }
         } else {
             k.rem_euclid(per_rev)
         };
-        self.d.last_derived = (k, a0);
-        let l = self.lat(k);
-        self.anode[l] = a0;
-        let n = self.n;
+        self.d.last_derived = (k, a);
+        a
+    }
+
+    /// Derives the tips of lateral node k and where they lie among the bins.
+    fn derive_tips(&mut self, k: i64) {
+        let s = self.slot(k);
+        let c = self.centre[s];
+        let a0 = self.node_angle(k);
+        let (l, n, per_rev) = (self.lat(k), self.n, self.grid.per_rev);
         let d = &self.d;
         let pull = &self.pull[s * n..(s + 1) * n];
         let tips = &mut self.tips[l * n..(l + 1) * n];
         let coord = &mut self.coord[l * n..(l + 1) * n];
         let rows = tips.iter_mut().zip(coord.iter_mut());
         for (((tip, coord), &node), &pull) in rows.zip(&d.blade_nodes).zip(pull) {
-            let mut a = a0 + node;
-            if a >= per_rev {
-                a -= per_rev;
-            }
-            let u = d.unit[a as usize];
-            let rr = self.r - pull;
-            let p = [c[0] + rr * u[0], c[1] + rr * u[1]];
-            *tip = p;
-            *coord = Reach::of(coord_bounds(p, u, a as f64 * d.inv_g, d.inv_bin));
+            let a = wrap_node(a0 + node, per_rev);
+            (*tip, *coord) = tip_at(d, &self.wall.unit, self.r, (c, pull), a, a >> d.shift);
+        }
+    }
+
+    /// Records the new lateral node k, whose predecessor k - G is held, from slot s of
+    /// the records (its centre `c`, m, stored there) and the pull-backs `pull` (m): stores
+    /// the pull-backs, derives the node's tips and deposits the segments (k - G, k) of
+    /// every blade, blade by blade ([`Self::derive_tips`] of k and [`Self::deposit`] of
+    /// k - G in one pass, the deposits filed in the same order).
+    fn derive_and_deposit(&mut self, k: i64, s: usize, c: [f64; 2], pull: &[f64]) {
+        let g = self.g();
+        let old_tag = self.k_oldest() << BLADE_BITS;
+        let a0 = self.node_angle(k);
+        let (n, per_rev) = (self.n, self.grid.per_rev);
+        let (l0, l1) = (self.lat(k - g) * n, self.lat(k) * n);
+        let m = self.wall.m as i64;
+        let tag0 = (k - g) << BLADE_BITS;
+        let pulls = &mut self.pull[s * n..(s + 1) * n];
+        for (j, (stored, &pull)) in pulls.iter_mut().zip(&pull[..n]).enumerate() {
+            *stored = pull;
+            let a = wrap_node(a0 + self.d.blade_nodes[j], per_rev);
+            let (p0, r0) = (self.tips[l0 + j], self.coord[l0 + j]);
+            // The tip's bin is searched for from the bin one past the previous tip's
+            // (the previous node is G nodes back: its nominal bin is one bin back).
+            let prev = wrap_node(a - g + per_rev, per_rev) >> self.d.shift;
+            let guess = (a >> self.d.shift) + (r0.last - prev);
+            let (p1, r1) = tip_at(&self.d, &self.wall.unit, self.r, (c, pull), a, guess);
+            self.tips[l1 + j] = p1;
+            self.coord[l1 + j] = r1;
+            let (b_lo, b_hi) = bins_between(r0, r1, m);
+            self.wall
+                .file_segment(tag0 | j as i64, p0, p1, b_lo, b_hi, old_tag);
         }
     }
 
@@ -941,18 +1226,7 @@ impl LateralHistory {
     /// The segment between the tips at derived indices i0 and i1, as [`Self::segment`].
     #[inline(always)]
     fn segment_at(&self, i0: usize, i1: usize) -> ([f64; 2], [f64; 2], i64, i64) {
-        let (r0, r1) = (self.coord[i0], self.coord[i1]);
-        let (m, half) = (self.wall.m as i64, 0.5 * self.d.bins);
-        // Unwrap the second tip's bins next to the first one's.
-        let shift = if r1.lo < r0.lo - half {
-            m
-        } else if r1.lo > r0.lo + half {
-            -m
-        } else {
-            0
-        };
-        let b_lo = r0.first.min(r1.first + shift);
-        let b_hi = r0.last.max(r1.last + shift).min(b_lo + m - 1);
+        let (b_lo, b_hi) = bins_between(self.coord[i0], self.coord[i1], self.wall.m as i64);
         (self.tips[i0], self.tips[i1], b_lo, b_hi)
     }
 
@@ -977,22 +1251,16 @@ impl LateralHistory {
         let old_tag = self.k_oldest() << BLADE_BITS;
         let n = self.n;
         let (l0, l1) = (self.lat(k) * n, self.lat(k + self.g()) * n);
-        let m = self.wall.m;
         for j in 0..n {
             let tag = (k << BLADE_BITS) | j as i64;
             let (p0, p1, b_lo, b_hi) = self.segment_at(l0 + j, l1 + j);
-            let mut b = wrap_bin(b_lo, m as i64);
-            for _ in b_lo..=b_hi {
-                if let Some(t) = ray_crossing(self.wall.unit[b], p0, p1) {
-                    self.wall.insert(b, tag, t, old_tag);
-                }
-                b = if b + 1 == m { 0 } else { b + 1 };
-            }
+            self.wall.file_segment(tag, p0, p1, b_lo, b_hi, old_tag);
         }
     }
 
     /// Removes the deposits of the segments (k, k + G) of every blade.
     fn withdraw(&mut self, k: i64) {
+        self.forget_walls();
         for j in 0..self.n {
             let tag = (k << BLADE_BITS) | j as i64;
             let (p0, p1, b_lo, b_hi) = self.segment(k, j);
@@ -1026,10 +1294,11 @@ impl LateralHistory {
         if k > self.ring.k_hi() {
             let s = self.ring.advance(k);
             self.centre[s] = c;
-            self.pull[s * self.n..(s + 1) * self.n].copy_from_slice(&pull[..self.n]);
-            self.derive_tips(k);
             if self.holds(k - g) {
-                self.deposit(k - g);
+                self.derive_and_deposit(k, s, c, pull);
+            } else {
+                self.pull[s * self.n..(s + 1) * self.n].copy_from_slice(&pull[..self.n]);
+                self.derive_tips(k);
             }
             // Deposits below the new final node join their bin's queue when the bin is
             // next filed; until then a query scans them with the pending ones.
@@ -1064,7 +1333,13 @@ impl LateralHistory {
     /// Commits an accepted step: the bit turned from `theta0` to `theta1` while its centre
     /// moved from `c0` to `c1`; `pull[j]` is blade j's penetration beyond d_lc (m).
     pub fn commit(&mut self, theta0: f64, theta1: f64, c0: [f64; 2], c1: [f64; 2], pull: &[f64]) {
-        let (a, b) = (self.grid.floor(theta0), self.grid.floor(theta1));
+        let a = if theta0.to_bits() == self.d.floor_at.0 {
+            self.d.floor_at.1
+        } else {
+            self.grid.floor(theta0)
+        };
+        let b = self.grid.floor(theta1);
+        self.d.floor_at = (theta1.to_bits(), b);
         // The lateral nodes crossed: multiples of G in (a, b] going forward, in (b, a]
         // going back, in the order of crossing.
         let shift = self.d.shift;
@@ -1090,12 +1365,37 @@ impl LateralHistory {
 
     /// Wall of bin b (wrapped) for the window `lo..=hi`: the largest deposit, from the
     /// segments themselves where the bin overflowed.
-    #[inline(always)]
+    #[cfg(test)]
     fn wall_at(&self, b: usize, lo: i64, hi: i64) -> f64 {
         match self.wall.max_in(b, lo, hi) {
             Some(w) => w,
             None => self.wall_from_segments(b, lo, hi),
         }
+    }
+
+    /// [`Self::wall_at`] through the memo `memo` of a blade's queries: the memo's wall
+    /// where it holds for bin b and the window `lo..=hi` (and the bin kept every deposit
+    /// the window may need), else the wall found, then kept. `newest` is the newest
+    /// segment's node.
+    #[inline(always)]
+    fn wall_memo(&self, memo: &[Cell<BinMemo>; 2], b: usize, lo: i64, hi: i64, newest: i64) -> f64 {
+        let slot = &memo[b & 1];
+        let m = slot.get();
+        if m.holds(b, lo, hi) && self.wall.state[b].lossy < lo {
+            return m.wall;
+        }
+        match self.wall.window_wall(b, lo, hi) {
+            Some(w) => {
+                slot.set(BinMemo::of(b, w, lo, newest));
+                w.wall
+            }
+            None => self.wall_from_segments(b, lo, hi),
+        }
+    }
+
+    /// Forgets the walls the queries met (a deposit was withdrawn).
+    fn forget_walls(&mut self) {
+        self.memo = WallMemos::default();
     }
 
     /// Wall of bin b for the window `lo..=hi` from the window's segments (the tips as
@@ -1186,6 +1486,7 @@ impl LateralHistory {
         }
         let (c, cc) = (f.c, f.cc);
         let w = &self.wall;
+        let memo = &self.memo.0[blade];
         // At distance R from the axis the ray's polar angle is phi + asin(x), x = (e x c) / R;
         // the hits lie between R = r_lo and R = w_max. For |x| <= 1/2, asin(x) - x lies
         // between 0 and x^3 / 5 (the series x^3 / 6 + 3 x^5 / 40 + ... is at most 0.192 x^3
@@ -1214,11 +1515,11 @@ impl LateralHistory {
             // One wall segment (nearly always): its hit is the answer.
             let u0 = b_lo as usize;
             let u1 = if u0 + 1 == w.m { 0 } else { u0 + 1 };
-            let w0 = self.wall_at(u0, lo, hi);
+            let w0 = self.wall_memo(memo, u0, lo, hi, f.hi_cap);
             let best = if w0 == f64::NEG_INFINITY {
                 f64::NEG_INFINITY
             } else {
-                let w1 = self.wall_at(u1, lo, hi);
+                let w1 = self.wall_memo(memo, u1, lo, hi, f.hi_cap);
                 self.segment_hit(c, e, (u0, w0), (u1, w1))
                     .map_or(f64::NEG_INFINITY, |h| h.rho)
             };
@@ -1245,11 +1546,11 @@ impl LateralHistory {
             let (u0, u1) = (self.wrap(b), self.wrap(b + 1));
             let last = i + 1 == count;
             let (w0, w1) = if up {
-                let w0 = shared.unwrap_or_else(|| self.wall_at(u0, lo, hi));
-                (w0, self.wall_at(u1, lo, hi))
+                let w0 = shared.unwrap_or_else(|| self.wall_memo(memo, u0, lo, hi, f.hi_cap));
+                (w0, self.wall_memo(memo, u1, lo, hi, f.hi_cap))
             } else {
-                let w1 = shared.unwrap_or_else(|| self.wall_at(u1, lo, hi));
-                (self.wall_at(u0, lo, hi), w1)
+                let w1 = shared.unwrap_or_else(|| self.wall_memo(memo, u1, lo, hi, f.hi_cap));
+                (self.wall_memo(memo, u0, lo, hi, f.hi_cap), w1)
             };
             shared = Some(if up { w1 } else { w0 });
             if let Some(h) = self.segment_hit(c, e, (u0, w0), (u1, w1)) {
@@ -1369,7 +1670,6 @@ impl LateralHistory {
         let nodes = self.centre.capacity() * 16 + self.pull.capacity() * 8;
         let derived = self.tips.capacity() * 16
             + self.coord.capacity() * std::mem::size_of::<Reach>()
-            + self.anode.capacity() * 8
             + self.d.unit.capacity() * 16;
         let w = &self.wall;
         let wall = w.state.capacity() * std::mem::size_of::<BinState>()
@@ -1444,6 +1744,16 @@ fn ray_meets_segment(c: [f64; 2], e: [f64; 2], p0: [f64; 2], p1: [f64; 2]) -> Op
 }
 
 /// The query's walk over several wall segments, against the brute-force scan.
+/// The tests' common set-up: the angle grid, the blade layout and a history of the blades
+/// of `p` at its regeneration order, nodes up to `k_hi` written.
+#[cfg(test)]
+fn test_history(p: &super::params::Params, k_hi: i64) -> (AngleGrid, BladeLayout, LateralHistory) {
+    let grid = AngleGrid::new(p.angular_nodes, p.n_blades);
+    let layout = BladeLayout::of(p);
+    let h = LateralHistory::new(grid, &layout, p.r, p.regen_order, k_hi);
+    (grid, layout, h)
+}
+
 #[cfg(test)]
 mod query_tests {
     use super::*;
@@ -1457,9 +1767,7 @@ mod query_tests {
             regen_order: s,
             ..Params::default()
         };
-        let grid = AngleGrid::new(p.angular_nodes, p.n_blades);
-        let layout = BladeLayout::of(&p);
-        let mut h = LateralHistory::new(grid, &layout, p.r, s, 0);
+        let (grid, layout, mut h) = test_history(&p, 0);
         let pull = vec![0.0; layout.n()];
         let steps = 4 * grid.per_rev;
         let centre = |i: i64| {
@@ -1549,9 +1857,7 @@ mod tests {
                 regen_order: s,
                 ..Params::default()
             };
-            let grid = AngleGrid::new(p.angular_nodes, p.n_blades);
-            let layout = BladeLayout::of(&p);
-            let h = LateralHistory::new(grid, &layout, p.r, s, 12_345);
+            let (grid, _, h) = test_history(&p, 12_345);
             let passes = (h.ring.cap() - 1) / grid.per_blade + 1;
             for (b, st) in h.wall.state.iter().enumerate() {
                 assert_eq!(st.lossy, i64::MIN, "s = {s}: bin {b} overflowed");
@@ -1590,6 +1896,30 @@ mod tests {
     }
 
     #[test]
+    fn a_reach_holds_the_bins_within_its_bounds() {
+        for lo in [
+            -3.5f64,
+            -3.0,
+            -2.999_999,
+            -1e-9,
+            0.0,
+            0.25,
+            0.999_999_9,
+            1.0,
+            1799.5,
+        ] {
+            for width in [0.0, 1e-7, 0.5, 0.999_999, 1.0, 1.5, 2.0, 77.3] {
+                for lo in [lo, lo.next_down(), lo.next_up()] {
+                    let hi = lo + width;
+                    let r = Reach::of([lo, hi]);
+                    let want = (lo.ceil() as i64, hi.floor() as i64);
+                    assert_eq!((r.first, r.last), want, "{lo:e}..={hi:e}");
+                }
+            }
+        }
+    }
+
+    #[test]
     fn wrap_bin_wraps_one_revolution_either_way_and_far_bins_too() {
         let m = 1800;
         for (b, want) in [
@@ -1604,6 +1934,222 @@ mod tests {
             (9001, 1),
         ] {
             assert_eq!(wrap_bin(b, m), want, "{b}");
+        }
+    }
+
+    /// Unit vectors of `m` rays evenly spread round the circle.
+    fn rays(m: usize) -> Vec<[f64; 2]> {
+        (0..m)
+            .map(|b| {
+                let t = b as f64 * std::f64::consts::TAU / m as f64;
+                [t.cos(), t.sin()]
+            })
+            .collect()
+    }
+
+    /// Points just beyond a ray, midway and just short of the next, searched for from
+    /// bins up to three away on either side, across the wrap of bin 0 in both
+    /// directions: the bin found is the point's, unwrapped next to the search's start,
+    /// exactly when it lies within the walk's reach.
+    #[test]
+    fn bin_below_finds_a_points_bin_from_either_side_and_across_the_wrap() {
+        let m = 1800usize;
+        let rays = rays(m);
+        let width = std::f64::consts::TAU / m as f64;
+        let mut found = 0;
+        for f in [0i64, 1, 2, 900, 1797, 1798, 1799] {
+            for frac in [1e-9, 0.5, 1.0 - 1e-9] {
+                let t = (f as f64 + frac) * width;
+                let p = [0.1 * t.cos(), 0.1 * t.sin()];
+                for start in [f - 1800, f, f + 1800] {
+                    for off in -3i64..=3 {
+                        let b = start + off;
+                        let got = bin_below(p, b, wrap_bin(b, m as i64), &rays);
+                        let reach = b - WALK_BINS as i64..=b + WALK_BINS as i64 - 1;
+                        let want = reach.contains(&start).then_some(start);
+                        assert_eq!(got, want, "bin {f} + {frac} from {b}");
+                        found += got.is_some() as u32;
+                    }
+                }
+            }
+        }
+        assert!(found > 100, "{found}");
+        // A point on a ray is not beyond it (the side ray_crossing counts it on).
+        for b in [0usize, 1, 1799] {
+            let p = rays[b];
+            assert!(!beyond(rays[b], p));
+            assert_eq!(bin_below(p, b as i64, b, &rays), Some(b as i64 - 1));
+        }
+        // The axis lies beyond no ray.
+        assert_eq!(bin_below([0.0, 0.0], 5, 5, &rays), None);
+    }
+
+    /// The bins at which a segment deposits, from its tips' bins as [`tip_at`] finds
+    /// them (the walk, from the bin one past the previous tip's or from a poorer guess)
+    /// and from the bounds of their polar angles (the walk disabled): the same bins,
+    /// in the same order, for centres up to 5 cm off the axis (tips up to a hundred bins
+    /// from their nominal ones: about half of them out of the walk's reach), tips pulled
+    /// back, a bit that moved between the nodes (segments reaching two bins and more, or
+    /// none, backwards too) and nodes across the wrap of the revolution.
+    #[test]
+    fn the_walk_deposits_a_segment_where_its_tips_bounds_do() {
+        let p = Params::default();
+        let (grid, _, h) = test_history(&p, 0);
+        let (g, per_rev, m) = (h.g(), grid.per_rev, h.wall.m as i64);
+        let bounds = Derived {
+            walk: false,
+            ..h.d.clone()
+        };
+        let rays = &h.wall.unit;
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut deposits, mut wide, mut walked) = (0, 0, 0);
+        for round in 0..40_000 {
+            let scale = [1e-4, 2e-3, 1e-2, 5e-2][round % 4];
+            let mut centre = || [scale * (2.0 * next() - 1.0), scale * (2.0 * next() - 1.0)];
+            let c0 = centre();
+            let c1 = match round % 6 {
+                0 | 2 | 4 => c0,
+                5 => centre(),
+                _ => {
+                    let d = centre();
+                    [c0[0] + 0.1 * d[0], c0[1] + 0.1 * d[1]]
+                }
+            };
+            let pull = if round % 5 == 0 { 2e-3 * next() } else { 0.0 };
+            let a0 = if round % 7 == 0 {
+                per_rev - g
+            } else {
+                ((next() * (per_rev / g) as f64) as i64).min(per_rev / g - 1) * g
+            };
+            let a1 = wrap_node(a0 + g, per_rev);
+            let (p0, r0) = tip_at(&h.d, rays, h.r, (c0, pull), a0, a0 >> h.d.shift);
+            let off = [0, 0, 1, -1, 3][round % 5];
+            let prev = a0 >> h.d.shift;
+            let guess = (a1 >> h.d.shift) + (r0.last - prev) + off;
+            let (p1, r1) = tip_at(&h.d, rays, h.r, (c1, pull), a1, guess);
+            let (q0, s0) = tip_at(&bounds, rays, h.r, (c0, pull), a0, 0);
+            let (q1, s1) = tip_at(&bounds, rays, h.r, (c1, pull), a1, 0);
+            assert_eq!((p0, p1), (q0, q1));
+            let found = |p, b| bin_below(p, b, wrap_bin(b, m), rays).is_some() as u32;
+            walked += found(p0, a0 >> h.d.shift) + found(p1, guess);
+            let filed = |(b_lo, b_hi): (i64, i64)| {
+                (b_lo..=b_hi)
+                    .map(|b| wrap_bin(b, m))
+                    .filter_map(|b| ray_crossing(rays[b], p0, p1).map(|t| (b, t.to_bits())))
+                    .collect::<Vec<_>>()
+            };
+            let got = filed(bins_between(r0, r1, m));
+            let want = filed(bins_between(s0, s1, m));
+            assert_eq!(got, want, "round {round}: {p0:?} {p1:?} {r0:?} {r1:?}");
+            deposits += got.len();
+            wide += (got.len() > 1) as u32;
+        }
+        assert!(
+            deposits > 40_000 && wide > 1_000 && walked > 20_000 && walked < 60_000,
+            "{deposits} deposits, {wide} wide, {walked} walked"
+        );
+    }
+
+    /// A whirling bit that turns back over its last nodes now and then and goes on: after
+    /// every stretch each bin answers every blade's window as the wall rebuilt from the
+    /// records does (the tips of the nodes come back derived afresh, their segments
+    /// withdrawn and filed again).
+    #[test]
+    fn a_bit_that_comes_back_over_its_nodes_leaves_the_wall_a_rebuild_makes() {
+        let p = Params::default();
+        let s = p.regen_order;
+        let (grid, layout, mut h) = test_history(&p, 0);
+        let pull = vec![0.0, 1e-4, 0.0, 3e-4];
+        // The centre whirls on in time, whichever way the bit turns: the tips of a node
+        // the bit comes back over move.
+        let centre = |i: u32| {
+            let t = 1.3e-3 * i as f64;
+            [0.006 * t.cos(), 0.004 * t.sin()]
+        };
+        let mut step = 0;
+        let mut theta = 0.3 * grid.delta;
+        let (mut checked, mut back) = (0, 0);
+        for stretch in 0..12 {
+            // Forward by a third of a revolution, then back by up to 25 nodes.
+            for dir in [1.0, -1.0] {
+                let steps = if dir > 0.0 {
+                    2_700
+                } else {
+                    3 + 5 * (stretch % 6)
+                };
+                for _ in 0..steps {
+                    let t1 = theta + dir * 0.9 * grid.delta;
+                    h.commit(theta, t1, centre(step), centre(step + 1), &pull);
+                    step += 1;
+                    let lateral = |t: f64| grid.floor(t) >> h.d.shift;
+                    back += (dir < 0.0 && lateral(t1) != lateral(theta)) as u32;
+                    theta = t1;
+                }
+            }
+            let mut fresh = h.clone();
+            fresh.rebuild(&layout, s);
+            let k = grid.floor(theta);
+            for &(lag_min, lag_max) in &h.d.windows {
+                // (the query's bounds: no window reaches below k_oldest)
+                let lo = (k - lag_max).max(h.k_oldest());
+                let hi = (k - lag_min - h.g()).min(h.ring.k_hi() - h.g());
+                for b in 0..h.wall.m {
+                    assert_eq!(
+                        h.wall.max_in(b, lo, hi),
+                        fresh.wall.max_in(b, lo, hi),
+                        "stretch {stretch}, bin {b}, window {lo}..={hi}"
+                    );
+                    checked += 1;
+                }
+            }
+        }
+        assert!(
+            checked > 50_000 && back > 30,
+            "{checked} checked, {back} nodes back"
+        );
+    }
+
+    /// Commits that start where the last ended (the node of the start kept from it) and
+    /// commits that start elsewhere (a jump, backwards too): the records and the wall are
+    /// those of the same commits with the node of every start computed afresh.
+    #[test]
+    fn a_commit_starting_where_the_last_ended_reuses_its_node_and_only_then() {
+        let p = Params::default();
+        let (grid, layout, mut kept) = test_history(&p, 0);
+        let mut fresh = kept.clone();
+        let pull = vec![0.0; layout.n()];
+        let mut theta = 0.1 * grid.delta;
+        for i in 0..20_000u32 {
+            let t = 1e-3 * i as f64;
+            let (c0, c1) = ([0.003 * t.cos(), 0.002 * t.sin()], [0.003 * t.sin(), 0.0]);
+            // Now and then a start off the last end, by up to a few nodes either way.
+            let t0 = match i % 9 {
+                4 => theta + 3.7 * grid.delta,
+                7 => theta - 2.2 * grid.delta,
+                _ => theta,
+            };
+            let t1 = t0 + if i % 13 == 0 { -1.3 } else { 0.8 } * grid.delta;
+            kept.commit(t0, t1, c0, c1, &pull);
+            fresh.d.floor_at = (f64::NAN.to_bits(), i64::MIN);
+            fresh.commit(t0, t1, c0, c1, &pull);
+            theta = t1;
+        }
+        assert_eq!(kept.ring.k_hi(), fresh.ring.k_hi());
+        let bits = |h: &LateralHistory| {
+            let c = h.centre.iter().flatten().chain(&h.pull);
+            c.map(|v| v.to_bits()).collect::<Vec<_>>()
+        };
+        assert_eq!(bits(&kept), bits(&fresh));
+        let k = grid.floor(theta);
+        for b in 0..kept.wall.m {
+            let (lo, hi) = (kept.k_oldest(), k - kept.lag_min - kept.g());
+            assert_eq!(kept.wall.max_in(b, lo, hi), fresh.wall.max_in(b, lo, hi));
         }
     }
 
@@ -1654,23 +2200,13 @@ mod tests {
         };
         for cap in [4usize, 16] {
             let m = 3;
-            let mut wall = Wall {
-                m,
-                cap,
-                state: vec![
-                    BinState {
-                        lossy: i64::MIN,
-                        ..BinState::default()
-                    };
-                    m
-                ],
-                slots: vec![Deposit::default(); 2 * m * cap],
-                fin_node: -12,
-                w_min: f64::INFINITY,
-                w_max: f64::NEG_INFINITY,
-                cos_half: 1.0,
-                ..Wall::default()
-            };
+            let rays = (0..m)
+                .map(|b| {
+                    let t = b as f64 * std::f64::consts::TAU / m as f64;
+                    [t.cos(), t.sin()]
+                })
+                .collect();
+            let mut wall = Wall::empty(m, cap, rays, -12, 1.0);
             let mut plain: Vec<PlainBin> = (0..m).map(|_| PlainBin::default()).collect();
             let (mut lo_rad, mut hi_rad) = (f64::INFINITY, f64::NEG_INFINITY);
             let mut k = 0i64;
@@ -1723,5 +2259,286 @@ mod tests {
                 "{answered:?}"
             );
         }
+    }
+}
+
+/// The memo of the walls the queries met ([`BinMemo`]) against queries without it.
+#[cfg(test)]
+mod memo_tests {
+    use super::*;
+    use crate::model::params::Params;
+
+    impl LateralHistory {
+        /// Forgets the memos through a shared reference (what a query without them sees).
+        fn clear_memos(&self) {
+            for blade in &self.memo.0 {
+                for slot in blade {
+                    slot.set(BinMemo::default());
+                }
+            }
+        }
+    }
+
+    /// Two copies of one history, `kept` querying through its memos, `fresh` forgetting
+    /// them before every query, stepped alike: the bit turns by `turn(i)` nodes at step i
+    /// (negative: backward) while its centre goes round a small ellipse. At every step
+    /// every blade's depth is compared bit for bit, and `kept`'s agrees with the oracle.
+    /// Returns (queries, queries with a wall, steps back over a lateral node, memo entries
+    /// that held for their blade's window before a query).
+    fn replay(p: &Params, steps: i64, turn: impl Fn(i64) -> f64) -> (u64, u64, u64, u64) {
+        let (grid, layout, mut kept) = test_history(p, 0);
+        let mut fresh = kept.clone();
+        let n = layout.n();
+        let spacing = std::f64::consts::TAU / n as f64;
+        let phis: Vec<f64> = (0..n)
+            .map(|i| layout.position_in_spacings(i) * spacing)
+            .collect();
+        let centre = |t: f64| [0.004 * (1.7 * t).cos(), 0.003 * (1.7 * t).sin()];
+        let pull: Vec<f64> = (0..n).map(|j| 1e-5 * j as f64).collect();
+        let mut theta = 0.3 * grid.delta;
+        let (mut queries, mut walls, mut back, mut held) = (0, 0, 0, 0);
+        for i in 0..steps {
+            let next = theta + turn(i) * grid.delta;
+            kept.commit(theta, next, centre(theta), centre(next), &pull);
+            fresh.commit(theta, next, centre(theta), centre(next), &pull);
+            back += (next < theta && grid.floor(next) / 4 < grid.floor(theta) / 4) as u64;
+            theta = next;
+            // The memo entries that hold for their blade's window now (hits, where the
+            // query needs their bin).
+            let k_now = grid.floor(theta);
+            for (j, blade) in kept.memo.0.iter().enumerate().take(n) {
+                let (lag_min, lag_max) = kept.d.windows[j];
+                let lo = (k_now - lag_max).max(kept.k_oldest());
+                let hi = (k_now - lag_min - kept.g()).min(kept.ring.k_hi() - kept.g());
+                held += blade
+                    .iter()
+                    .filter(|m| m.get().holds(m.get().bin, lo, hi))
+                    .count() as u64;
+            }
+            let c = centre(theta);
+            let dirs: Vec<[f64; 2]> = phis
+                .iter()
+                .map(|phi| [(theta + phi).cos(), (theta + phi).sin()])
+                .collect();
+            let (mut a, mut b) = (vec![0.0; n], vec![0.0; n]);
+            kept.depths(c, theta, &dirs, &phis, &mut a);
+            fresh.clear_memos();
+            fresh.depths(c, theta, &dirs, &phis, &mut b);
+            for j in 0..n {
+                assert_eq!(
+                    a[j].to_bits(),
+                    b[j].to_bits(),
+                    "step {i} blade {j}: {} vs {}",
+                    a[j],
+                    b[j]
+                );
+                if i % 97 == 0 {
+                    let want = kept.depth_brute(c, theta, dirs[j], j);
+                    assert!(
+                        (a[j] - want).abs() <= 1e-12 || a[j] == want,
+                        "step {i} blade {j}"
+                    );
+                }
+                queries += 1;
+                walls += (a[j] != f64::NEG_INFINITY) as u64;
+            }
+        }
+        (queries, walls, back, held)
+    }
+
+    /// The bit turns back by more than the windows' upper lag and forward again along
+    /// another path, with no query on the way: the deposits within the windows the memos
+    /// were found for are filed anew, and the memos (forgotten by the withdrawals) give
+    /// what a fresh query does.
+    #[test]
+    fn memo_is_forgotten_when_the_bit_comes_back_over_its_windows() {
+        let p = params(7200, 12);
+        let (grid, layout, mut h) = test_history(&p, 0);
+        let n = layout.n();
+        let spacing = std::f64::consts::TAU / n as f64;
+        let phis: Vec<f64> = (0..n)
+            .map(|i| layout.position_in_spacings(i) * spacing)
+            .collect();
+        let centre = |t: f64, a: f64| [a * (1.7 * t).cos(), 0.75 * a * (1.7 * t).sin()];
+        let pull = vec![0.0; n];
+        let step = |h: &mut LateralHistory, t0: f64, t1: f64, a: f64| {
+            h.commit(t0, t1, centre(t0, a), centre(t1, a), &pull);
+        };
+        let mut theta = 0.3 * grid.delta;
+        for _ in 0..4 * grid.per_rev {
+            step(&mut h, theta, theta + grid.delta, 0.004);
+            theta += grid.delta;
+        }
+        let query = |h: &LateralHistory| {
+            let dirs: Vec<[f64; 2]> = phis
+                .iter()
+                .map(|phi| [(theta + phi).cos(), (theta + phi).sin()])
+                .collect();
+            let mut d = vec![0.0; n];
+            h.depths(centre(theta, 0.004), theta, &dirs, &phis, &mut d);
+            d
+        };
+        let before = query(&h);
+        let back = theta - 2000.0 * grid.delta;
+        step(&mut h, theta, back, 0.004);
+        step(&mut h, back, theta, 0.007);
+        let kept = query(&h);
+        let fresh = h.clone();
+        fresh.clear_memos();
+        let want = query(&fresh);
+        for j in 0..n {
+            assert_eq!(kept[j].to_bits(), want[j].to_bits(), "blade {j}");
+        }
+        assert!(
+            (0..n).any(|j| want[j] != before[j]),
+            "the path back changed no wall: {before:?}"
+        );
+    }
+
+    /// Random filings in node order into small bins (the rings wrap around, the bins of 4
+    /// slots overflow), the final node moving on, some bins' queues promoted: a memo made
+    /// from any window, later and after further filings, gives every window within its
+    /// ranges (above the expiry node) the largest deposit a plain list holds there, unless
+    /// the bin became lossy within the window.
+    #[test]
+    fn a_bin_memo_holds_for_every_window_within_its_ranges() {
+        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move |n: u64| {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed % n
+        };
+        for cap in [4usize, 16] {
+            let m = 2;
+            let mut wall = Wall {
+                m,
+                cap,
+                state: vec![
+                    BinState {
+                        lossy: i64::MIN,
+                        ..BinState::default()
+                    };
+                    m
+                ],
+                slots: vec![Deposit::default(); 2 * m * cap],
+                fin_node: -12,
+                w_min: f64::INFINITY,
+                w_max: f64::NEG_INFINITY,
+                cos_half: 1.0,
+                ..Wall::default()
+            };
+            let mut plain: Vec<Vec<(i64, f64)>> = vec![Vec::new(); m];
+            let mut memos: Vec<BinMemo> = Vec::new();
+            let (mut k, mut checked, mut walls) = (0i64, 0u64, 0u64);
+            for round in 0..20_000 {
+                if next(3) == 0 {
+                    k += 4;
+                }
+                let old = k - 40;
+                let b = next(m as u64) as usize;
+                let tag = (k << BLADE_BITS) | next(4) as i64;
+                if !plain[b].iter().any(|d| d.0 == tag) {
+                    let rad = 0.1 + next(1000) as f64 * 1e-5;
+                    wall.insert(b, tag, rad, old << BLADE_BITS);
+                    plain[b].retain(|d| d.0 >= old << BLADE_BITS);
+                    if plain[b].len() == cap {
+                        plain[b].remove(0);
+                    }
+                    plain[b].push((tag, rad));
+                }
+                // Never lowered: a bin's final deposits stay final.
+                wall.fin_node = wall.fin_node.max(k - 4 * next(4) as i64 - 8);
+                if round % 5 == 0 {
+                    wall.promote(next(m as u64) as usize);
+                }
+                // A memo of a window below the newest complete node (k - 1).
+                let lo = old + next(44) as i64;
+                let hi = (lo + next(44) as i64 - 4).min(k - 1);
+                let b = next(m as u64) as usize;
+                if let Some(w) = wall.window_wall(b, lo, hi) {
+                    memos.push(BinMemo::of(b, w, lo, k - 1));
+                }
+                if memos.len() > 12 {
+                    memos.remove(next(12) as usize);
+                }
+                for memo in &memos {
+                    let pick = |a: i64, z: i64, r: u64| a + (r % (z - a + 1).max(1) as u64) as i64;
+                    let lo = pick(memo.lo_min.max(old), memo.at, next(1 << 20));
+                    let hi = pick(memo.at, memo.hi_max, next(1 << 20));
+                    if lo < old || !memo.holds(memo.bin, lo, hi) {
+                        continue;
+                    }
+                    if wall.state[memo.bin].lossy >= lo {
+                        continue;
+                    }
+                    let (lo_tag, hi_tag) = (lo << BLADE_BITS, (hi << BLADE_BITS) | 15);
+                    let want = plain[memo.bin]
+                        .iter()
+                        .filter(|d| (lo_tag..=hi_tag).contains(&d.0))
+                        .fold(f64::NEG_INFINITY, |a, d| a.max(d.1));
+                    assert_eq!(
+                        memo.wall.to_bits(),
+                        want.to_bits(),
+                        "cap {cap} round {round} bin {} window {lo}..={hi}: {memo:?}",
+                        memo.bin
+                    );
+                    checked += 1;
+                    walls += (want != f64::NEG_INFINITY) as u64;
+                }
+            }
+            assert!(
+                checked > 10_000 && walls > 5_000,
+                "cap {cap}: {checked} {walls}"
+            );
+        }
+    }
+
+    fn params(angular_nodes: u32, s: u32) -> Params {
+        Params {
+            angular_nodes,
+            regen_order: s,
+            ..Params::default()
+        }
+    }
+
+    /// Slow turning (a quarter of a bin a step): most queries are answered from the memo
+    /// while the bins are filed (by the blades' own passes) and the windows' ends pass
+    /// deposits.
+    #[test]
+    fn memo_answers_as_a_fresh_query_while_bins_are_filed_and_windows_slide() {
+        let (q, w, _, held) = replay(&params(7200, 12), 60_000, |_| 1.0);
+        assert!(q == 240_000 && w > 100_000 && held > q, "{q} {w} {held}");
+    }
+
+    /// Fast turning (several bins a step, the 270 r/min case) and s = 3.
+    #[test]
+    fn memo_answers_as_a_fresh_query_when_the_bit_turns_bins_a_step() {
+        let (q, w, _, _) = replay(&params(7200, 3), 20_000, |i| 5.0 + (i % 7) as f64);
+        assert!(q == 80_000 && w > 40_000, "{q} {w}");
+    }
+
+    /// An odd number of bins (7204 nodes: 1801 bins): bin M - 1 and bin 0, the two ends
+    /// of the wrap-around, share a memo slot.
+    #[test]
+    fn memo_answers_as_a_fresh_query_across_the_wrap_with_an_odd_bin_count() {
+        let (q, w, _, _) = replay(&params(7204, 12), 40_000, |i| 1.5 + (i % 3) as f64);
+        assert!(q == 160_000 && w > 80_000, "{q} {w}");
+    }
+
+    /// Backward rotation: the bit turns back over recorded nodes (their deposits are
+    /// withdrawn and filed again) and forward again.
+    #[test]
+    fn memo_answers_as_a_fresh_query_when_the_bit_turns_back() {
+        let turn = |i: i64| match i % 400 {
+            0..300 => 3.0,
+            300..350 => -4.5,
+            _ => 1.0,
+        };
+        let (q, w, back, held) = replay(&params(7200, 12), 40_000, turn);
+        assert!(
+            q == 160_000 && w > 80_000 && back > 1_000 && held > q / 4,
+            "{q} {w} {back} {held}"
+        );
     }
 }
