@@ -31,6 +31,35 @@ pub struct AxialProfile {
     /// (0, 0, 0) is true of theta = 0).
     #[serde(skip)]
     last_end: (f64, i64, usize),
+    /// Longest commit (nodes crossed) taken by blade runs ([`Self::commit`]): the smallest
+    /// rotation in nodes from one blade to another, at most [`RUN_NODES`] (derived).
+    #[serde(skip)]
+    run_max: usize,
+    /// The heights of the nodes of a commit taken by blade runs, m (scratch).
+    #[serde(skip)]
+    run_z: [f64; RUN_NODES],
+}
+
+/// Most nodes one commit takes by blade runs; a longer commit takes the node by node loop.
+const RUN_NODES: usize = 32;
+
+/// A blade run is cut by blocks of this many nodes (padded with heights that cut nothing).
+const RUN_BLOCK: usize = 2;
+
+/// Fewest nodes one commit takes by blade runs (a shorter one costs less node by node).
+const RUN_MIN: u64 = 4;
+
+/// Cuts the heights `u` (m) at the blade heights `z` (m), each by no more than `d_ac` (m):
+/// what the node by node commit does at each node, `z.min(u + d_ac)` for finite values.
+/// A height `z` of minus infinity leaves its node as it is.
+#[inline(always)]
+fn cut_run(u: &mut [f64], z: &[f64], d_ac: f64) {
+    for (u, &z) in u.iter_mut().zip(z) {
+        let w = *u + d_ac;
+        // (f64::min without the NaN test: `z` is finite; equal values give `z`.)
+        let cut = if w < z { w } else { z };
+        *u = if z > *u { cut } else { *u };
+    }
 }
 
 impl AxialProfile {
@@ -43,6 +72,8 @@ impl AxialProfile {
             u,
             offsets: Vec::new(),
             last_end: (0.0, 0, 0),
+            run_max: 0,
+            run_z: [0.0; RUN_NODES],
         };
         p.rebuild(layout);
         p
@@ -52,6 +83,19 @@ impl AxialProfile {
     pub fn rebuild(&mut self, layout: &BladeLayout) {
         self.offsets = layout.nodes().iter().map(|&o| o as usize).collect();
         self.last_end = (0.0, 0, self.global(0));
+        // Two blades' runs of one commit can share a node only if the commit spans the
+        // rotation from one blade to another (or a revolution, for one blade).
+        let per_rev = self.grid.per_rev;
+        let nodes = layout.nodes();
+        let mut gap = per_rev;
+        for (i, &a) in nodes.iter().enumerate() {
+            for (j, &b) in nodes.iter().enumerate() {
+                if i != j {
+                    gap = gap.min((b - a).rem_euclid(per_rev));
+                }
+            }
+        }
+        self.run_max = (gap.max(0) as usize).min(RUN_NODES);
     }
 
     /// Global node index of blade `i` standing at rotation node `k`.
@@ -124,7 +168,9 @@ impl AxialProfile {
     /// Commits an accepted step: the bit turned from `theta0` to `theta1` while moving
     /// axially from `z0` to `z1`; every node each blade crossed is cut (limited to d_ac).
     /// The crossings are those of [`AngleGrid::crossings_between`] in their order, their
-    /// global nodes stepped one by one from the first.
+    /// global nodes stepped one by one from the first; a commit of [`RUN_MIN`] nodes or
+    /// more that no two blades can cut at one node goes blade by blade instead (the same
+    /// cuts: the order of cuts at distinct nodes does not matter).
     #[inline]
     pub fn commit(&mut self, theta0: f64, theta1: f64, z0: f64, z1: f64, d_ac: f64) {
         let (a, _) = self.node_of(theta0);
@@ -138,8 +184,14 @@ impl AxialProfile {
         let per_rev = self.grid.per_rev as usize;
         // Forward the nodes a + 1 ..= b, backward a, a - 1, ..., b + 1.
         let (first, step_back) = if b > a { (a + 1, false) } else { (a, true) };
-        g = self.moved(g, first - b);
         let count = (a - b).unsigned_abs();
+        if count as usize <= self.run_max && count >= RUN_MIN {
+            let lo = if step_back { b + 1 } else { first };
+            let g_lo = self.moved(g, lo - b);
+            self.commit_runs(lo, g_lo, count as usize, [theta0, span, z0, dz, d_ac]);
+            return;
+        }
+        g = self.moved(g, first - b);
         let mut k = first;
         for _ in 0..count {
             let lambda = ((k as f64 * delta - theta0) / span).clamp(0.0, 1.0);
@@ -152,7 +204,9 @@ impl AxialProfile {
                 };
                 let u = self.u[i];
                 if z > u {
-                    self.u[i] = z.min(u + d_ac);
+                    let w = u + d_ac;
+                    // (f64::min without the NaN test: `z` is finite; equal values give `z`.)
+                    self.u[i] = if w < z { w } else { z };
                 }
             }
             if step_back {
@@ -161,6 +215,40 @@ impl AxialProfile {
             } else {
                 k += 1;
                 g = self.next_global(g);
+            }
+        }
+    }
+
+    /// [`Self::commit`] of `count` nodes from the node `lo` up (global node `g_lo`), no
+    /// two (node, blade) pairs on one global node: the order of the cuts does not matter,
+    /// and each blade cuts one run of the ring, ascending from its global node at `lo`.
+    /// `mv` is theta0 (rad), theta1 - theta0 (rad), z0 (m), z1 - z0 (m) and d_ac (m).
+    #[inline(always)]
+    fn commit_runs(&mut self, lo: i64, g_lo: usize, count: usize, mv: [f64; 5]) {
+        let [theta0, span, z0, dz, d_ac] = mv;
+        let delta = self.grid.delta;
+        for (t, z) in self.run_z[..count].iter_mut().enumerate() {
+            let lambda = (((lo + t as i64) as f64 * delta - theta0) / span).clamp(0.0, 1.0);
+            *z = z0 + lambda * dz;
+        }
+        // Up to whole blocks with heights that cut nothing (nodes beyond a blade's run
+        // keep their heights, whichever blade's run they are in).
+        let padded = count.next_multiple_of(RUN_BLOCK);
+        self.run_z[count..padded].fill(f64::NEG_INFINITY);
+        let per_rev = self.grid.per_rev as usize;
+        for &o in &self.offsets {
+            let s = if g_lo + o >= per_rev {
+                g_lo + o - per_rev
+            } else {
+                g_lo + o
+            };
+            if s + padded <= per_rev {
+                cut_run(&mut self.u[s..s + padded], &self.run_z[..padded], d_ac);
+            } else {
+                let zs = &self.run_z[..count];
+                let head = (per_rev - s).min(count);
+                cut_run(&mut self.u[s..s + head], &zs[..head], d_ac);
+                cut_run(&mut self.u[..count - head], &zs[head..], d_ac);
             }
         }
     }
@@ -263,6 +351,80 @@ mod tests {
                     assert_eq!(d.to_bits(), fast.depth(theta, z, b).to_bits());
                 }
             }
+        }
+    }
+
+    /// Random commits, forward and backward, across theta = 0 and the ring's end, short
+    /// (node by node), within the smallest blade gap (blade runs) and beyond it (node by
+    /// node again), cut the profile bit for bit as the node by node loop alone does.
+    #[test]
+    fn the_blade_runs_cut_as_the_node_by_node_loop_does() {
+        let cases: [(u32, u32, [f64; 4]); 4] = [
+            (72, 4, [0.0; 4]),
+            (72, 4, [0.0, 85.0, 180.0, 275.0]),
+            (24, 1, [0.0; 4]),
+            (7200, 4, [0.0; 4]),
+        ];
+        for (nodes, n_blades, angles) in cases {
+            let mut params = Params {
+                angular_nodes: nodes,
+                n_blades,
+                ..Params::default()
+            };
+            params.blade_angles_deg[..4].copy_from_slice(&angles);
+            let layout = BladeLayout::of(&params);
+            let grid = AngleGrid::new(nodes, n_blades);
+            let height = |a: i64| -1e-3 * (a % 7) as f64;
+            let mut runs = AxialProfile::new(grid, &layout, height);
+            let mut stepped = runs.clone();
+            stepped.run_max = 0;
+            let limit = runs.run_max as i64;
+            assert!(limit >= RUN_MIN as i64, "{nodes} nodes: runs of {limit}");
+            let (mut theta, mut z) = (-2.7 * grid.delta, 0.0);
+            let mut seed = 0x2545_f491_4f6c_dd1du64;
+            let mut uniform = || {
+                seed ^= seed << 13;
+                seed ^= seed >> 7;
+                seed ^= seed << 17;
+                (seed >> 11) as f64 / (1u64 << 53) as f64
+            };
+            // Commits taken by runs, by runs across the ring's end, by the loop when longer.
+            let (mut by_runs, mut wrapped, mut longer) = (0, 0, 0);
+            for i in 0..3000 {
+                let reach = [3.0, limit as f64 + 0.99, 2.0 * limit as f64][i % 3];
+                let t = (2.0 * uniform() - 1.0) * reach;
+                let (theta1, z1) = (theta + t * grid.delta, z + 3e-4 * (uniform() - 0.3));
+                let (a, b) = (grid.floor(theta), grid.floor(theta1));
+                let count = (a - b).abs();
+                if count >= RUN_MIN as i64 && count <= limit {
+                    by_runs += 1;
+                    let lo = a.min(b) + 1;
+                    let ends = |o: i64| {
+                        (
+                            (lo + o).div_euclid(grid.per_rev),
+                            (lo + o + count - 1).div_euclid(grid.per_rev),
+                        )
+                    };
+                    if layout.nodes().iter().any(|&o| ends(o).0 != ends(o).1) {
+                        wrapped += 1;
+                    }
+                } else if count > limit {
+                    longer += 1;
+                }
+                runs.commit(theta, theta1, z, z1, 2e-4);
+                stepped.commit(theta, theta1, z, z1, 2e-4);
+                (theta, z) = (theta1, z1);
+                let bits = |u: &[f64]| u.iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                assert_eq!(
+                    bits(runs.heights()),
+                    bits(stepped.heights()),
+                    "{nodes} nodes, move {i}"
+                );
+            }
+            assert!(
+                by_runs > 100 && wrapped > 5 && longer > 100,
+                "{by_runs} {wrapped} {longer}"
+            );
         }
     }
 }
