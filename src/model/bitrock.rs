@@ -8,7 +8,7 @@
 //! model, BitRock.fmu and the C handle count the same events for the same motion.
 
 use super::blades::BladeLayout;
-use super::contact::{AxialBlade, Contact, FaceLaw, Kinematics, penalty_damping};
+use super::contact::{AxialBlade, Contact, FaceLaw, Kinematics, Law, penalty_damping};
 use super::delay::DelayLine;
 use super::lateral::LateralHistory;
 use super::nodes::{AngleGrid, MAX_NODE};
@@ -133,6 +133,9 @@ pub struct BitRock {
     /// Penalty damping coefficient [`penalty_damping`], N s/m (derived).
     #[serde(skip)]
     c_pen: f64,
+    /// The law of the parameters (derived).
+    #[serde(skip)]
+    law: Law,
     /// Largest rotation angle the grid can index, rad (derived; 0 until derived, which
     /// only sends [`BitRock::check_motion`] to its full test).
     #[serde(skip)]
@@ -290,6 +293,7 @@ impl BitRock {
             phis: Vec::new(),
             layout,
             c_pen: 0.0,
+            law: Law::default(),
             max_theta: 0.0,
         };
         b.derive_offsets();
@@ -311,6 +315,7 @@ impl BitRock {
 
     fn derive_offsets(&mut self) {
         self.c_pen = penalty_damping(&self.params);
+        self.law = Law::of(&self.params, self.c_pen);
         self.max_theta = self.theta_range();
         let l = self.layout;
         let spacing = TAU / l.n() as f64;
@@ -384,7 +389,7 @@ impl BitRock {
                     ),
                     None => out.d_l[..n].fill(f64::NEG_INFINITY),
                 }
-                out.apply_law(&self.params, kin, &dirs[..n], self.c_pen);
+                out.apply(&self.law, kin, &dirs[..n]);
             }
         }
     }

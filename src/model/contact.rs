@@ -103,6 +103,19 @@ fn sign(x: f64) -> f64 {
     }
 }
 
+/// `x.min(y)` for `x` not NaN and `y` positive, without the NaN test of f64::min (no tie of
+/// zeros of unlike sign can occur).
+#[inline(always)]
+fn min_pos(x: f64, y: f64) -> f64 {
+    if y < x { y } else { x }
+}
+
+/// `x.max(0.0)` for `x` neither NaN nor -0, without the NaN test of f64::max.
+#[inline(always)]
+fn max_zero(x: f64) -> f64 {
+    if x > 0.0 { x } else { 0.0 }
+}
+
 /// The axial part of one blade's law (Eqs. 2, 3, 8, 9) at axial depth of cut `d_a` (m).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct AxialBlade {
@@ -127,25 +140,30 @@ impl AxialBlade {
     /// coefficient `c_pen` (N s/m); `None` off bottom (`da < 0`).
     #[inline]
     pub fn new(p: &Params, da: f64, vz: f64, c_pen: f64) -> Option<AxialBlade> {
+        AxialBlade::of(&Law::of(p, c_pen), da, vz)
+    }
+
+    /// [`Self::new`] for the law `l` (its penalty damping included).
+    #[inline(always)]
+    pub fn of(l: &Law, da: f64, vz: f64) -> Option<AxialBlade> {
         if da.is_nan() || da < 0.0 {
             return None;
         }
-        let r = p.r;
-        let r2 = r * r;
-        let cut = da.min(p.d_ac);
-        let la = (p.kappa * da).min(p.l_am);
+        let cut = min_pos(da, l.d_ac);
+        let la = min_pos(l.kappa * da, l.l_am);
         Some(AxialBlade {
-            fz_cut: p.zeta * p.eps * r * cut,
-            fz_pen: if da > p.d_ac {
-                (p.k_p * (da - p.d_ac) + c_pen * vz).max(0.0)
+            fz_cut: l.zeta_eps_r * cut,
+            fz_pen: if da > l.d_ac {
+                // (positive plus any finite value: not -0)
+                max_zero(l.k_p * (da - l.d_ac) + l.c_pen * vz)
             } else {
                 0.0
             },
-            fz_fric: r * la * p.sigma,
-            t_cut: 0.5 * p.eps * r2 * cut,
-            t_fric: 0.5 * p.gamma * p.mu * p.sigma * la * r2,
-            ft_cut: p.eps * r * cut,
-            ft_fric: p.gamma * p.mu * p.sigma * la * r,
+            fz_fric: l.r * la * l.sigma,
+            t_cut: l.half_eps_r2 * cut,
+            t_fric: l.half_gms * la * l.r2,
+            ft_cut: l.eps_r * cut,
+            ft_fric: l.gms * la * l.r,
         })
     }
 }
@@ -154,6 +172,82 @@ impl AxialBlade {
 #[inline]
 pub fn penalty_damping(p: &Params) -> f64 {
     2.0 * p.zeta_p * (p.k_p * p.m).sqrt()
+}
+
+/// The parameters of the law of Eqs. 2-9 and the products of them it takes, once per
+/// parameter set. Each product is the left-most factors of the expression it enters
+/// (`p.zeta * p.eps * p.r` of `p.zeta * p.eps * p.r * cut`), so the law gives the same
+/// values bit for bit as with the parameters themselves.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Law {
+    /// Bit radius r, m.
+    pub r: f64,
+    /// r^2, m^2.
+    pub r2: f64,
+    /// Axial cutting limit d_ac, m.
+    pub d_ac: f64,
+    /// Wear-flat growth kappa (length per depth of cut).
+    pub kappa: f64,
+    /// Largest axial wear-flat length l_am, m.
+    pub l_am: f64,
+    /// Penalty stiffness k_p, N/m.
+    pub k_p: f64,
+    /// Penalty damping coefficient [`penalty_damping`], N s/m.
+    pub c_pen: f64,
+    /// Contact stress sigma, Pa.
+    pub sigma: f64,
+    /// zeta eps r, N/m.
+    pub zeta_eps_r: f64,
+    /// 0.5 eps r^2, N.
+    pub half_eps_r2: f64,
+    /// 0.5 gamma mu sigma, Pa.
+    pub half_gms: f64,
+    /// eps r, N/m.
+    pub eps_r: f64,
+    /// gamma mu sigma, Pa.
+    pub gms: f64,
+    /// Lateral cutting limit d_lc, m.
+    pub d_lc: f64,
+    /// Largest lateral wear-flat length l_lm, m.
+    pub l_lm: f64,
+    /// Blade width b, m.
+    pub b: f64,
+    /// zeta eps b, N/m.
+    pub zeta_eps_b: f64,
+    /// eps b, N/m.
+    pub eps_b: f64,
+    /// Lateral contact damping c_contact, N s/m.
+    pub c_contact: f64,
+    /// gamma mu.
+    pub gamma_mu: f64,
+}
+
+impl Law {
+    /// The law of the parameters `p` with the penalty damping coefficient `c_pen` (N s/m).
+    pub fn of(p: &Params, c_pen: f64) -> Law {
+        Law {
+            r: p.r,
+            r2: p.r * p.r,
+            d_ac: p.d_ac,
+            kappa: p.kappa,
+            l_am: p.l_am,
+            k_p: p.k_p,
+            c_pen,
+            sigma: p.sigma,
+            zeta_eps_r: p.zeta * p.eps * p.r,
+            half_eps_r2: 0.5 * p.eps * (p.r * p.r),
+            half_gms: 0.5 * p.gamma * p.mu * p.sigma,
+            eps_r: p.eps * p.r,
+            gms: p.gamma * p.mu * p.sigma,
+            d_lc: p.d_lc,
+            l_lm: p.l_lm,
+            b: p.b,
+            zeta_eps_b: p.zeta * p.eps * p.b,
+            eps_b: p.eps * p.b,
+            c_contact: p.c_contact,
+            gamma_mu: p.gamma * p.mu,
+        }
+    }
 }
 
 impl Contact {
@@ -181,62 +275,72 @@ impl Contact {
     /// [`penalty_damping`] (N s/m). Every force, torque and pull-back is overwritten.
     #[inline]
     pub fn apply_law(&mut self, p: &Params, kin: &Kinematics, dirs: &[[f64; 2]], c_pen: f64) {
+        self.apply(&Law::of(p, c_pen), kin, dirs);
+    }
+
+    /// [`Self::apply_law`] for the law `l`.
+    #[inline]
+    pub fn apply(&mut self, l: &Law, kin: &Kinematics, dirs: &[[f64; 2]]) {
         let c = self;
         c.n = dirs.len();
-        (c.fz_cut, c.fz_pen, c.fz_fric, c.t_cut, c.t_fric, c.t_lat) =
-            (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
-        (c.f_fixed, c.f_cut, c.f_fric) = ([0.0; 2], [0.0; 2], [0.0; 2]);
-        let r = p.r;
-        for (i, e) in dirs.iter().enumerate() {
+        let (mut fz_cut, mut fz_pen, mut fz_fric) = (0.0, 0.0, 0.0);
+        let (mut t_cut_sum, mut t_fric, mut t_lat) = (0.0, 0.0, 0.0);
+        let (mut f_fixed, mut f_cut, mut f_fric) = ([0.0; 2], [0.0; 2], [0.0; 2]);
+        let r = l.r;
+        let blades = dirs.iter().zip(&c.d_a).zip(c.d_l.iter().zip(&mut c.pull));
+        for ((e, &da), (&dl, pull)) in blades {
             let et = [-e[1], e[0]];
             let (mut f_t_cut, mut f_t_fric) = (0.0, 0.0);
-            if let Some(a) = AxialBlade::new(p, c.d_a[i], kin.vz, c_pen) {
-                c.fz_cut += a.fz_cut;
-                c.fz_pen += a.fz_pen;
-                c.fz_fric += a.fz_fric;
-                c.t_cut += a.t_cut;
-                c.t_fric += a.t_fric;
+            if let Some(a) = AxialBlade::of(l, da, kin.vz) {
+                fz_cut += a.fz_cut;
+                fz_pen += a.fz_pen;
+                fz_fric += a.fz_fric;
+                t_cut_sum += a.t_cut;
+                t_fric += a.t_fric;
                 f_t_cut += a.ft_cut;
                 f_t_fric += a.ft_fric;
             }
-            let dl = c.d_l[i];
-            c.pull[i] = 0.0;
+            *pull = 0.0;
             if dl >= 0.0 {
                 let vn = kin.vx * e[0] + kin.vy * e[1];
                 let vt = kin.vx * et[0] + kin.vy * et[1];
                 let tip = r * kin.omega + vt;
-                let cut = dl.min(p.d_lc);
-                let ll = (p.kappa * dl).min(p.l_lm);
+                let cut = min_pos(dl, l.d_lc);
+                let ll = min_pos(l.kappa * dl, l.l_lm);
                 let h_tip = heaviside(tip);
-                let f_n_cut = p.zeta * p.eps * p.b * cut * h_tip;
-                let t_cut = p.eps * p.b * cut * h_tip;
+                let f_n_cut = l.zeta_eps_b * cut * h_tip;
+                let t_cut = l.eps_b * cut * h_tip;
                 f_t_cut += t_cut;
-                c.t_cut += r * t_cut;
-                let fric = p.b * ll * p.sigma * heaviside(vn);
-                let excess = (dl - p.d_lc).max(0.0);
+                t_cut_sum += r * t_cut;
+                let fric = l.b * ll * l.sigma * heaviside(vn);
+                // (a difference with a positive subtrahend: not -0)
+                let excess = max_zero(dl - l.d_lc);
                 let collision = if excess > 0.0 {
-                    (p.k_p * excess + c_pen * vn).max(0.0)
+                    max_zero(l.k_p * excess + l.c_pen * vn)
                 } else {
                     0.0
                 };
-                let f_n_fixed = fric + collision + p.c_contact * vn;
-                let f_t_fixed = p.gamma * p.mu * fric * sign(tip);
-                c.t_lat += r * f_t_fixed;
-                c.pull[i] = excess;
+                let f_n_fixed = fric + collision + l.c_contact * vn;
+                let f_t_fixed = l.gamma_mu * fric * sign(tip);
+                t_lat += r * f_t_fixed;
+                *pull = excess;
                 for a in 0..2 {
-                    c.f_fixed[a] += f_n_fixed * e[a] + f_t_fixed * et[a];
-                    c.f_cut[a] += f_n_cut * e[a] + f_t_cut * et[a];
+                    f_fixed[a] += f_n_fixed * e[a] + f_t_fixed * et[a];
+                    f_cut[a] += f_n_cut * e[a] + f_t_cut * et[a];
                 }
             } else {
                 // Without lateral contact the normal and fixed parts are zero: the sums
                 // take only the tangential cutting force (adding a zero product changes no
                 // sum, which is never -0).
-                c.f_cut[0] += f_t_cut * et[0];
-                c.f_cut[1] += f_t_cut * et[1];
+                f_cut[0] += f_t_cut * et[0];
+                f_cut[1] += f_t_cut * et[1];
             }
-            c.f_fric[0] += f_t_fric * et[0];
-            c.f_fric[1] += f_t_fric * et[1];
+            f_fric[0] += f_t_fric * et[0];
+            f_fric[1] += f_t_fric * et[1];
         }
+        (c.fz_cut, c.fz_pen, c.fz_fric) = (fz_cut, fz_pen, fz_fric);
+        (c.t_cut, c.t_fric, c.t_lat) = (t_cut_sum, t_fric, t_lat);
+        (c.f_fixed, c.f_cut, c.f_fric) = (f_fixed, f_cut, f_fric);
     }
 
     /// Resolves the switching factors for the bit speeds `omega` (rad/s) and `vz` (m/s),
