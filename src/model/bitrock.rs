@@ -41,8 +41,18 @@ pub const CONTACT_THRESHOLD: f64 = 1e-6;
 /// contact before: a blade enters above [`CONTACT_THRESHOLD`] and stays in while its depth
 /// is positive. Applying it twice to the same interaction changes nothing.
 pub fn lateral_contacts(c: &Contact, before: u32) -> u32 {
+    match c.n {
+        // (the default count, the loop unrolled)
+        4 => contacts_of(&c.d_l[..4], before),
+        n => contacts_of(&c.d_l[..n.min(MAX_BLADES)], before),
+    }
+}
+
+/// [`lateral_contacts`] of the lateral depths `d_l` (m).
+#[inline(always)]
+fn contacts_of(d_l: &[f64], before: u32) -> u32 {
     let mut mask = 0;
-    for (i, &d) in c.d_l[..c.n.min(MAX_BLADES)].iter().enumerate() {
+    for (i, &d) in d_l.iter().enumerate() {
         let was = (before >> i) & 1 != 0;
         mask |= u32::from(d > CONTACT_THRESHOLD || (was && d > 0.0)) << i;
     }
