@@ -49,8 +49,8 @@
 //! present. Each blade keeps the walls of the last two bins its queries met, with the
 //! windows each holds for (`BinMemo`): while the blade stays in a bin (about four steps
 //! at 40 r/min) a wall costs a few comparisons instead of the queue's and the pending
-//! scan; a blade that enters new bins every step (270 r/min) pays the scans and a little
-//! bookkeeping. Nothing in a query or a filing depends on s, on the number of passes or
+//! scan; when the last step turned the bit through 1.5 bins or more (270 r/min), the
+//! queries neither look the memos up nor keep them. Nothing in a query or a filing depends on s, on the number of passes or
 //! on where the bit is, and no answer on the queries made before.
 //! [`LateralHistory::depth_brute`] is the oracle: it computes every bin's wall from the
 //! window's segments (tips recomputed from the records) and scans every wall segment;
@@ -778,13 +778,15 @@ impl Wall {
     /// `None` when the bin dropped a deposit the window may need.
     #[cfg(test)]
     fn max_in(&self, b: usize, lo: i64, hi: i64) -> Option<f64> {
-        self.window_wall(b, lo, hi).map(|w| w.wall)
+        self.window_wall::<false>(b, lo, hi).map(|w| w.wall)
     }
 
     /// [`Wall::max_in`] with what tells for which other windows it holds: the node of the
     /// deposit that gave the wall and of the first deposit above `hi` the search met.
+    /// Without `TRACK` only the wall is found (`at` and `above` are left at `i64::MAX >>
+    /// BLADE_BITS`).
     #[inline(always)]
-    fn window_wall(&self, b: usize, lo: i64, hi: i64) -> Option<WindowWall> {
+    fn window_wall<const TRACK: bool>(&self, b: usize, lo: i64, hi: i64) -> Option<WindowWall> {
         let st = self.state[b];
         if st.lossy >= lo {
             return None;
@@ -803,7 +805,10 @@ impl Wall {
             for i in 0..st.mlen {
                 let d = mono[(st.mhead.wrapping_add(i) as usize) & mask];
                 if d.tag >= lo_tag {
-                    (best, best_tag) = (d.rad, d.tag);
+                    best = d.rad;
+                    if TRACK {
+                        best_tag = d.tag;
+                    }
                     break;
                 }
             }
@@ -815,11 +820,16 @@ impl Wall {
         for i in first_pending..st.len {
             let d = dep[(st.head.wrapping_add(i) as usize) & mask];
             if d.tag > hi_tag {
-                above_tag = d.tag;
+                if TRACK {
+                    above_tag = d.tag;
+                }
                 break;
             }
             if d.tag >= lo_tag && d.rad > best {
-                (best, best_tag) = (d.rad, d.tag);
+                best = d.rad;
+                if TRACK {
+                    best_tag = d.tag;
+                }
             }
         }
         Some(WindowWall {
@@ -945,8 +955,12 @@ struct Derived {
     /// The last lateral node whose tips were derived and its global angle node.
     last_derived: (i64, i64),
     /// The bits of the last rotation angle a commit ended at (rad) and its node: the
-    /// next commit's start, nearly always.
+    /// next commit's start, nearly always, and the angle of the queries after it.
     floor_at: (u64, i64),
+    /// Nodes the last commit turned through (either way), and the count from which the
+    /// queries after it skip the memos, 1.5 G ([`LateralHistory::memo_on`]).
+    last_span: i64,
+    memo_off: i64,
 }
 
 /// The trajectory history of all blades.
@@ -1110,6 +1124,8 @@ impl LateralHistory {
             walk: (self.grid.per_rev / g) as usize >= WALK_MIN_BINS,
             last_derived: (i64::MIN, 0),
             floor_at: (0f64.to_bits(), self.grid.floor(0.0)),
+            last_span: 0,
+            memo_off: g + g / 2,
         };
         let m = (self.grid.per_rev / g) as usize;
         let cap = Self::bin_capacity(
@@ -1340,6 +1356,7 @@ impl LateralHistory {
         };
         let b = self.grid.floor(theta1);
         self.d.floor_at = (theta1.to_bits(), b);
+        self.d.last_span = (b - a).abs();
         // The lateral nodes crossed: multiples of G in (a, b] going forward, in (b, a]
         // going back, in the order of crossing.
         let shift = self.d.shift;
@@ -1378,13 +1395,26 @@ impl LateralHistory {
     /// the window may need), else the wall found, then kept. `newest` is the newest
     /// segment's node.
     #[inline(always)]
-    fn wall_memo(&self, memo: &[Cell<BinMemo>; 2], b: usize, lo: i64, hi: i64, newest: i64) -> f64 {
+    fn wall_memo<const MEMO: bool>(
+        &self,
+        memo: &[Cell<BinMemo>; 2],
+        b: usize,
+        lo: i64,
+        hi: i64,
+        newest: i64,
+    ) -> f64 {
+        if !MEMO {
+            return match self.wall.window_wall::<false>(b, lo, hi) {
+                Some(w) => w.wall,
+                None => self.wall_from_segments(b, lo, hi),
+            };
+        }
         let slot = &memo[b & 1];
         let m = slot.get();
         if m.holds(b, lo, hi) && self.wall.state[b].lossy < lo {
             return m.wall;
         }
-        match self.wall.window_wall(b, lo, hi) {
+        match self.wall.window_wall::<true>(b, lo, hi) {
             Some(w) => {
                 slot.set(BinMemo::of(b, w, lo, newest));
                 w.wall
@@ -1424,7 +1454,12 @@ impl LateralHistory {
     /// the unit vector `e` of polar angle `phi` (unwrapped, rad), with the bit at rotation
     /// angle `theta` (rad). Minus infinity where the ray meets no wall.
     pub fn depth(&self, c: [f64; 2], theta: f64, e: [f64; 2], phi: f64, blade: usize) -> f64 {
-        self.depth_at(&self.frame(c, theta), e, phi, blade)
+        let f = self.frame(c, theta);
+        if self.memo_on() {
+            self.depth_at::<true>(&f, e, phi, blade)
+        } else {
+            self.depth_at::<false>(&f, e, phi, blade)
+        }
     }
 
     /// The lateral depths (m) of blades `0..out.len()` at one state: blade i's ray leaves
@@ -1441,8 +1476,15 @@ impl LateralHistory {
         out: &mut [f64],
     ) {
         let f = self.frame(c, theta);
-        for (i, ((d, e), dphi)) in out.iter_mut().zip(dirs).zip(phis).enumerate() {
-            *d = self.depth_at(&f, *e, theta + dphi, i);
+        let rows = out.iter_mut().zip(dirs).zip(phis).enumerate();
+        if self.memo_on() {
+            for (i, ((d, e), dphi)) in rows {
+                *d = self.depth_at::<true>(&f, *e, theta + dphi, i);
+            }
+        } else {
+            for (i, ((d, e), dphi)) in rows {
+                *d = self.depth_at::<false>(&f, *e, theta + dphi, i);
+            }
         }
     }
 
@@ -1450,7 +1492,12 @@ impl LateralHistory {
     /// shares.
     #[inline]
     fn frame(&self, c: [f64; 2], theta: f64) -> QueryFrame {
-        let k_now = self.grid.floor(theta);
+        // (the angle the last commit ended at, nearly always)
+        let k_now = if theta.to_bits() == self.d.floor_at.0 {
+            self.d.floor_at.1
+        } else {
+            self.grid.floor(theta)
+        };
         let cc = c[0] * c[0] + c[1] * c[1];
         let w = &self.wall;
         QueryFrame {
@@ -1469,9 +1516,24 @@ impl LateralHistory {
         }
     }
 
-    /// [`Self::depth`] of blade `blade` within the frame `f`.
+    /// Whether the queries go through the memos: not when the last commit turned the bit
+    /// through one and a half bins or more (a blade then meets new bins nearly every step
+    /// and the bookkeeping costs more than the few hits save; the memos kept stay valid,
+    /// neither looked up nor updated).
     #[inline(always)]
-    fn depth_at(&self, f: &QueryFrame, e: [f64; 2], phi: f64, blade: usize) -> f64 {
+    fn memo_on(&self) -> bool {
+        self.d.last_span < self.d.memo_off
+    }
+
+    /// [`Self::depth`] of blade `blade` within the frame `f`, through the memos if `MEMO`.
+    #[inline(always)]
+    fn depth_at<const MEMO: bool>(
+        &self,
+        f: &QueryFrame,
+        e: [f64; 2],
+        phi: f64,
+        blade: usize,
+    ) -> f64 {
         // Blade `blade`'s window for the bit at node k_now: the segments (k, k + G) with k
         // a lateral node in lo..=hi, both nodes held (the ring's length has 3 nodes to
         // spare below the lowest node a window may reach).
@@ -1515,11 +1577,11 @@ impl LateralHistory {
             // One wall segment (nearly always): its hit is the answer.
             let u0 = b_lo as usize;
             let u1 = if u0 + 1 == w.m { 0 } else { u0 + 1 };
-            let w0 = self.wall_memo(memo, u0, lo, hi, f.hi_cap);
+            let w0 = self.wall_memo::<MEMO>(memo, u0, lo, hi, f.hi_cap);
             let best = if w0 == f64::NEG_INFINITY {
                 f64::NEG_INFINITY
             } else {
-                let w1 = self.wall_memo(memo, u1, lo, hi, f.hi_cap);
+                let w1 = self.wall_memo::<MEMO>(memo, u1, lo, hi, f.hi_cap);
                 self.segment_hit(c, e, (u0, w0), (u1, w1))
                     .map_or(f64::NEG_INFINITY, |h| h.rho)
             };
@@ -1546,11 +1608,13 @@ impl LateralHistory {
             let (u0, u1) = (self.wrap(b), self.wrap(b + 1));
             let last = i + 1 == count;
             let (w0, w1) = if up {
-                let w0 = shared.unwrap_or_else(|| self.wall_memo(memo, u0, lo, hi, f.hi_cap));
-                (w0, self.wall_memo(memo, u1, lo, hi, f.hi_cap))
+                let w0 =
+                    shared.unwrap_or_else(|| self.wall_memo::<MEMO>(memo, u0, lo, hi, f.hi_cap));
+                (w0, self.wall_memo::<MEMO>(memo, u1, lo, hi, f.hi_cap))
             } else {
-                let w1 = shared.unwrap_or_else(|| self.wall_memo(memo, u1, lo, hi, f.hi_cap));
-                (self.wall_memo(memo, u0, lo, hi, f.hi_cap), w1)
+                let w1 =
+                    shared.unwrap_or_else(|| self.wall_memo::<MEMO>(memo, u1, lo, hi, f.hi_cap));
+                (self.wall_memo::<MEMO>(memo, u0, lo, hi, f.hi_cap), w1)
             };
             shared = Some(if up { w1 } else { w0 });
             if let Some(h) = self.segment_hit(c, e, (u0, w0), (u1, w1)) {
@@ -2456,7 +2520,7 @@ mod memo_tests {
                 let lo = old + next(44) as i64;
                 let hi = (lo + next(44) as i64 - 4).min(k - 1);
                 let b = next(m as u64) as usize;
-                if let Some(w) = wall.window_wall(b, lo, hi) {
+                if let Some(w) = wall.window_wall::<true>(b, lo, hi) {
                     memos.push(BinMemo::of(b, w, lo, k - 1));
                 }
                 if memos.len() > 12 {
@@ -2511,11 +2575,25 @@ mod memo_tests {
         assert!(q == 240_000 && w > 100_000 && held > q, "{q} {w} {held}");
     }
 
-    /// Fast turning (several bins a step, the 270 r/min case) and s = 3.
+    /// Fast turning (several bins a step, the 270 r/min case: the queries skip the memos)
+    /// and s = 3.
     #[test]
     fn memo_answers_as_a_fresh_query_when_the_bit_turns_bins_a_step() {
         let (q, w, _, _) = replay(&params(7200, 3), 20_000, |i| 5.0 + (i % 7) as f64);
         assert!(q == 80_000 && w > 40_000, "{q} {w}");
+    }
+
+    /// Fast and slow turning in turn: the memos kept through a fast phase (not looked up,
+    /// not updated, while the bins are filed) answer as a fresh query when the bit slows
+    /// down again, and do answer (`held`).
+    #[test]
+    fn memo_kept_through_fast_turning_answers_as_a_fresh_query_after_it() {
+        let turn = |i: i64| match i % 500 {
+            0..150 => 4.0 + (i % 5) as f64,
+            _ => 0.5 + (i % 3) as f64,
+        };
+        let (q, w, _, held) = replay(&params(7200, 12), 40_000, turn);
+        assert!(q == 160_000 && w > 80_000 && held > q / 2, "{q} {w} {held}");
     }
 
     /// An odd number of bins (7204 nodes: 1801 bins): bin M - 1 and bin 0, the two ends
