@@ -268,18 +268,13 @@ fn floor_small(x: f64) -> i64 {
 /// revolution of that range.
 #[inline(always)]
 fn wrap_bin(b: i64, m: i64) -> usize {
-    let w = if b < 0 {
-        b + m
-    } else if b >= m {
-        b - m
+    // (selects, not branches: which way a bin lies is as likely as not)
+    let w = b + if b < 0 { m } else { 0 } - if b >= m { m } else { 0 };
+    if (w as u64) < m as u64 {
+        w as usize
     } else {
-        b
-    };
-    (if (0..m).contains(&w) {
-        w
-    } else {
-        b.rem_euclid(m)
-    }) as usize
+        b.rem_euclid(m) as usize
+    }
 }
 
 /// Node `a` (`0..2 per_rev`) wrapped into `0..per_rev`.
@@ -431,12 +426,15 @@ impl BinMut<'_> {
 
     /// Makes room for one more deposit in a full bin by dropping its oldest, which a
     /// window may still need: the bin becomes lossy down to that deposit's node.
+    /// Returns whether it dropped one.
     #[inline(always)]
-    fn make_room(&mut self) {
-        if self.st.len as usize == self.dep.len() {
+    fn make_room(&mut self) -> bool {
+        let full = self.st.len as usize == self.dep.len();
+        if full {
             let d = self.drop_front();
             self.st.lossy = self.st.lossy.max(d.tag >> BLADE_BITS);
         }
+        full
     }
 
     /// Files `d` in tag order (at the end unless the bit came back). Returns whether it
@@ -609,6 +607,9 @@ struct Wall {
     inv_hi: f64,
     /// Newest node when the bounds were last recomputed.
     bounds_at: i64,
+    /// A full bin dropped a deposit a window may need since the walls' memos were last
+    /// forgotten ([`BinMemo`]).
+    dropped: bool,
 }
 
 impl Wall {
@@ -637,6 +638,7 @@ impl Wall {
             inv_lo: 0.0,
             inv_hi: 0.0,
             bounds_at: i64::MIN,
+            dropped: false,
         }
     }
 
@@ -724,13 +726,14 @@ impl Wall {
     fn insert_general(&mut self, b: usize, d: Deposit, old_tag: i64, fin_tag: i64) {
         let mut bin = self.take(b);
         bin.expire(old_tag);
-        bin.make_room();
+        let dropped = bin.make_room();
         if bin.file(d) {
             bin.rebuild_mono();
         }
         bin.promote(fin_tag);
         let st = bin.st;
         self.put_back(b, st);
+        self.dropped |= dropped;
     }
 
     /// Sets the bounds of the deposits' distance from the axis (m) and what follows.
@@ -857,22 +860,23 @@ struct WindowWall {
 
 /// A bin's wall as a blade's query last found it, with the windows `lo..=hi` it holds
 /// for: `lo` in `lo_min..=at` and `hi` in `at..=hi_max`, `at` the node of the deposit that
-/// is the wall. Such a window holds that deposit, gains none that the window found lacked
+/// is the wall (kept as `at` and the two ranges' lengths). Such a window holds that deposit, gains none that the window found lacked
 /// (none lies between the found window's upper end and `hi_max`, and `hi_max` is at most
 /// the newest segment's node when found: later filings lie above it) and holds no
 /// deposit that expired (those lie below every window). Only a withdrawal (the bit came
-/// back), an overflow of the bin (its `lossy` node, checked on use) or a rebuild of the
-/// walls changes that; a withdrawal forgets the memos, a rebuild starts afresh. A bin
-/// without a deposit in the window is not kept (`at` above every `hi`).
+/// back), an overflow of the bin or a rebuild of the walls changes that; a withdrawal or
+/// an overflow forgets the memos ([`Wall::dropped`]), a rebuild starts afresh. A bin
+/// without a deposit in the window (or whose range for `hi` is empty) is not kept.
 #[derive(Clone, Copy, Debug)]
 struct BinMemo {
     /// Bin (wrapped), `usize::MAX` when the memo holds nothing.
     bin: usize,
     /// Its wall, m.
     wall: f64,
-    lo_min: i64,
     at: i64,
-    hi_max: i64,
+    /// `at - lo_min` and `hi_max - at`, nodes.
+    lo_span: u64,
+    hi_span: u64,
 }
 
 impl Default for BinMemo {
@@ -880,9 +884,9 @@ impl Default for BinMemo {
         BinMemo {
             bin: usize::MAX,
             wall: f64::NEG_INFINITY,
-            lo_min: i64::MAX,
-            at: i64::MAX,
-            hi_max: i64::MIN,
+            at: 0,
+            lo_span: 0,
+            hi_span: 0,
         }
     }
 }
@@ -892,19 +896,27 @@ impl BinMemo {
     /// segment filed at node `newest`.
     #[inline(always)]
     fn of(b: usize, w: WindowWall, lo: i64, newest: i64) -> BinMemo {
+        let hi_max = (w.above - 1).min(newest);
+        if w.at < lo || hi_max < w.at {
+            // (no deposit in the window, or no window above it that gains none)
+            return BinMemo::default();
+        }
         BinMemo {
             bin: b,
             wall: w.wall,
-            lo_min: lo,
             at: w.at,
-            hi_max: (w.above - 1).min(newest),
+            lo_span: (w.at - lo) as u64,
+            hi_span: (hi_max - w.at) as u64,
         }
     }
 
-    /// Whether the memo holds bin b's wall for the window `lo..=hi`.
+    /// Whether the memo holds bin b's wall for the window `lo..=hi`: `lo` in
+    /// `at - lo_span..=at` and `hi` in `at..=at + hi_span` (one unsigned comparison each).
     #[inline(always)]
     fn holds(&self, b: usize, lo: i64, hi: i64) -> bool {
-        self.bin == b && lo >= self.lo_min && lo <= self.at && hi >= self.at && hi <= self.hi_max
+        self.bin == b
+            && (self.at.wrapping_sub(lo) as u64) <= self.lo_span
+            && (hi.wrapping_sub(self.at) as u64) <= self.hi_span
     }
 }
 
@@ -1154,6 +1166,8 @@ impl LateralHistory {
         for b in 0..m {
             self.wall.promote(b);
         }
+        self.wall.dropped = false;
+        self.forget_walls();
     }
 
     /// Lowest lateral node held.
@@ -1248,18 +1262,9 @@ impl LateralHistory {
 
     /// Bin `b` (unwrapped) wrapped into `0..M`: without a division when it lies within
     /// one revolution of that range.
-    #[inline]
+    #[inline(always)]
     fn wrap(&self, b: i64) -> usize {
-        let m = self.wall.m as i64;
-        (if b < 0 && b >= -m {
-            b + m
-        } else if b >= m && b < 2 * m {
-            b - m
-        } else if (0..m).contains(&b) {
-            b
-        } else {
-            b.rem_euclid(m)
-        }) as usize
+        wrap_bin(b, self.wall.m as i64)
     }
 
     /// Deposits the segments (k, k + G) of every blade.
@@ -1344,6 +1349,10 @@ impl LateralHistory {
                 self.deposit(k);
             }
         }
+        if self.wall.dropped {
+            self.wall.dropped = false;
+            self.forget_walls();
+        }
     }
 
     /// Commits an accepted step: the bit turned from `theta0` to `theta1` while its centre
@@ -1411,7 +1420,7 @@ impl LateralHistory {
         }
         let slot = &memo[b & 1];
         let m = slot.get();
-        if m.holds(b, lo, hi) && self.wall.state[b].lossy < lo {
+        if m.holds(b, lo, hi) {
             return m.wall;
         }
         match self.wall.window_wall::<true>(b, lo, hi) {
@@ -2376,7 +2385,7 @@ mod memo_tests {
                 let hi = (k_now - lag_min - kept.g()).min(kept.ring.k_hi() - kept.g());
                 held += blade
                     .iter()
-                    .filter(|m| m.get().holds(m.get().bin, lo, hi))
+                    .filter(|m| m.get().bin != usize::MAX && m.get().holds(m.get().bin, lo, hi))
                     .count() as u64;
             }
             let c = centre(theta);
@@ -2408,6 +2417,49 @@ mod memo_tests {
             }
         }
         (queries, walls, back, held)
+    }
+
+    /// A full bin that drops a deposit (`Wall::dropped`, set by the general filing) makes
+    /// the next lateral node's commit forget every memo, and only then.
+    #[test]
+    fn memos_are_forgotten_after_a_bin_drops_a_deposit() {
+        let p = params(7200, 12);
+        let (grid, layout, mut h) = test_history(&p, 0);
+        let n = layout.n();
+        let dirs: Vec<[f64; 2]> = (0..n)
+            .map(|i| {
+                let a = layout.position_in_spacings(i) * std::f64::consts::TAU / n as f64;
+                [a.cos(), a.sin()]
+            })
+            .collect();
+        let phis: Vec<f64> = dirs.iter().map(|d| d[1].atan2(d[0])).collect();
+        let pull = vec![0.0; n];
+        let mut theta = 0.3 * grid.delta;
+        let kept = |h: &LateralHistory| {
+            h.memo
+                .0
+                .iter()
+                .flatten()
+                .filter(|m| m.get().bin != usize::MAX)
+                .count()
+        };
+        for round in 0..3 {
+            // Two revolutions, then queries that fill the memos.
+            for _ in 0..2 * 7200 {
+                h.commit(theta, theta + grid.delta, [1e-3, 0.0], [1e-3, 0.0], &pull);
+                theta += grid.delta;
+            }
+            let mut out = vec![0.0; n];
+            h.depths([1e-3, 0.0], theta, &dirs, &phis, &mut out);
+            assert!(kept(&h) >= n, "round {round}: {}", kept(&h));
+            // A commit that crosses a lateral node keeps them, unless a bin dropped one.
+            h.wall.dropped = round == 1;
+            let next = theta + 4.0 * grid.delta;
+            h.commit(theta, next, [1e-3, 0.0], [1e-3, 0.0], &pull);
+            theta = next;
+            assert_eq!(kept(&h) == 0, round == 1, "round {round}");
+            assert!(!h.wall.dropped);
+        }
     }
 
     /// The bit turns back by more than the windows' upper lag and forward again along
@@ -2462,8 +2514,8 @@ mod memo_tests {
     /// Random filings in node order into small bins (the rings wrap around, the bins of 4
     /// slots overflow), the final node moving on, some bins' queues promoted: a memo made
     /// from any window, later and after further filings, gives every window within its
-    /// ranges (above the expiry node) the largest deposit a plain list holds there, unless
-    /// the bin became lossy within the window.
+    /// ranges (above the expiry node) the largest deposit a plain list holds there; a bin's
+    /// memos are forgotten when it overflows (the history forgets them all).
     #[test]
     fn a_bin_memo_holds_for_every_window_within_its_ranges() {
         let mut seed = 0x9e37_79b9_7f4a_7c15u64;
@@ -2505,6 +2557,11 @@ mod memo_tests {
                 if !plain[b].iter().any(|d| d.0 == tag) {
                     let rad = 0.1 + next(1000) as f64 * 1e-5;
                     wall.insert(b, tag, rad, old << BLADE_BITS);
+                    if wall.dropped {
+                        // (the history forgets every memo; those of bin b suffice)
+                        wall.dropped = false;
+                        memos.retain(|m| m.bin != b);
+                    }
                     plain[b].retain(|d| d.0 >= old << BLADE_BITS);
                     if plain[b].len() == cap {
                         plain[b].remove(0);
@@ -2521,19 +2578,21 @@ mod memo_tests {
                 let hi = (lo + next(44) as i64 - 4).min(k - 1);
                 let b = next(m as u64) as usize;
                 if let Some(w) = wall.window_wall::<true>(b, lo, hi) {
-                    memos.push(BinMemo::of(b, w, lo, k - 1));
+                    let memo = BinMemo::of(b, w, lo, k - 1);
+                    if memo.bin == b {
+                        memos.push(memo);
+                    }
                 }
                 if memos.len() > 12 {
                     memos.remove(next(12) as usize);
                 }
                 for memo in &memos {
                     let pick = |a: i64, z: i64, r: u64| a + (r % (z - a + 1).max(1) as u64) as i64;
-                    let lo = pick(memo.lo_min.max(old), memo.at, next(1 << 20));
-                    let hi = pick(memo.at, memo.hi_max, next(1 << 20));
+                    let lo_min = memo.at - memo.lo_span as i64;
+                    let hi_max = memo.at + memo.hi_span as i64;
+                    let lo = pick(lo_min.max(old), memo.at, next(1 << 20));
+                    let hi = pick(memo.at, hi_max, next(1 << 20));
                     if lo < old || !memo.holds(memo.bin, lo, hi) {
-                        continue;
-                    }
-                    if wall.state[memo.bin].lossy >= lo {
                         continue;
                     }
                     let (lo_tag, hi_tag) = (lo << BLADE_BITS, (hi << BLADE_BITS) | 15);
@@ -2552,7 +2611,7 @@ mod memo_tests {
                 }
             }
             assert!(
-                checked > 10_000 && walls > 5_000,
+                checked > 5_000 && walls > 2_500,
                 "cap {cap}: {checked} {walls}"
             );
         }
