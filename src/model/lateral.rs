@@ -1505,7 +1505,10 @@ impl LateralHistory {
         let k_now = if theta.to_bits() == self.d.floor_at.0 {
             self.d.floor_at.1
         } else {
-            self.grid.floor(theta)
+            // (an angle beyond the nodes any history holds has an empty window; the
+            // clamp keeps the window arithmetic from overflowing)
+            let far = 2 * super::nodes::MAX_NODE;
+            self.grid.floor(theta).clamp(-far, far)
         };
         let cc = c[0] * c[0] + c[1] * c[1];
         let w = &self.wall;
@@ -1518,7 +1521,9 @@ impl LateralHistory {
             hi_cap: self.ring.k_hi() - self.g(),
             // (a revolution count off by one is fine: `wrap` takes bins within one
             // revolution of 0..M)
-            bin_base: floor_i64(theta * (1.0 / std::f64::consts::TAU)) * w.m as i64,
+            // (wrapping: an angle far beyond the nodes held has an empty window, and
+            // depth_at returns before it uses the base)
+            bin_base: floor_i64(theta * (1.0 / std::f64::consts::TAU)).wrapping_mul(w.m as i64),
             // The bracket below needs the centre inside every wall point's distance from the
             // axis; otherwise (never in a run: the centre stays within r / 2) the scan.
             fast: w.r_lo > 0.0 && cc < w.r_lo * w.r_lo,
@@ -1573,8 +1578,10 @@ impl LateralHistory {
         };
         let (a_min, a_max) = if across >= 0.0 { (x1, y0) } else { (y0, x1) };
         let pad = 1e-9;
-        let b_lo = floor_i64((phi + a_min - pad) * self.d.inv_bin);
-        let b_hi = floor_i64((phi + a_max + pad) * self.d.inv_bin);
+        // (the window is not empty: theta lies near the nodes held, within 2^50 nodes of
+        // zero, so the bin coordinates lie well within floor_small's range)
+        let b_lo = floor_small((phi + a_min - pad) * self.d.inv_bin);
+        let b_hi = floor_small((phi + a_max + pad) * self.d.inv_bin);
         let m = w.m as i64;
         // Unwrapped bins of the first revolution: b_lo in 0..M, and every bin visited
         // (at most M segments) and its successor below 2 M. The frame's revolution brings
@@ -1677,7 +1684,8 @@ impl LateralHistory {
     /// solving the 2 x 2 system of ray and segment.
     pub fn depth_brute(&self, c: [f64; 2], theta: f64, e: [f64; 2], blade: usize) -> f64 {
         let g = Self::stride(&self.grid);
-        let k_now = (theta / self.grid.delta).floor() as i64;
+        let far = 2 * super::nodes::MAX_NODE;
+        let k_now = ((theta / self.grid.delta).floor() as i64).clamp(-far, far);
         let held = |k: i64| k <= self.ring.k_hi() && k > self.ring.k_hi() - self.ring.cap();
         let unit = &self.d.unit;
         let tip = |k: i64, j: usize| {
@@ -1855,6 +1863,22 @@ mod query_tests {
             h.commit(t0, t1, centre(i), centre(i + 1), &pull);
         }
         (h, p)
+    }
+
+    /// An angle far beyond the nodes held (as an importer's input may be) has an empty
+    /// window: no wall, for the fast query and the oracle alike, and no overflow.
+    #[test]
+    fn far_angles_meet_no_wall() {
+        let (h, _) = whirled(12);
+        let e = [1.0, 0.0];
+        for theta in [1e30, -1e30, 1e17, -1e17, 1e9, f64::MAX, -f64::MAX] {
+            for c in [[0.0, 0.0], [1e-3, -2e-3]] {
+                let mut out = [0.0; 1];
+                h.depths(c, theta, &[e], &[0.0], &mut out);
+                assert_eq!(out[0], f64::NEG_INFINITY, "theta {theta:e} c {c:?}");
+                assert_eq!(h.depth_brute(c, theta, e, 0), f64::NEG_INFINITY);
+            }
+        }
     }
 
     /// Rays aimed next to wall vertices (a hit at the end two segments share, where the

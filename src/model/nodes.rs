@@ -8,11 +8,16 @@
 
 use serde::{Deserialize, Serialize};
 
-/// floor(x) as an integer without a libm call (x well within the i64 range).
+/// floor(x) as an integer without a libm call (x well within the i64 range; beyond it,
+/// the range's end, and 0 for NaN).
 #[inline]
 pub fn floor_i64(x: f64) -> i64 {
     let t = x as i64;
-    if (t as f64) > x { t - 1 } else { t }
+    if (t as f64) > x {
+        t.saturating_sub(1)
+    } else {
+        t
+    }
 }
 
 /// Largest node index (in magnitude) a saved history may hold: far beyond any run
