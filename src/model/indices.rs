@@ -212,28 +212,39 @@ pub struct Winding {
     pub net: f64,
     /// Gross angle wound, either sense, rad.
     pub gross: f64,
-    prev: Option<f64>,
+    /// The last point off the axis, m.
+    prev: Option<[f64; 2]>,
 }
 
+/// Bound on |tan| of the angle between consecutive points below which [`Winding::push`]
+/// takes the angle from the arctangent's series (to t^9: the first term left out, t^11 /
+/// 11, is below 1e-18 of the angle) instead of `atan2`.
+const WINDING_SERIES_MAX: f64 = 0.02;
+
 impl Winding {
-    /// Adds the centre position (x, y), m; a point on the axis is skipped.
+    /// Adds the centre position (x, y), m; a point on the axis is skipped. The angle
+    /// turned from the last point, in (-pi, pi], is that between the two position vectors:
+    /// `atan2(p x q, p . q)`, by its series for the small angles of consecutive steps.
     #[inline]
     pub fn push(&mut self, x: f64, y: f64) {
         if x == 0.0 && y == 0.0 {
             return;
         }
-        let ang = y.atan2(x);
-        if let Some(p) = self.prev {
-            let mut d = ang - p;
-            if d > std::f64::consts::PI {
-                d -= std::f64::consts::TAU;
-            } else if d < -std::f64::consts::PI {
-                d += std::f64::consts::TAU;
-            }
+        if let Some([px, py]) = self.prev {
+            let cross = px * y - py * x;
+            let dot = px * x + py * y;
+            let d = if dot > 0.0 && cross.abs() <= WINDING_SERIES_MAX * dot {
+                let t = cross / dot;
+                let t2 = t * t;
+                t * (1.0
+                    - t2 * (1.0 / 3.0 - t2 * (1.0 / 5.0 - t2 * (1.0 / 7.0 - t2 * (1.0 / 9.0)))))
+            } else {
+                cross.atan2(dot)
+            };
             self.net += d;
             self.gross += d.abs();
         }
-        self.prev = Some(ang);
+        self.prev = Some([x, y]);
     }
 
     /// Net turns, positive counter-clockwise.
@@ -327,6 +338,60 @@ mod tests {
         assert_eq!(whirl(&x, &y, -1.0).0, Whirl::Forward);
         assert_eq!(whirl(&x[..100], &y[..100], 1.0).0, Whirl::None);
         assert!((lvii(30, 10.0, 0.3) - 10.0).abs() < 1e-12);
+    }
+
+    /// The winding by the angle between consecutive points (the series for small angles,
+    /// atan2 beyond) equals the sum of the differences of the points' polar angles,
+    /// wrapped into (-pi, pi], on a path with steps of every size in both senses, across
+    /// the negative x axis and close to the axis, with points on the axis skipped.
+    #[test]
+    fn winding_by_consecutive_angles_is_the_sum_of_polar_angle_steps() {
+        let mut seed = 0x2545_f491_4f6c_dd1du64;
+        let mut unit = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let (mut a, mut w) = (0.0f64, Winding::default());
+        let (mut net, mut gross, mut prev) = (0.0f64, 0.0f64, None::<f64>);
+        let mut first = None;
+        for i in 0..200_000 {
+            // Mostly small steps (series), now and then large ones (atan2), either sense.
+            let step = match i % 50 {
+                0 => 3.0 * (unit() - 0.5),
+                _ => 0.04 * (unit() - 0.45),
+            };
+            a += step;
+            let r = if i % 1000 < 5 {
+                0.0
+            } else {
+                1e-6 + 3e-3 * unit()
+            };
+            let (x, y) = (r * a.cos(), r * a.sin());
+            w.push(x, y);
+            if x == 0.0 && y == 0.0 {
+                continue;
+            }
+            first.get_or_insert(a);
+            let ang = y.atan2(x);
+            if let Some(p) = prev {
+                let mut d = ang - p;
+                if d > std::f64::consts::PI {
+                    d -= std::f64::consts::TAU;
+                } else if d < -std::f64::consts::PI {
+                    d += std::f64::consts::TAU;
+                }
+                net += d;
+                gross += d.abs();
+            }
+            prev = Some(ang);
+        }
+        assert!(gross > 1_000.0, "{gross}");
+        assert!((w.net - net).abs() < 1e-9 && (w.gross - gross).abs() < 1e-9 * gross);
+        // (no step reaches pi: the net winding is the whole angle turned)
+        let turned = a - first.unwrap();
+        assert!((w.net - turned).abs() < 1e-9, "{} {turned}", w.net);
     }
 
     #[test]
