@@ -712,7 +712,7 @@ impl Wall {
     ) {
         let m = self.m;
         let mut b = wrap_bin(b_lo, m as i64);
-        for _ in b_lo..=b_hi {
+        for _ in 0..b_hi - b_lo + 1 {
             if let Some(t) = ray_crossing(self.unit[b], p0, p1) {
                 self.insert(b, tag, t, old_tag);
             }
