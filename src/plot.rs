@@ -216,16 +216,14 @@ fn lines_at<DB: DrawingBackend>(
         Some(at) => (at, yr),
         None => {
             // The plot's size (the area less margins, label areas and caption) and the
-            // legend's at its 14-point font (about 7.5 pixels a character, the symbol,
-            // the padding; 20 pixels a row).
+            // legend's at its 14-point font.
             let (pw, ph) = area.dim_in_pixel();
             let (w, h) = (
                 (pw as f64 - 16.0 - 66.0).max(1.0),
                 (ph as f64 - 16.0 - 40.0 - 30.0).max(1.0),
             );
-            let chars = series.iter().map(|s| s.name.chars().count()).max();
-            let box_w = chars.unwrap_or(0) as f64 * 7.5 + 50.0;
-            let box_h = series.len() as f64 * 20.0 + 14.0;
+            let names: Vec<&str> = series.iter().map(|s| s.name).collect();
+            let (box_w, box_h) = legend_box(&names, series.len(), 14.0);
             legend_place(series, xr, yr, (box_w / w, box_h / h))
         }
     };
@@ -265,8 +263,12 @@ fn lines_at<DB: DrawingBackend>(
                     .map_err(err)?
             };
             if first {
+                // The symbol drawn as the series is: a dashed series gets two dashes.
+                let gap = if s.dashed { (7, 11) } else { (18, 18) };
                 anno.label(s.name).legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(width))
+                    EmptyElement::at((x, y))
+                        + PathElement::new(vec![(0, 0), (gap.0, 0)], color.stroke_width(width))
+                        + PathElement::new(vec![(gap.1, 0), (18, 0)], color.stroke_width(width))
                 });
                 first = false;
             }
@@ -593,9 +595,10 @@ fn dashboard<DB: DrawingBackend>(
         "Depths of cut, blade 1",
         "time [s]",
         "depth [mm]",
+        // (the axial line drawn last, over the dense lateral contacts of fast whirl)
         &[
-            Line::new("axial", &s.t, &da, COLORS[2]),
             Line::new("lateral (drawn while in contact)", &s.t, &dl, COLORS[1]),
+            Line::new("axial", &s.t, &da, COLORS[2]),
         ],
         xr,
     )?;
@@ -613,14 +616,22 @@ fn reach_of(xs: &[f64], ys: &[f64]) -> f64 {
 }
 
 /// Rows of the orbit's legend.
-const ORBIT_LEGEND_ROWS: f64 = 4.0;
+const ORBIT_LEGEND_ROWS: usize = 4;
 
-/// Width and height (pixels) of the orbit's legend box at its 13-point font, from its
-/// longest label (an estimate on the generous side: about 7 pixels a character, the
-/// symbol, the padding).
-fn legend_size(labels: &[&str]) -> (f64, f64) {
+/// Width and height (pixels) of a legend box of `rows` rows at a `font`-point font, from
+/// its longest label: an estimate on the generous side (a character about 0.54 of the
+/// font size, the symbol and padding 3.5 font sizes; a row the font size and 6 pixels).
+fn legend_box(labels: &[&str], rows: usize, font: f64) -> (f64, f64) {
     let chars = labels.iter().map(|l| l.chars().count()).max().unwrap_or(0);
-    (chars as f64 * 7.0 + 45.0, ORBIT_LEGEND_ROWS * 19.0 + 12.0)
+    (
+        (chars as f64 * 0.54 + 3.5) * font,
+        rows as f64 * (font + 6.0) + font - 1.0,
+    )
+}
+
+/// The orbit's legend box at its 13-point font ([`legend_box`]).
+fn legend_size(labels: &[&str]) -> (f64, f64) {
+    legend_box(labels, ORBIT_LEGEND_ROWS, 13.0)
 }
 
 /// Axis ranges (mm) of an orbit drawn at equal aspect in a plotting area of `w` x `h`
@@ -709,7 +720,11 @@ fn orbit<DB: DrawingBackend>(
         .draw_series(DashedLineSeries::new(circle, 6, 5, BLACK.stroke_width(1)))
         .map_err(err)?
         .label(offset_label)
-        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], BLACK.stroke_width(1)));
+        .legend(|(x, y)| {
+            EmptyElement::at((x, y))
+                + PathElement::new(vec![(0, 0), (7, 0)], BLACK.stroke_width(1))
+                + PathElement::new(vec![(11, 0), (18, 0)], BLACK.stroke_width(1))
+        });
     chart
         .draw_series(LineSeries::new(
             xs.iter().zip(ys).map(|(a, b)| (*a, *b)),
