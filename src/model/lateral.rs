@@ -49,8 +49,8 @@
 //! present. Each blade keeps the walls of the last two bins its queries met, with the
 //! windows each holds for (`BinMemo`): while the blade stays in a bin (about four steps
 //! at 40 r/min) a wall costs a few comparisons instead of the queue's and the pending
-//! scan; a blade that enters new bins every step (270 r/min) pays the scans and a little
-//! bookkeeping. Nothing in a query or a filing depends on s, on the number of passes or
+//! scan; when the last step turned the bit through 1.5 bins or more (270 r/min), the
+//! queries neither look the memos up nor keep them. Nothing in a query or a filing depends on s, on the number of passes or
 //! on where the bit is, and no answer on the queries made before.
 //! [`LateralHistory::depth_brute`] is the oracle: it computes every bin's wall from the
 //! window's segments (tips recomputed from the records) and scans every wall segment;
@@ -268,18 +268,13 @@ fn floor_small(x: f64) -> i64 {
 /// revolution of that range.
 #[inline(always)]
 fn wrap_bin(b: i64, m: i64) -> usize {
-    let w = if b < 0 {
-        b + m
-    } else if b >= m {
-        b - m
+    // (selects, not branches: which way a bin lies is as likely as not)
+    let w = b + if b < 0 { m } else { 0 } - if b >= m { m } else { 0 };
+    if (w as u64) < m as u64 {
+        w as usize
     } else {
-        b
-    };
-    (if (0..m).contains(&w) {
-        w
-    } else {
-        b.rem_euclid(m)
-    }) as usize
+        b.rem_euclid(m) as usize
+    }
 }
 
 /// Node `a` (`0..2 per_rev`) wrapped into `0..per_rev`.
@@ -431,12 +426,15 @@ impl BinMut<'_> {
 
     /// Makes room for one more deposit in a full bin by dropping its oldest, which a
     /// window may still need: the bin becomes lossy down to that deposit's node.
+    /// Returns whether it dropped one.
     #[inline(always)]
-    fn make_room(&mut self) {
-        if self.st.len as usize == self.dep.len() {
+    fn make_room(&mut self) -> bool {
+        let full = self.st.len as usize == self.dep.len();
+        if full {
             let d = self.drop_front();
             self.st.lossy = self.st.lossy.max(d.tag >> BLADE_BITS);
         }
+        full
     }
 
     /// Files `d` in tag order (at the end unless the bit came back). Returns whether it
@@ -609,6 +607,9 @@ struct Wall {
     inv_hi: f64,
     /// Newest node when the bounds were last recomputed.
     bounds_at: i64,
+    /// A full bin dropped a deposit a window may need since the walls' memos were last
+    /// forgotten ([`BinMemo`]).
+    dropped: bool,
 }
 
 impl Wall {
@@ -637,6 +638,7 @@ impl Wall {
             inv_lo: 0.0,
             inv_hi: 0.0,
             bounds_at: i64::MIN,
+            dropped: false,
         }
     }
 
@@ -710,7 +712,7 @@ impl Wall {
     ) {
         let m = self.m;
         let mut b = wrap_bin(b_lo, m as i64);
-        for _ in b_lo..=b_hi {
+        for _ in 0..b_hi - b_lo + 1 {
             if let Some(t) = ray_crossing(self.unit[b], p0, p1) {
                 self.insert(b, tag, t, old_tag);
             }
@@ -724,13 +726,14 @@ impl Wall {
     fn insert_general(&mut self, b: usize, d: Deposit, old_tag: i64, fin_tag: i64) {
         let mut bin = self.take(b);
         bin.expire(old_tag);
-        bin.make_room();
+        let dropped = bin.make_room();
         if bin.file(d) {
             bin.rebuild_mono();
         }
         bin.promote(fin_tag);
         let st = bin.st;
         self.put_back(b, st);
+        self.dropped |= dropped;
     }
 
     /// Sets the bounds of the deposits' distance from the axis (m) and what follows.
@@ -778,13 +781,15 @@ impl Wall {
     /// `None` when the bin dropped a deposit the window may need.
     #[cfg(test)]
     fn max_in(&self, b: usize, lo: i64, hi: i64) -> Option<f64> {
-        self.window_wall(b, lo, hi).map(|w| w.wall)
+        self.window_wall::<false>(b, lo, hi).map(|w| w.wall)
     }
 
     /// [`Wall::max_in`] with what tells for which other windows it holds: the node of the
     /// deposit that gave the wall and of the first deposit above `hi` the search met.
+    /// Without `TRACK` only the wall is found (`at` and `above` are left at `i64::MAX >>
+    /// BLADE_BITS`).
     #[inline(always)]
-    fn window_wall(&self, b: usize, lo: i64, hi: i64) -> Option<WindowWall> {
+    fn window_wall<const TRACK: bool>(&self, b: usize, lo: i64, hi: i64) -> Option<WindowWall> {
         let st = self.state[b];
         if st.lossy >= lo {
             return None;
@@ -803,7 +808,10 @@ impl Wall {
             for i in 0..st.mlen {
                 let d = mono[(st.mhead.wrapping_add(i) as usize) & mask];
                 if d.tag >= lo_tag {
-                    (best, best_tag) = (d.rad, d.tag);
+                    best = d.rad;
+                    if TRACK {
+                        best_tag = d.tag;
+                    }
                     break;
                 }
             }
@@ -815,11 +823,16 @@ impl Wall {
         for i in first_pending..st.len {
             let d = dep[(st.head.wrapping_add(i) as usize) & mask];
             if d.tag > hi_tag {
-                above_tag = d.tag;
+                if TRACK {
+                    above_tag = d.tag;
+                }
                 break;
             }
             if d.tag >= lo_tag && d.rad > best {
-                (best, best_tag) = (d.rad, d.tag);
+                best = d.rad;
+                if TRACK {
+                    best_tag = d.tag;
+                }
             }
         }
         Some(WindowWall {
@@ -847,22 +860,23 @@ struct WindowWall {
 
 /// A bin's wall as a blade's query last found it, with the windows `lo..=hi` it holds
 /// for: `lo` in `lo_min..=at` and `hi` in `at..=hi_max`, `at` the node of the deposit that
-/// is the wall. Such a window holds that deposit, gains none that the window found lacked
+/// is the wall (kept as `at` and the two ranges' lengths). Such a window holds that deposit, gains none that the window found lacked
 /// (none lies between the found window's upper end and `hi_max`, and `hi_max` is at most
 /// the newest segment's node when found: later filings lie above it) and holds no
 /// deposit that expired (those lie below every window). Only a withdrawal (the bit came
-/// back), an overflow of the bin (its `lossy` node, checked on use) or a rebuild of the
-/// walls changes that; a withdrawal forgets the memos, a rebuild starts afresh. A bin
-/// without a deposit in the window is not kept (`at` above every `hi`).
+/// back), an overflow of the bin or a rebuild of the walls changes that; a withdrawal or
+/// an overflow forgets the memos ([`Wall::dropped`]), a rebuild starts afresh. A bin
+/// without a deposit in the window (or whose range for `hi` is empty) is not kept.
 #[derive(Clone, Copy, Debug)]
 struct BinMemo {
     /// Bin (wrapped), `usize::MAX` when the memo holds nothing.
     bin: usize,
     /// Its wall, m.
     wall: f64,
-    lo_min: i64,
     at: i64,
-    hi_max: i64,
+    /// `at - lo_min` and `hi_max - at`, nodes.
+    lo_span: u64,
+    hi_span: u64,
 }
 
 impl Default for BinMemo {
@@ -870,9 +884,9 @@ impl Default for BinMemo {
         BinMemo {
             bin: usize::MAX,
             wall: f64::NEG_INFINITY,
-            lo_min: i64::MAX,
-            at: i64::MAX,
-            hi_max: i64::MIN,
+            at: 0,
+            lo_span: 0,
+            hi_span: 0,
         }
     }
 }
@@ -882,19 +896,27 @@ impl BinMemo {
     /// segment filed at node `newest`.
     #[inline(always)]
     fn of(b: usize, w: WindowWall, lo: i64, newest: i64) -> BinMemo {
+        let hi_max = (w.above - 1).min(newest);
+        if w.at < lo || hi_max < w.at {
+            // (no deposit in the window, or no window above it that gains none)
+            return BinMemo::default();
+        }
         BinMemo {
             bin: b,
             wall: w.wall,
-            lo_min: lo,
             at: w.at,
-            hi_max: (w.above - 1).min(newest),
+            lo_span: (w.at - lo) as u64,
+            hi_span: (hi_max - w.at) as u64,
         }
     }
 
-    /// Whether the memo holds bin b's wall for the window `lo..=hi`.
+    /// Whether the memo holds bin b's wall for the window `lo..=hi`: `lo` in
+    /// `at - lo_span..=at` and `hi` in `at..=at + hi_span` (one unsigned comparison each).
     #[inline(always)]
     fn holds(&self, b: usize, lo: i64, hi: i64) -> bool {
-        self.bin == b && lo >= self.lo_min && lo <= self.at && hi >= self.at && hi <= self.hi_max
+        self.bin == b
+            && (self.at.wrapping_sub(lo) as u64) <= self.lo_span
+            && (hi.wrapping_sub(self.at) as u64) <= self.hi_span
     }
 }
 
@@ -945,8 +967,12 @@ struct Derived {
     /// The last lateral node whose tips were derived and its global angle node.
     last_derived: (i64, i64),
     /// The bits of the last rotation angle a commit ended at (rad) and its node: the
-    /// next commit's start, nearly always.
+    /// next commit's start, nearly always, and the angle of the queries after it.
     floor_at: (u64, i64),
+    /// Nodes the last commit turned through (either way), and the count from which the
+    /// queries after it skip the memos, 1.5 G ([`LateralHistory::memo_on`]).
+    last_span: i64,
+    memo_off: i64,
 }
 
 /// The trajectory history of all blades.
@@ -1110,6 +1136,8 @@ impl LateralHistory {
             walk: (self.grid.per_rev / g) as usize >= WALK_MIN_BINS,
             last_derived: (i64::MIN, 0),
             floor_at: (0f64.to_bits(), self.grid.floor(0.0)),
+            last_span: 0,
+            memo_off: g + g / 2,
         };
         let m = (self.grid.per_rev / g) as usize;
         let cap = Self::bin_capacity(
@@ -1138,6 +1166,8 @@ impl LateralHistory {
         for b in 0..m {
             self.wall.promote(b);
         }
+        self.wall.dropped = false;
+        self.forget_walls();
     }
 
     /// Lowest lateral node held.
@@ -1232,18 +1262,9 @@ impl LateralHistory {
 
     /// Bin `b` (unwrapped) wrapped into `0..M`: without a division when it lies within
     /// one revolution of that range.
-    #[inline]
+    #[inline(always)]
     fn wrap(&self, b: i64) -> usize {
-        let m = self.wall.m as i64;
-        (if b < 0 && b >= -m {
-            b + m
-        } else if b >= m && b < 2 * m {
-            b - m
-        } else if (0..m).contains(&b) {
-            b
-        } else {
-            b.rem_euclid(m)
-        }) as usize
+        wrap_bin(b, self.wall.m as i64)
     }
 
     /// Deposits the segments (k, k + G) of every blade.
@@ -1328,6 +1349,10 @@ impl LateralHistory {
                 self.deposit(k);
             }
         }
+        if self.wall.dropped {
+            self.wall.dropped = false;
+            self.forget_walls();
+        }
     }
 
     /// Commits an accepted step: the bit turned from `theta0` to `theta1` while its centre
@@ -1340,6 +1365,7 @@ impl LateralHistory {
         };
         let b = self.grid.floor(theta1);
         self.d.floor_at = (theta1.to_bits(), b);
+        self.d.last_span = (b - a).abs();
         // The lateral nodes crossed: multiples of G in (a, b] going forward, in (b, a]
         // going back, in the order of crossing.
         let shift = self.d.shift;
@@ -1378,13 +1404,26 @@ impl LateralHistory {
     /// the window may need), else the wall found, then kept. `newest` is the newest
     /// segment's node.
     #[inline(always)]
-    fn wall_memo(&self, memo: &[Cell<BinMemo>; 2], b: usize, lo: i64, hi: i64, newest: i64) -> f64 {
+    fn wall_memo<const MEMO: bool>(
+        &self,
+        memo: &[Cell<BinMemo>; 2],
+        b: usize,
+        lo: i64,
+        hi: i64,
+        newest: i64,
+    ) -> f64 {
+        if !MEMO {
+            return match self.wall.window_wall::<false>(b, lo, hi) {
+                Some(w) => w.wall,
+                None => self.wall_from_segments(b, lo, hi),
+            };
+        }
         let slot = &memo[b & 1];
         let m = slot.get();
-        if m.holds(b, lo, hi) && self.wall.state[b].lossy < lo {
+        if m.holds(b, lo, hi) {
             return m.wall;
         }
-        match self.wall.window_wall(b, lo, hi) {
+        match self.wall.window_wall::<true>(b, lo, hi) {
             Some(w) => {
                 slot.set(BinMemo::of(b, w, lo, newest));
                 w.wall
@@ -1424,7 +1463,12 @@ impl LateralHistory {
     /// the unit vector `e` of polar angle `phi` (unwrapped, rad), with the bit at rotation
     /// angle `theta` (rad). Minus infinity where the ray meets no wall.
     pub fn depth(&self, c: [f64; 2], theta: f64, e: [f64; 2], phi: f64, blade: usize) -> f64 {
-        self.depth_at(&self.frame(c, theta), e, phi, blade)
+        let f = self.frame(c, theta);
+        if self.memo_on() {
+            self.depth_at::<true>(&f, e, phi, blade)
+        } else {
+            self.depth_at::<false>(&f, e, phi, blade)
+        }
     }
 
     /// The lateral depths (m) of blades `0..out.len()` at one state: blade i's ray leaves
@@ -1441,8 +1485,15 @@ impl LateralHistory {
         out: &mut [f64],
     ) {
         let f = self.frame(c, theta);
-        for (i, ((d, e), dphi)) in out.iter_mut().zip(dirs).zip(phis).enumerate() {
-            *d = self.depth_at(&f, *e, theta + dphi, i);
+        let rows = out.iter_mut().zip(dirs).zip(phis).enumerate();
+        if self.memo_on() {
+            for (i, ((d, e), dphi)) in rows {
+                *d = self.depth_at::<true>(&f, *e, theta + dphi, i);
+            }
+        } else {
+            for (i, ((d, e), dphi)) in rows {
+                *d = self.depth_at::<false>(&f, *e, theta + dphi, i);
+            }
         }
     }
 
@@ -1450,7 +1501,15 @@ impl LateralHistory {
     /// shares.
     #[inline]
     fn frame(&self, c: [f64; 2], theta: f64) -> QueryFrame {
-        let k_now = self.grid.floor(theta);
+        // (the angle the last commit ended at, nearly always)
+        let k_now = if theta.to_bits() == self.d.floor_at.0 {
+            self.d.floor_at.1
+        } else {
+            // (an angle beyond the nodes any history holds has an empty window; the
+            // clamp keeps the window arithmetic from overflowing)
+            let far = 2 * super::nodes::MAX_NODE;
+            self.grid.floor(theta).clamp(-far, far)
+        };
         let cc = c[0] * c[0] + c[1] * c[1];
         let w = &self.wall;
         QueryFrame {
@@ -1462,16 +1521,33 @@ impl LateralHistory {
             hi_cap: self.ring.k_hi() - self.g(),
             // (a revolution count off by one is fine: `wrap` takes bins within one
             // revolution of 0..M)
-            bin_base: floor_i64(theta * (1.0 / std::f64::consts::TAU)) * w.m as i64,
+            // (wrapping: an angle far beyond the nodes held has an empty window, and
+            // depth_at returns before it uses the base)
+            bin_base: floor_i64(theta * (1.0 / std::f64::consts::TAU)).wrapping_mul(w.m as i64),
             // The bracket below needs the centre inside every wall point's distance from the
             // axis; otherwise (never in a run: the centre stays within r / 2) the scan.
             fast: w.r_lo > 0.0 && cc < w.r_lo * w.r_lo,
         }
     }
 
-    /// [`Self::depth`] of blade `blade` within the frame `f`.
+    /// Whether the queries go through the memos: not when the last commit turned the bit
+    /// through one and a half bins or more (a blade then meets new bins nearly every step
+    /// and the bookkeeping costs more than the few hits save; the memos kept stay valid,
+    /// neither looked up nor updated).
     #[inline(always)]
-    fn depth_at(&self, f: &QueryFrame, e: [f64; 2], phi: f64, blade: usize) -> f64 {
+    fn memo_on(&self) -> bool {
+        self.d.last_span < self.d.memo_off
+    }
+
+    /// [`Self::depth`] of blade `blade` within the frame `f`, through the memos if `MEMO`.
+    #[inline(always)]
+    fn depth_at<const MEMO: bool>(
+        &self,
+        f: &QueryFrame,
+        e: [f64; 2],
+        phi: f64,
+        blade: usize,
+    ) -> f64 {
         // Blade `blade`'s window for the bit at node k_now: the segments (k, k + G) with k
         // a lateral node in lo..=hi, both nodes held (the ring's length has 3 nodes to
         // spare below the lowest node a window may reach).
@@ -1502,8 +1578,10 @@ impl LateralHistory {
         };
         let (a_min, a_max) = if across >= 0.0 { (x1, y0) } else { (y0, x1) };
         let pad = 1e-9;
-        let b_lo = floor_i64((phi + a_min - pad) * self.d.inv_bin);
-        let b_hi = floor_i64((phi + a_max + pad) * self.d.inv_bin);
+        // (the window is not empty: theta lies near the nodes held, within 2^50 nodes of
+        // zero, so the bin coordinates lie well within floor_small's range)
+        let b_lo = floor_small((phi + a_min - pad) * self.d.inv_bin);
+        let b_hi = floor_small((phi + a_max + pad) * self.d.inv_bin);
         let m = w.m as i64;
         // Unwrapped bins of the first revolution: b_lo in 0..M, and every bin visited
         // (at most M segments) and its successor below 2 M. The frame's revolution brings
@@ -1515,11 +1593,11 @@ impl LateralHistory {
             // One wall segment (nearly always): its hit is the answer.
             let u0 = b_lo as usize;
             let u1 = if u0 + 1 == w.m { 0 } else { u0 + 1 };
-            let w0 = self.wall_memo(memo, u0, lo, hi, f.hi_cap);
+            let w0 = self.wall_memo::<MEMO>(memo, u0, lo, hi, f.hi_cap);
             let best = if w0 == f64::NEG_INFINITY {
                 f64::NEG_INFINITY
             } else {
-                let w1 = self.wall_memo(memo, u1, lo, hi, f.hi_cap);
+                let w1 = self.wall_memo::<MEMO>(memo, u1, lo, hi, f.hi_cap);
                 self.segment_hit(c, e, (u0, w0), (u1, w1))
                     .map_or(f64::NEG_INFINITY, |h| h.rho)
             };
@@ -1546,11 +1624,13 @@ impl LateralHistory {
             let (u0, u1) = (self.wrap(b), self.wrap(b + 1));
             let last = i + 1 == count;
             let (w0, w1) = if up {
-                let w0 = shared.unwrap_or_else(|| self.wall_memo(memo, u0, lo, hi, f.hi_cap));
-                (w0, self.wall_memo(memo, u1, lo, hi, f.hi_cap))
+                let w0 =
+                    shared.unwrap_or_else(|| self.wall_memo::<MEMO>(memo, u0, lo, hi, f.hi_cap));
+                (w0, self.wall_memo::<MEMO>(memo, u1, lo, hi, f.hi_cap))
             } else {
-                let w1 = shared.unwrap_or_else(|| self.wall_memo(memo, u1, lo, hi, f.hi_cap));
-                (self.wall_memo(memo, u0, lo, hi, f.hi_cap), w1)
+                let w1 =
+                    shared.unwrap_or_else(|| self.wall_memo::<MEMO>(memo, u1, lo, hi, f.hi_cap));
+                (self.wall_memo::<MEMO>(memo, u0, lo, hi, f.hi_cap), w1)
             };
             shared = Some(if up { w1 } else { w0 });
             if let Some(h) = self.segment_hit(c, e, (u0, w0), (u1, w1)) {
@@ -1604,7 +1684,8 @@ impl LateralHistory {
     /// solving the 2 x 2 system of ray and segment.
     pub fn depth_brute(&self, c: [f64; 2], theta: f64, e: [f64; 2], blade: usize) -> f64 {
         let g = Self::stride(&self.grid);
-        let k_now = (theta / self.grid.delta).floor() as i64;
+        let far = 2 * super::nodes::MAX_NODE;
+        let k_now = ((theta / self.grid.delta).floor() as i64).clamp(-far, far);
         let held = |k: i64| k <= self.ring.k_hi() && k > self.ring.k_hi() - self.ring.cap();
         let unit = &self.d.unit;
         let tip = |k: i64, j: usize| {
@@ -1782,6 +1863,22 @@ mod query_tests {
             h.commit(t0, t1, centre(i), centre(i + 1), &pull);
         }
         (h, p)
+    }
+
+    /// An angle far beyond the nodes held (as an importer's input may be) has an empty
+    /// window: no wall, for the fast query and the oracle alike, and no overflow.
+    #[test]
+    fn far_angles_meet_no_wall() {
+        let (h, _) = whirled(12);
+        let e = [1.0, 0.0];
+        for theta in [1e30, -1e30, 1e17, -1e17, 1e9, f64::MAX, -f64::MAX] {
+            for c in [[0.0, 0.0], [1e-3, -2e-3]] {
+                let mut out = [0.0; 1];
+                h.depths(c, theta, &[e], &[0.0], &mut out);
+                assert_eq!(out[0], f64::NEG_INFINITY, "theta {theta:e} c {c:?}");
+                assert_eq!(h.depth_brute(c, theta, e, 0), f64::NEG_INFINITY);
+            }
+        }
     }
 
     /// Rays aimed next to wall vertices (a hit at the end two segments share, where the
@@ -2312,7 +2409,7 @@ mod memo_tests {
                 let hi = (k_now - lag_min - kept.g()).min(kept.ring.k_hi() - kept.g());
                 held += blade
                     .iter()
-                    .filter(|m| m.get().holds(m.get().bin, lo, hi))
+                    .filter(|m| m.get().bin != usize::MAX && m.get().holds(m.get().bin, lo, hi))
                     .count() as u64;
             }
             let c = centre(theta);
@@ -2344,6 +2441,49 @@ mod memo_tests {
             }
         }
         (queries, walls, back, held)
+    }
+
+    /// A full bin that drops a deposit (`Wall::dropped`, set by the general filing) makes
+    /// the next lateral node's commit forget every memo, and only then.
+    #[test]
+    fn memos_are_forgotten_after_a_bin_drops_a_deposit() {
+        let p = params(7200, 12);
+        let (grid, layout, mut h) = test_history(&p, 0);
+        let n = layout.n();
+        let dirs: Vec<[f64; 2]> = (0..n)
+            .map(|i| {
+                let a = layout.position_in_spacings(i) * std::f64::consts::TAU / n as f64;
+                [a.cos(), a.sin()]
+            })
+            .collect();
+        let phis: Vec<f64> = dirs.iter().map(|d| d[1].atan2(d[0])).collect();
+        let pull = vec![0.0; n];
+        let mut theta = 0.3 * grid.delta;
+        let kept = |h: &LateralHistory| {
+            h.memo
+                .0
+                .iter()
+                .flatten()
+                .filter(|m| m.get().bin != usize::MAX)
+                .count()
+        };
+        for round in 0..3 {
+            // Two revolutions, then queries that fill the memos.
+            for _ in 0..2 * 7200 {
+                h.commit(theta, theta + grid.delta, [1e-3, 0.0], [1e-3, 0.0], &pull);
+                theta += grid.delta;
+            }
+            let mut out = vec![0.0; n];
+            h.depths([1e-3, 0.0], theta, &dirs, &phis, &mut out);
+            assert!(kept(&h) >= n, "round {round}: {}", kept(&h));
+            // A commit that crosses a lateral node keeps them, unless a bin dropped one.
+            h.wall.dropped = round == 1;
+            let next = theta + 4.0 * grid.delta;
+            h.commit(theta, next, [1e-3, 0.0], [1e-3, 0.0], &pull);
+            theta = next;
+            assert_eq!(kept(&h) == 0, round == 1, "round {round}");
+            assert!(!h.wall.dropped);
+        }
     }
 
     /// The bit turns back by more than the windows' upper lag and forward again along
@@ -2398,8 +2538,8 @@ mod memo_tests {
     /// Random filings in node order into small bins (the rings wrap around, the bins of 4
     /// slots overflow), the final node moving on, some bins' queues promoted: a memo made
     /// from any window, later and after further filings, gives every window within its
-    /// ranges (above the expiry node) the largest deposit a plain list holds there, unless
-    /// the bin became lossy within the window.
+    /// ranges (above the expiry node) the largest deposit a plain list holds there; a bin's
+    /// memos are forgotten when it overflows (the history forgets them all).
     #[test]
     fn a_bin_memo_holds_for_every_window_within_its_ranges() {
         let mut seed = 0x9e37_79b9_7f4a_7c15u64;
@@ -2441,6 +2581,11 @@ mod memo_tests {
                 if !plain[b].iter().any(|d| d.0 == tag) {
                     let rad = 0.1 + next(1000) as f64 * 1e-5;
                     wall.insert(b, tag, rad, old << BLADE_BITS);
+                    if wall.dropped {
+                        // (the history forgets every memo; those of bin b suffice)
+                        wall.dropped = false;
+                        memos.retain(|m| m.bin != b);
+                    }
                     plain[b].retain(|d| d.0 >= old << BLADE_BITS);
                     if plain[b].len() == cap {
                         plain[b].remove(0);
@@ -2456,20 +2601,22 @@ mod memo_tests {
                 let lo = old + next(44) as i64;
                 let hi = (lo + next(44) as i64 - 4).min(k - 1);
                 let b = next(m as u64) as usize;
-                if let Some(w) = wall.window_wall(b, lo, hi) {
-                    memos.push(BinMemo::of(b, w, lo, k - 1));
+                if let Some(w) = wall.window_wall::<true>(b, lo, hi) {
+                    let memo = BinMemo::of(b, w, lo, k - 1);
+                    if memo.bin == b {
+                        memos.push(memo);
+                    }
                 }
                 if memos.len() > 12 {
                     memos.remove(next(12) as usize);
                 }
                 for memo in &memos {
                     let pick = |a: i64, z: i64, r: u64| a + (r % (z - a + 1).max(1) as u64) as i64;
-                    let lo = pick(memo.lo_min.max(old), memo.at, next(1 << 20));
-                    let hi = pick(memo.at, memo.hi_max, next(1 << 20));
+                    let lo_min = memo.at - memo.lo_span as i64;
+                    let hi_max = memo.at + memo.hi_span as i64;
+                    let lo = pick(lo_min.max(old), memo.at, next(1 << 20));
+                    let hi = pick(memo.at, hi_max, next(1 << 20));
                     if lo < old || !memo.holds(memo.bin, lo, hi) {
-                        continue;
-                    }
-                    if wall.state[memo.bin].lossy >= lo {
                         continue;
                     }
                     let (lo_tag, hi_tag) = (lo << BLADE_BITS, (hi << BLADE_BITS) | 15);
@@ -2488,7 +2635,7 @@ mod memo_tests {
                 }
             }
             assert!(
-                checked > 10_000 && walls > 5_000,
+                checked > 5_000 && walls > 2_500,
                 "cap {cap}: {checked} {walls}"
             );
         }
@@ -2511,11 +2658,25 @@ mod memo_tests {
         assert!(q == 240_000 && w > 100_000 && held > q, "{q} {w} {held}");
     }
 
-    /// Fast turning (several bins a step, the 270 r/min case) and s = 3.
+    /// Fast turning (several bins a step, the 270 r/min case: the queries skip the memos)
+    /// and s = 3.
     #[test]
     fn memo_answers_as_a_fresh_query_when_the_bit_turns_bins_a_step() {
         let (q, w, _, _) = replay(&params(7200, 3), 20_000, |i| 5.0 + (i % 7) as f64);
         assert!(q == 80_000 && w > 40_000, "{q} {w}");
+    }
+
+    /// Fast and slow turning in turn: the memos kept through a fast phase (not looked up,
+    /// not updated, while the bins are filed) answer as a fresh query when the bit slows
+    /// down again, and do answer (`held`).
+    #[test]
+    fn memo_kept_through_fast_turning_answers_as_a_fresh_query_after_it() {
+        let turn = |i: i64| match i % 500 {
+            0..150 => 4.0 + (i % 5) as f64,
+            _ => 0.5 + (i % 3) as f64,
+        };
+        let (q, w, _, held) = replay(&params(7200, 12), 40_000, turn);
+        assert!(q == 160_000 && w > 80_000 && held > q / 2, "{q} {w} {held}");
     }
 
     /// An odd number of bins (7204 nodes: 1801 bins): bin M - 1 and bin 0, the two ends
