@@ -40,8 +40,9 @@ pub struct AxialProfile {
     run_z: [f64; RUN_NODES],
 }
 
-/// Most nodes one commit takes by blade runs; a longer commit takes the node by node loop.
-const RUN_NODES: usize = 32;
+/// Most nodes one commit takes by blade runs (a step at about 600 r/min); a longer commit
+/// takes the node by node loop.
+const RUN_NODES: usize = 16;
 
 /// A blade run is cut by blocks of this many nodes (padded with heights that cut nothing).
 const RUN_BLOCK: usize = 2;
