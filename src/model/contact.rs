@@ -279,7 +279,7 @@ impl Contact {
     }
 
     /// [`Self::apply_law`] for the law `l`.
-    #[inline]
+    #[inline(always)]
     pub fn apply(&mut self, l: &Law, kin: &Kinematics, dirs: &[[f64; 2]]) {
         let c = self;
         c.n = dirs.len();
@@ -351,6 +351,7 @@ impl Contact {
     /// balances the drive if the drive lies within the static range (the motion is held),
     /// and their limit in the direction of the drive otherwise (the motion starts). The
     /// axial factor is resolved first, since the friction torque scales with it.
+    #[inline]
     pub fn resolve(&self, omega: f64, vz: f64, f_drive: f64, t_drive: f64) -> Loads {
         let (mut loads, s_c, sf) = self.face().resolve(omega, vz, f_drive, t_drive);
         loads.fx = self.f_fixed[0] + s_c * self.f_cut[0] + sf * self.f_fric[0];
