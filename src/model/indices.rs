@@ -346,13 +346,8 @@ mod tests {
     /// the negative x axis and close to the axis, with points on the axis skipped.
     #[test]
     fn winding_by_consecutive_angles_is_the_sum_of_polar_angle_steps() {
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut unit = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = crate::model::test_rng::XorShift(0x2545_f491_4f6c_dd1d);
+        let mut unit = move || rng.unit();
         let (mut a, mut w) = (0.0f64, Winding::default());
         let (mut net, mut gross, mut prev) = (0.0f64, 0.0f64, None::<f64>);
         let mut first = None;

@@ -1943,6 +1943,7 @@ mod query_tests {
 mod tests {
     use super::*;
     use crate::model::params::Params;
+    use crate::model::test_rng::XorShift;
 
     /// The initial wall (every centre on the axis) puts every tip exactly on a bin's ray:
     /// each pass must deposit it once, not once per segment, or the bins of a large s
@@ -2098,13 +2099,8 @@ mod tests {
             ..h.d.clone()
         };
         let rays = &h.wall.unit;
-        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rng = XorShift(0x9e37_79b9_7f4a_7c15);
+        let mut next = move || rng.unit();
         let (mut deposits, mut wide, mut walked) = (0, 0, 0);
         for round in 0..40_000 {
             let scale = [1e-4, 2e-3, 1e-2, 5e-2][round % 4];
@@ -2288,13 +2284,8 @@ mod tests {
     /// against [`PlainBin`]: every window's largest deposit agrees, and so do the bounds.
     #[test]
     fn the_wall_answers_every_window_as_a_plain_sorted_list_does() {
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut next = move |n: u64| {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed % n
-        };
+        let mut rng = XorShift(0x2545_f491_4f6c_dd1d);
+        let mut next = move |n: u64| rng.below(n);
         for cap in [4usize, 16] {
             let m = 3;
             let rays = (0..m)
@@ -2364,6 +2355,7 @@ mod tests {
 mod memo_tests {
     use super::*;
     use crate::model::params::Params;
+    use crate::model::test_rng::XorShift;
 
     impl LateralHistory {
         /// Forgets the memos through a shared reference (what a query without them sees).
@@ -2542,13 +2534,8 @@ mod memo_tests {
     /// memos are forgotten when it overflows (the history forgets them all).
     #[test]
     fn a_bin_memo_holds_for_every_window_within_its_ranges() {
-        let mut seed = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = move |n: u64| {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed % n
-        };
+        let mut rng = XorShift(0x9e37_79b9_7f4a_7c15);
+        let mut next = move |n: u64| rng.below(n);
         for cap in [4usize, 16] {
             let m = 2;
             let mut wall = Wall {

@@ -23,6 +23,8 @@ mod rgd_kernel;
 pub mod spectrum;
 pub mod stability;
 pub mod stepper;
+#[cfg(test)]
+mod test_rng;
 
 pub use bitrock::{
     BitRock, CONTACT_THRESHOLD, CommitError, MAX_COMMIT_ROTATION, lateral_contacts,

@@ -382,13 +382,8 @@ mod tests {
             let limit = runs.run_max as i64;
             assert!(limit >= RUN_MIN as i64, "{nodes} nodes: runs of {limit}");
             let (mut theta, mut z) = (-2.7 * grid.delta, 0.0);
-            let mut seed = 0x2545_f491_4f6c_dd1du64;
-            let mut uniform = || {
-                seed ^= seed << 13;
-                seed ^= seed >> 7;
-                seed ^= seed << 17;
-                (seed >> 11) as f64 / (1u64 << 53) as f64
-            };
+            let mut rng = crate::model::test_rng::XorShift(0x2545_f491_4f6c_dd1d);
+            let mut uniform = || rng.unit();
             // Commits taken by runs, by runs across the ring's end, by the loop when longer.
             let (mut by_runs, mut wrapped, mut longer) = (0, 0, 0);
             for i in 0..3000 {
