@@ -406,12 +406,12 @@ impl WindowStats {
             + self.mean.memory_bytes()
     }
 
-    /// Adds the model's state after a step (or at the start); `stepped` when the step that
-    /// led to it began inside the window.
+    /// Adds the model's state after a step (or at the start), at its time `t` (s);
+    /// `stepped` when the step that led to it began inside the window.
     #[inline]
-    fn push(&mut self, model: &Model, stepped: bool) {
+    fn push(&mut self, model: &Model, t: f64, stepped: bool) {
         let k = &model.state().kin;
-        let point = Some((model.time(), k.z, k.theta, model.contact_events()));
+        let point = Some((t, k.z, k.theta, model.contact_events()));
         if self.first.is_none() {
             self.first = point;
         }
@@ -425,8 +425,14 @@ impl WindowStats {
         self.points += 1;
         self.stuck += (k.omega == 0.0) as u64;
         self.stuck_lateral += model.stuck_lateral() as u64;
-        self.depth += model.contact().d_a[0].max(0.0);
-        self.r2_max = self.r2_max.max(k.x * k.x + k.y * k.y);
+        // (selects: the depth and the squared offset are never NaN, and a depth of -0
+        // adds what +0 does)
+        let d = model.contact().d_a[0];
+        self.depth += if d > 0.0 { d } else { 0.0 };
+        let r2 = k.x * k.x + k.y * k.y;
+        if r2 > self.r2_max {
+            self.r2_max = r2;
+        }
         self.winding.push(k.x, k.y);
         let b = &mut self.block;
         b.0 = b.0.max(k.omega);
@@ -551,13 +557,13 @@ fn step_and_sample(
             model.step()?;
         }
         let t = model.time();
-        let k = model.state().kin;
+        let k = &model.state().kin;
         if first_stick.is_none() && k.omega == 0.0 {
             first_stick = Some(t);
         }
         let now_in = in_window(t);
         if now_in {
-            stats.push(&model, was_in);
+            stats.push(&model, t, was_in);
         }
         was_in = now_in;
         if to_sample == 0 {

@@ -670,6 +670,7 @@ impl Model {
     /// The lateral motion is stuck (option `lateral_stick`): the bit centre at rest while
     /// the rotation is stuck (held by the face's friction) or against the rigid wall of a
     /// blade at its lateral cutting limit.
+    #[inline]
     pub fn stuck_lateral(&self) -> bool {
         let p = &self.params;
         let k = &self.state().kin;
