@@ -140,10 +140,7 @@ pub struct BitRock {
     /// Where the blades sit (derived from the parameters).
     #[serde(skip)]
     layout: BladeLayout,
-    /// Penalty damping coefficient [`penalty_damping`], N s/m (derived).
-    #[serde(skip)]
-    c_pen: f64,
-    /// The law of the parameters (derived).
+    /// The law of the parameters, its penalty damping included (derived).
     #[serde(skip)]
     law: Law,
     /// Largest rotation angle the grid can index, rad (derived; 0 until derived, which
@@ -302,7 +299,6 @@ impl BitRock {
             offsets: Vec::new(),
             phis: Vec::new(),
             layout,
-            c_pen: 0.0,
             law: Law::default(),
             max_theta: 0.0,
         };
@@ -324,8 +320,7 @@ impl BitRock {
     }
 
     fn derive_offsets(&mut self) {
-        self.c_pen = penalty_damping(&self.params);
-        self.law = Law::of(&self.params, self.c_pen);
+        self.law = Law::of(&self.params, penalty_damping(&self.params));
         self.max_theta = self.theta_range();
         let l = self.layout;
         let spacing = TAU / l.n() as f64;
@@ -420,7 +415,7 @@ impl BitRock {
     /// speed of `kin`: the one-blade law times n.
     #[inline(always)]
     fn rgd_face(&self, kin: &Kinematics, d: f64, n: f64) -> FaceLaw {
-        FaceLaw::of_equal_blades(AxialBlade::new(&self.params, d, kin.vz, self.c_pen), n)
+        FaceLaw::of_equal_blades(AxialBlade::of(&self.law, d, kin.vz), n)
     }
 
     /// The commit of the RGD kernel (RGD with equally spaced blades, see
@@ -468,9 +463,8 @@ impl BitRock {
         c.pull[..n].fill(0.0);
         (c.t_lat, c.f_fixed, c.f_cut, c.f_fric) = (0.0, [0.0; 2], [0.0; 2], [0.0; 2]);
         (c.fz_cut, c.fz_pen, c.fz_fric, c.t_cut, c.t_fric) = (0.0, 0.0, 0.0, 0.0, 0.0);
-        let p = &self.params;
         for i in 0..n {
-            if let Some(a) = AxialBlade::new(p, c.d_a[i], kin.vz, self.c_pen) {
+            if let Some(a) = AxialBlade::of(&self.law, c.d_a[i], kin.vz) {
                 c.fz_cut += a.fz_cut;
                 c.fz_pen += a.fz_pen;
                 c.fz_fric += a.fz_fric;

@@ -136,14 +136,8 @@ pub struct AxialBlade {
 }
 
 impl AxialBlade {
-    /// The blade's axial law at depth `da` (m), axial speed `vz` (m/s) and penalty damping
-    /// coefficient `c_pen` (N s/m); `None` off bottom (`da < 0`).
-    #[inline]
-    pub fn new(p: &Params, da: f64, vz: f64, c_pen: f64) -> Option<AxialBlade> {
-        AxialBlade::of(&Law::of(p, c_pen), da, vz)
-    }
-
-    /// [`Self::new`] for the law `l` (its penalty damping included).
+    /// The blade's axial law `l` (its penalty damping included) at depth `da` (m) and axial
+    /// speed `vz` (m/s); `None` off bottom (`da < 0`).
     #[inline(always)]
     pub fn of(l: &Law, da: f64, vz: f64) -> Option<AxialBlade> {
         if da.is_nan() || da < 0.0 {
@@ -266,19 +260,13 @@ impl Contact {
             d_l: *d_l,
             ..Contact::default()
         };
-        c.apply_law(p, kin, dirs, penalty_damping(p));
+        c.apply(&Law::of(p, penalty_damping(p)), kin, dirs);
         c
     }
 
-    /// Evaluates Eqs. 2-9 in place for the depths already in `self.d_a` and `self.d_l`
-    /// (blades `0..dirs.len()`), whose unit radial directions are `dirs`; `c_pen` is
-    /// [`penalty_damping`] (N s/m). Every force, torque and pull-back is overwritten.
-    #[inline]
-    pub fn apply_law(&mut self, p: &Params, kin: &Kinematics, dirs: &[[f64; 2]], c_pen: f64) {
-        self.apply(&Law::of(p, c_pen), kin, dirs);
-    }
-
-    /// [`Self::apply_law`] for the law `l`.
+    /// Evaluates Eqs. 2-9 of the law `l` in place for the depths already in `self.d_a` and
+    /// `self.d_l` (blades `0..dirs.len()`), whose unit radial directions are `dirs`. Every
+    /// force, torque and pull-back is overwritten.
     #[inline(always)]
     pub fn apply(&mut self, l: &Law, kin: &Kinematics, dirs: &[[f64; 2]]) {
         let c = self;
