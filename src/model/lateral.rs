@@ -1355,14 +1355,25 @@ impl LateralHistory {
         }
     }
 
+    /// The node at or below the angle `theta` (rad): the one the last commit ended at when
+    /// theta is its angle (nearly always, for the next commit and the queries), else
+    /// computed and kept within twice [`super::nodes::MAX_NODE`] of zero (an angle beyond
+    /// the nodes any history holds has an empty window; the clamp keeps the window
+    /// arithmetic from overflowing).
+    #[inline(always)]
+    fn node_at(&self, theta: f64) -> i64 {
+        if theta.to_bits() == self.d.floor_at.0 {
+            self.d.floor_at.1
+        } else {
+            let far = 2 * super::nodes::MAX_NODE;
+            self.grid.floor(theta).clamp(-far, far)
+        }
+    }
+
     /// Commits an accepted step: the bit turned from `theta0` to `theta1` while its centre
     /// moved from `c0` to `c1`; `pull[j]` is blade j's penetration beyond d_lc (m).
     pub fn commit(&mut self, theta0: f64, theta1: f64, c0: [f64; 2], c1: [f64; 2], pull: &[f64]) {
-        let a = if theta0.to_bits() == self.d.floor_at.0 {
-            self.d.floor_at.1
-        } else {
-            self.grid.floor(theta0)
-        };
+        let a = self.node_at(theta0);
         let b = self.grid.floor(theta1);
         self.d.floor_at = (theta1.to_bits(), b);
         self.d.last_span = (b - a).abs();
@@ -1501,15 +1512,7 @@ impl LateralHistory {
     /// shares.
     #[inline]
     fn frame(&self, c: [f64; 2], theta: f64) -> QueryFrame {
-        // (the angle the last commit ended at, nearly always)
-        let k_now = if theta.to_bits() == self.d.floor_at.0 {
-            self.d.floor_at.1
-        } else {
-            // (an angle beyond the nodes any history holds has an empty window; the
-            // clamp keeps the window arithmetic from overflowing)
-            let far = 2 * super::nodes::MAX_NODE;
-            self.grid.floor(theta).clamp(-far, far)
-        };
+        let k_now = self.node_at(theta);
         let cc = c[0] * c[0] + c[1] * c[1];
         let w = &self.wall;
         QueryFrame {
