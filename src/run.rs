@@ -348,25 +348,29 @@ struct WindowStats {
     extreme_steps: u64,
     /// Steps per block of the torsional spectrum.
     spectrum_steps: u64,
-    /// Block maxima and minima of the angular speed, rad/s.
+    /// Block maxima and minima of the angular speed, rad/s. With blocks of one step a
+    /// block's maximum and minimum are that step's speed: it is kept once, in `max`, and
+    /// `min` stays empty (see [`WindowStats::extremes`]).
     max: Vec<f64>,
     min: Vec<f64>,
     /// Block means of the angular speed, rad/s, streamed into the torsional spectrum.
     mean: StreamingSpectrum,
     block: (f64, f64, u64),
     spectrum: (f64, u64),
+    /// Points pushed (the window's steps and its start).
     points: u64,
     stuck: u64,
     stuck_lateral: u64,
     depth: f64,
     r2_max: f64,
     winding: indices::Winding,
+    /// Steps whose loads were added (the window's points after its first).
     load_steps: u64,
     fz: f64,
     tb: f64,
     /// Time, z, theta and contact events at the window's first point.
     first: Option<(f64, f64, f64, u64)>,
-    /// The same at its latest point.
+    /// The same at its last point.
     last: Option<(f64, f64, f64, u64)>,
 }
 
@@ -375,11 +379,16 @@ impl WindowStats {
         let cap = |steps: u64| (window_points / steps + 2).min(MAX_EXTREME_BLOCKS + 2) as usize;
         let extreme_steps = window_points.div_ceil(MAX_EXTREME_BLOCKS).max(1);
         let spectrum_steps = ((SPECTRUM_BLOCK / dt).round() as u64).max(1);
+        let min_cap = if extreme_steps == 1 {
+            0
+        } else {
+            cap(extreme_steps)
+        };
         WindowStats {
             extreme_steps,
             spectrum_steps,
             max: Vec::with_capacity(cap(extreme_steps)),
-            min: Vec::with_capacity(cap(extreme_steps)),
+            min: Vec::with_capacity(min_cap),
             mean: StreamingSpectrum::new(
                 spectrum_steps as f64 * dt,
                 window_points / spectrum_steps + 2,
@@ -406,25 +415,36 @@ impl WindowStats {
             + self.mean.memory_bytes()
     }
 
-    /// Adds the model's state after a step (or at the start), at its time `t` (s);
-    /// `stepped` when the step that led to it began inside the window.
-    #[inline]
-    fn push(&mut self, model: &Model, t: f64, stepped: bool) {
-        let k = &model.state().kin;
-        let point = Some((t, k.z, k.theta, model.contact_events()));
-        if self.first.is_none() {
-            self.first = point;
+    /// The block maxima and minima (with blocks of one step, the same series twice).
+    fn extremes(&self) -> (&[f64], &[f64]) {
+        if self.extreme_steps == 1 {
+            (&self.max, &self.max)
+        } else {
+            (&self.max, &self.min)
         }
-        self.last = point;
+    }
+
+    /// The model's time, z, theta and contact events at time `t` (s).
+    fn point(model: &Model, t: f64) -> (f64, f64, f64, u64) {
+        let k = &model.state().kin;
+        (t, k.z, k.theta, model.contact_events())
+    }
+
+    /// Adds the model's state after a step (or at the start); `stepped` when the step
+    /// that led to it began inside the window; `lateral` when the lateral motion can
+    /// stick at all ([`Model::stuck_lateral`] is false otherwise).
+    #[inline(always)]
+    fn push(&mut self, model: &Model, stepped: bool, lateral: bool) {
+        let k = &model.state().kin;
         if stepped {
             let l = model.applied_loads();
             self.fz += l.fz;
             self.tb += l.tb;
-            self.load_steps += 1;
         }
-        self.points += 1;
         self.stuck += (k.omega == 0.0) as u64;
-        self.stuck_lateral += model.stuck_lateral() as u64;
+        if lateral {
+            self.stuck_lateral += model.stuck_lateral() as u64;
+        }
         // (selects: the depth and the squared offset are never NaN, and a depth of -0
         // adds what +0 does)
         let d = model.contact().d_a[0];
@@ -434,14 +454,18 @@ impl WindowStats {
             self.r2_max = r2;
         }
         self.winding.push(k.x, k.y);
-        let b = &mut self.block;
-        b.0 = b.0.max(k.omega);
-        b.1 = b.1.min(k.omega);
-        b.2 += 1;
-        if b.2 == self.extreme_steps {
-            self.max.push(b.0);
-            self.min.push(b.1);
-            *b = (f64::NEG_INFINITY, f64::INFINITY, 0);
+        if self.extreme_steps == 1 {
+            self.max.push(k.omega);
+        } else {
+            let b = &mut self.block;
+            b.0 = b.0.max(k.omega);
+            b.1 = b.1.min(k.omega);
+            b.2 += 1;
+            if b.2 == self.extreme_steps {
+                self.max.push(b.0);
+                self.min.push(b.1);
+                *b = (f64::NEG_INFINITY, f64::INFINITY, 0);
+            }
         }
         let s = &mut self.spectrum;
         s.0 += k.omega;
@@ -451,6 +475,36 @@ impl WindowStats {
             *s = (0.0, 0);
         }
     }
+}
+
+/// The first and last internal steps (counted from the start) whose times lie in the
+/// window `w_start..=w_end` (s, with the tolerance `tol`), among `0..=total`; `None` if
+/// none does. The model's time at a whole step ([`Model::time_at_step`]) does not
+/// decrease with the step, so the steps in the window are consecutive.
+fn window_steps(
+    model: &Model,
+    total: u64,
+    (w_start, w_end): (f64, f64),
+    tol: f64,
+) -> Option<(u64, u64)> {
+    let t = |i: u64| model.time_at_step(i);
+    // The first step at or after the window's start, then the last one up to its end
+    // (binary searches on predicates that hold from, or up to, one step on).
+    let first_from = |pred: &dyn Fn(u64) -> bool| {
+        let (mut lo, mut hi) = (0u64, total + 1);
+        while lo < hi {
+            let mid = lo + (hi - lo) / 2;
+            if pred(mid) {
+                hi = mid;
+            } else {
+                lo = mid + 1;
+            }
+        }
+        lo
+    };
+    let lo = first_from(&|i| t(i) + tol >= w_start);
+    let after = first_from(&|i| t(i) > w_end + tol);
+    (lo < after).then(|| (lo, after - 1))
 }
 
 /// Runs `params` for `cfg.duration` seconds at the nominal inputs, writing every sample to
@@ -536,7 +590,6 @@ fn step_and_sample(
     let total = (cfg.duration / dt).round() as u64;
     recorder.start(&params)?;
     let tol = 1e-6 * dt;
-    let in_window = |t: f64| t + tol >= w_start && t <= w_end + tol;
     let window_points = ((w_end - w_start) / dt).round() as u64 + 1;
     let mut stats = WindowStats::new(window_points, dt);
     // Room for the window's samples at once, up to the estimators' cap (no regrowth,
@@ -547,42 +600,112 @@ fn step_and_sample(
         vz: StreamingSpectrum::new(sample_dt, room),
         vx: StreamingSpectrum::new(sample_dt, room),
     };
-    let mut first_stick = None;
-    let mut was_in = false;
-    // Countdowns to the next sample and progress report (no division per step).
-    let (mut to_sample, mut to_report) = (0u64, 0u64);
-    const REPORT_STEPS: u64 = 100_000;
-    for i in 0..=total {
-        if i > 0 {
-            model.step()?;
-        }
-        let t = model.time();
-        let k = &model.state().kin;
-        if first_stick.is_none() && k.omega == 0.0 {
-            first_stick = Some(t);
-        }
-        let now_in = in_window(t);
-        if now_in {
-            stats.push(&model, t, was_in);
-        }
-        was_in = now_in;
-        if to_sample == 0 {
-            to_sample = every;
-            recorder.sample(&model)?;
-            if now_in {
-                samples.vz.push(k.vz);
-                samples.vx.push(k.vx);
-            }
-        }
-        to_sample -= 1;
-        if to_report == 0 {
-            to_report = REPORT_STEPS;
-            progress(i as f64 / total.max(1) as f64);
-        }
-        to_report -= 1;
+    // The steps before the window, in it and after it (each possibly empty).
+    let (w_first, w_last) =
+        window_steps(&model, total, (w_start, w_end), tol).unwrap_or((total + 1, total));
+    let lateral = params.lateral_stick && params.model == crate::model::ModelKind::Dbtd;
+    let mut run = Loop {
+        model: &mut model,
+        recorder,
+        every,
+        to_sample: 0,
+        to_report: 0,
+        total,
+        first_stick: None,
+    };
+    run.steps::<false>(0, w_first, &mut stats, &mut samples, lateral, &mut progress)?;
+    if w_first <= w_last {
+        run.steps::<true>(
+            w_first,
+            w_last + 1,
+            &mut stats,
+            &mut samples,
+            lateral,
+            &mut progress,
+        )?;
+        stats.last = Some(WindowStats::point(run.model, run.model.time()));
     }
+    run.steps::<false>(
+        w_last + 1,
+        total + 1,
+        &mut stats,
+        &mut samples,
+        lateral,
+        &mut progress,
+    )?;
+    let first_stick = run.first_stick;
     progress(1.0);
     Ok((model, stats, samples, first_stick, total))
+}
+
+/// The state of the stepping loop of [`step_and_sample`] between its stretches.
+struct Loop<'a> {
+    model: &'a mut Model,
+    recorder: &'a mut dyn Recorder,
+    /// Steps between samples.
+    every: u64,
+    /// Countdowns to the next sample and progress report (no division per step).
+    to_sample: u64,
+    to_report: u64,
+    /// Steps of the whole run.
+    total: u64,
+    /// Time of the first stuck point, s.
+    first_stick: Option<f64>,
+}
+
+/// Steps between progress reports.
+const REPORT_STEPS: u64 = 100_000;
+
+impl Loop<'_> {
+    /// The points `from..to` of the run (point i after the i-th step; point 0, the start,
+    /// takes no step), all inside the summary window if `IN`, all outside otherwise.
+    #[inline(always)]
+    fn steps<const IN: bool>(
+        &mut self,
+        from: u64,
+        to: u64,
+        stats: &mut WindowStats,
+        samples: &mut WindowSamples,
+        lateral: bool,
+        progress: &mut impl FnMut(f64),
+    ) -> Result<(), RunError> {
+        for i in from..to {
+            if i > 0 {
+                self.model.step()?;
+            }
+            let omega = self.model.state().kin.omega;
+            if self.first_stick.is_none() && omega == 0.0 {
+                self.first_stick = Some(self.model.time());
+            }
+            if IN {
+                if i == from {
+                    stats.first = Some(WindowStats::point(self.model, self.model.time()));
+                }
+                stats.push(self.model, i > from, lateral);
+            }
+            if self.to_sample == 0 {
+                self.to_sample = self.every;
+                self.recorder.sample(self.model)?;
+                if IN {
+                    let k = &self.model.state().kin;
+                    samples.vz.push(k.vz);
+                    samples.vx.push(k.vx);
+                }
+            }
+            self.to_sample -= 1;
+            if self.to_report == 0 {
+                self.to_report = REPORT_STEPS;
+                progress(i as f64 / self.total.max(1) as f64);
+            }
+            self.to_report -= 1;
+        }
+        if IN {
+            let points = to - from;
+            stats.points += points;
+            stats.load_steps += points.saturating_sub(1);
+        }
+        Ok(())
+    }
 }
 
 /// The summary from the window's running statistics and sampled series.
@@ -613,7 +736,8 @@ fn summarise(
     let mut planner = rustfft::FftPlanner::new();
     let torsional = std::mem::replace(&mut st.mean, StreamingSpectrum::new(1.0, 0));
     let f_t = torsional.dominant_frequency(&mut planner);
-    let cycles = Cycles::from_extremes(&st.max, &st.min, st.extreme_steps as f64 * dt, f_t);
+    let (max, min) = st.extremes();
+    let cycles = Cycles::from_extremes(max, min, st.extreme_steps as f64 * dt, f_t);
     let events = events1 - events0;
     let rop = mean(z1 - z0);
     let omega = mean(theta1 - theta0);

@@ -504,6 +504,18 @@ impl Model {
         self.clock.time(self.params.dt)
     }
 
+    /// Time at the whole step `steps` counted from the start time, s: what
+    /// [`Model::time`] reads there when no lead into the next step is kept. It does not
+    /// decrease with `steps`.
+    pub fn time_at_step(&self, steps: u64) -> f64 {
+        Clock {
+            start: self.clock.start,
+            steps,
+            extra: 0.0,
+        }
+        .time(self.params.dt)
+    }
+
     /// Time since the start time, s (full resolution whatever the start time).
     pub fn elapsed(&self) -> f64 {
         self.clock.elapsed(self.params.dt)
