@@ -696,11 +696,20 @@ impl Model {
 
     /// One internal step of length `dt` (the parameter), from the last whole step; a lead
     /// into the next step is kept.
+    #[inline]
     pub fn step(&mut self) -> Result<(), ModelError> {
         if self.clock.extra == 0.0 && self.view.is_none() {
             // On the grid (the usual case): nothing to set aside and restore.
             return self.step_whole();
         }
+        self.step_off_grid()
+    }
+
+    /// [`Model::step`] from between two whole steps: the whole step from the last one,
+    /// then the lead again.
+    #[cold]
+    #[inline(never)]
+    fn step_off_grid(&mut self) -> Result<(), ModelError> {
         let (lead, view) = (self.clock.extra, self.view.take());
         self.clock.extra = 0.0;
         if let Err(e) = self.step_whole() {
