@@ -342,8 +342,14 @@ impl<W: Write> Recorder for CsvRecorder<W> {
     }
 }
 
-/// Running statistics over the window, fed at every internal step.
+/// Running statistics over the window, fed at every internal step. (In declaration
+/// order: the sums of the axial force and of the torque lie apart, so that they are added
+/// as two numbers, not as one pair loaded at once from the two that the step has just
+/// stored, which the processor cannot forward from its store buffer.)
+#[repr(C)]
 struct WindowStats {
+    /// Sum of the axial force over the window's steps, N.
+    fz: f64,
     /// Steps per block of running extremes.
     extreme_steps: u64,
     /// Steps per block of the torsional spectrum.
@@ -366,12 +372,12 @@ struct WindowStats {
     winding: indices::Winding,
     /// Steps whose loads were added (the window's points after its first).
     load_steps: u64,
-    fz: f64,
-    tb: f64,
     /// Time, z, theta and contact events at the window's first point.
     first: Option<(f64, f64, f64, u64)>,
     /// The same at its last point.
     last: Option<(f64, f64, f64, u64)>,
+    /// Sum of the torque on bit over the window's steps, N m.
+    tb: f64,
 }
 
 impl WindowStats {
@@ -385,6 +391,7 @@ impl WindowStats {
             cap(extreme_steps)
         };
         WindowStats {
+            fz: 0.0,
             extreme_steps,
             spectrum_steps,
             max: Vec::with_capacity(cap(extreme_steps)),
@@ -402,10 +409,9 @@ impl WindowStats {
             r2_max: 0.0,
             winding: indices::Winding::default(),
             load_steps: 0,
-            fz: 0.0,
-            tb: 0.0,
             first: None,
             last: None,
+            tb: 0.0,
         }
     }
 
