@@ -36,9 +36,45 @@ pub fn dominant_frequency_with(planner: &mut FftPlanner<f64>, signal: &[f64], dt
         .map(|&v| Complex::new(v - mean, 0.0))
         .collect();
     planner.plan_fft_forward(n).process(&mut buf);
-    let half = n / 2;
-    let mag: Vec<f64> = buf[..=half].iter().map(|c| c.norm()).collect();
-    peak_frequency(&mag, n, mean, dt)
+    peak_of_bins(&buf[..=n / 2], n, mean, dt)
+}
+
+/// Squared norms below which [`peak_of_bins`] takes every bin's norm: their relative
+/// rounding could otherwise exceed its margin.
+const PEAK_TINY: f64 = 1e-200;
+
+/// Relative margin below the largest squared norm within which [`peak_of_bins`] takes a
+/// bin's norm: far wider than the rounding of a squared norm (a few units in the last
+/// place) and of `hypot` (under one).
+const PEAK_MARGIN: f64 = 1e-9;
+
+/// [`peak_frequency`] of the amplitude spectrum of the transform `bins` (0..=n/2), bitwise,
+/// taking the norm (`hypot`) only of the bins whose squared norm lies within
+/// [`PEAK_MARGIN`] of the largest: any other bin's norm is smaller than the peak's. A
+/// spectrum with a non-finite or tiny largest squared norm takes every bin's norm.
+pub(crate) fn peak_of_bins(bins: &[Complex<f64>], n: usize, mean: f64, dt: f64) -> f64 {
+    let (mut top, mut finite) = (0.0f64, true);
+    for c in &bins[1..] {
+        let q = c.norm_sqr();
+        finite &= q <= f64::MAX;
+        top = top.max(q);
+    }
+    if !finite || top < PEAK_TINY {
+        let mag: Vec<f64> = bins.iter().map(|c| c.norm()).collect();
+        return peak_frequency(&mag, n, mean, dt);
+    }
+    let floor = top * (1.0 - PEAK_MARGIN);
+    // The last of the largest norms, as `Iterator::max_by` takes it.
+    let (mut k, mut peak) = (0, f64::NEG_INFINITY);
+    for (i, c) in bins.iter().enumerate().skip(1) {
+        if c.norm_sqr() >= floor {
+            let m = c.norm();
+            if m >= peak {
+                (k, peak) = (i, m);
+            }
+        }
+    }
+    refine_peak(k, peak, |i| bins[i].norm(), n, mean, dt)
 }
 
 /// The mean of `signal`, or none if it only carries round-off about it (its standard
@@ -59,19 +95,34 @@ pub(crate) fn signal_mean(signal: &[f64]) -> Option<f64> {
 /// but the DC one (0 if it is negligible), moved by the vertex of the parabola through it
 /// and its neighbours (at most half a bin).
 pub(crate) fn peak_frequency(mag: &[f64], n: usize, mean: f64, dt: f64) -> f64 {
-    let half = n / 2;
     let (k, &peak) = mag
         .iter()
         .enumerate()
         .skip(1)
         .max_by(|a, b| a.1.total_cmp(b.1))
         .expect("at least two bins");
+    refine_peak(k, peak, |i| mag[i], n, mean, dt)
+}
+
+/// The end of [`peak_frequency`] from its largest bin `k` (amplitude `peak`) and the
+/// amplitude `mag(i)` of any bin: 0 if the peak is negligible, else the bin's frequency
+/// moved by the parabola's vertex.
+#[inline]
+fn refine_peak(
+    k: usize,
+    peak: f64,
+    mag: impl Fn(usize) -> f64,
+    n: usize,
+    mean: f64,
+    dt: f64,
+) -> f64 {
+    let half = n / 2;
     if peak.is_nan() || peak <= 1e-12 * n as f64 * (1.0 + mean.abs()) {
         return 0.0;
     }
     let mut shift = 0.0;
     if k > 1 && k < half {
-        let (a, b, c) = (mag[k - 1], mag[k], mag[k + 1]);
+        let (a, b, c) = (mag(k - 1), mag(k), mag(k + 1));
         let den = a - 2.0 * b + c;
         if den < 0.0 {
             shift = (0.5 * (a - c) / den).clamp(-0.5, 0.5);
@@ -407,6 +458,93 @@ mod tests {
         let (w, turns) = whirl(&x[..n], &y[..n], 1.0);
         assert_eq!(w, Whirl::Forward);
         assert!((turns - 2.1).abs() < 1e-9, "{turns}");
+    }
+
+    /// The old definition: every bin's norm, then the peak rule on them.
+    fn peak_by_every_norm(bins: &[Complex<f64>], n: usize, mean: f64, dt: f64) -> f64 {
+        let mag: Vec<f64> = bins.iter().map(|c| c.norm()).collect();
+        peak_frequency(&mag, n, mean, dt)
+    }
+
+    /// Taking the norms only near the largest squared norm gives the peak of every norm,
+    /// bitwise: on random spectra, on spectra whose largest bins tie or differ by one unit
+    /// in the last place (in either order, at the ends and in the middle), with huge,
+    /// tiny, zero, infinite and NaN bins, and on transforms of random signals.
+    #[test]
+    fn peak_from_the_largest_squared_norms_is_the_peak_of_every_norm() {
+        let mut rng = crate::model::test_rng::XorShift(0x9e37_79b9_7f4a_7c15);
+        let mut checked = 0;
+        let mut check = |bins: &[Complex<f64>], n: usize, mean: f64| {
+            let (a, b) = (
+                peak_of_bins(bins, n, mean, 1e-3),
+                peak_by_every_norm(bins, n, mean, 1e-3),
+            );
+            assert_eq!(a.to_bits(), b.to_bits(), "{a} {b} n {n}");
+            checked += 1;
+        };
+        for trial in 0..3000 {
+            let n = 4 + rng.below(300) as usize;
+            let half = n / 2;
+            let scale = [1e-3, 1.0, 1e6, 1e150, 1e-150][trial % 5];
+            let mut bins: Vec<Complex<f64>> = (0..=half)
+                .map(|_| Complex::new(scale * (rng.unit() - 0.5), scale * (rng.unit() - 0.5)))
+                .collect();
+            check(&bins, n, 0.5);
+            // Ties and near ties of the largest bin with others (also its neighbours).
+            let top = (1..=half)
+                .max_by(|&i, &j| bins[i].norm().total_cmp(&bins[j].norm()))
+                .unwrap();
+            let other = 1 + rng.below(half as u64) as usize;
+            let c = bins[top];
+            bins[other] = match trial % 4 {
+                0 => c,
+                1 => Complex::new(c.im, c.re),
+                2 => Complex::new(f64::from_bits(c.re.to_bits() + 1), c.im),
+                _ => Complex::new(c.re, f64::from_bits(c.im.to_bits().saturating_sub(1))),
+            };
+            check(&bins, n, 0.5);
+            if top > 1 {
+                bins[top - 1] = Complex::new(-c.re, c.im);
+                check(&bins, n, 0.5);
+            }
+        }
+        // Degenerate spectra: all zero, one bin, non-finite bins, tiny ones.
+        let zero = vec![Complex::new(0.0, 0.0); 9];
+        check(&zero, 16, 0.0);
+        for v in [
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            1e-170,
+            1e-320,
+            1e200,
+            0.0,
+        ] {
+            let mut b: Vec<Complex<f64>> = (0..9).map(|i| Complex::new(i as f64, 1.0)).collect();
+            b[4] = Complex::new(v, 0.0);
+            check(&b, 17, 2.0);
+            b[4] = Complex::new(1.0, v);
+            check(&b, 17, 2.0);
+        }
+        // Transforms of random signals (the summaries' path).
+        let mut planner = FftPlanner::new();
+        for trial in 0..200 {
+            let n = 4 + rng.below(3000) as usize;
+            let f = 0.01 + 0.4 * rng.unit();
+            let s: Vec<f64> = (0..n)
+                .map(|i| (f * i as f64).sin() * (1.0 + trial as f64) + 0.3 * rng.unit())
+                .collect();
+            let mean = s.iter().sum::<f64>() / n as f64;
+            let mut buf: Vec<Complex<f64>> =
+                s.iter().map(|&v| Complex::new(v - mean, 0.0)).collect();
+            planner.plan_fft_forward(n).process(&mut buf);
+            check(&buf[..=n / 2], n, mean);
+            assert_eq!(
+                dominant_frequency_with(&mut planner, &s, 1e-3).to_bits(),
+                peak_by_every_norm(&buf[..=n / 2], n, mean, 1e-3).to_bits()
+            );
+        }
+        assert!(checked > 9000, "{checked}");
     }
 
     #[test]
