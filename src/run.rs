@@ -3,7 +3,10 @@
 
 use crate::model::indices::{self, Cycles, Whirl};
 use crate::model::spectrum::StreamingSpectrum;
-use crate::model::{AxialDrive, M_PER_H, MAX_BLADES, Model, ModelError, Outputs, Params};
+use crate::model::{
+    AxialDrive, Contact, Kinematics, M_PER_H, MAX_BLADES, Model, ModelError, ModelKind, Outputs,
+    Params,
+};
 use serde::Serialize;
 use std::io::Write;
 
@@ -436,13 +439,22 @@ impl WindowStats {
         (t, k.z, k.theta, model.contact_events())
     }
 
-    /// Adds the model's state after a step (or at the start); `stepped` when the step
-    /// that led to it began inside the window; `lateral` when the lateral motion can
-    /// stick at all ([`Model::stuck_lateral`] is false otherwise).
+    /// Adds the model's state after a step (or at the start), given as its kinematics
+    /// `k` and interaction `c`; `FIRST` at the window's first point (no step of the window
+    /// led to it, so its loads are not added), `SINGLE` with blocks of one step, `MOVES`
+    /// when the lateral state can move (else it is the first point's throughout, which
+    /// alone is added to the offset and the winding: adding it again changes neither);
+    /// `lateral` when the lateral motion can stick at all ([`Model::stuck_lateral`] is
+    /// false otherwise).
     #[inline(always)]
-    fn push(&mut self, model: &Model, stepped: bool, lateral: bool) {
-        let k = &model.state().kin;
-        if stepped {
+    fn push<const FIRST: bool, const SINGLE: bool, const MOVES: bool>(
+        &mut self,
+        model: &Model,
+        k: &Kinematics,
+        c: &Contact,
+        lateral: bool,
+    ) {
+        if !FIRST {
             let l = model.applied_loads();
             self.fz += l.fz;
             self.tb += l.tb;
@@ -453,14 +465,16 @@ impl WindowStats {
         }
         // (selects: the depth and the squared offset are never NaN, and a depth of -0
         // adds what +0 does)
-        let d = model.contact().d_a[0];
+        let d = c.d_a[0];
         self.depth += if d > 0.0 { d } else { 0.0 };
-        let r2 = k.x * k.x + k.y * k.y;
-        if r2 > self.r2_max {
-            self.r2_max = r2;
+        if MOVES || FIRST {
+            let r2 = k.x * k.x + k.y * k.y;
+            if r2 > self.r2_max {
+                self.r2_max = r2;
+            }
+            self.winding.push(k.x, k.y);
         }
-        self.winding.push(k.x, k.y);
-        if self.extreme_steps == 1 {
+        if SINGLE {
             self.max.push(k.omega);
         } else {
             let b = &mut self.block;
@@ -618,27 +632,22 @@ fn step_and_sample(
         to_report: 0,
         total,
         first_stick: None,
-    };
-    run.steps::<false>(0, w_first, &mut stats, &mut samples, lateral, &mut progress)?;
-    if w_first <= w_last {
-        run.steps::<true>(
-            w_first,
-            w_last + 1,
-            &mut stats,
-            &mut samples,
-            lateral,
-            &mut progress,
-        )?;
-        stats.last = Some(WindowStats::point(run.model, run.model.time()));
-    }
-    run.steps::<false>(
-        w_last + 1,
-        total + 1,
-        &mut stats,
-        &mut samples,
         lateral,
-        &mut progress,
-    )?;
+    };
+    let (st, sa, pr) = (&mut stats, &mut samples, &mut progress);
+    run.steps::<false, false, false, false>(0, w_first, st, sa, pr)?;
+    if w_first <= w_last {
+        let range = (w_first, w_last + 1);
+        // (the moving lateral state: DBTD; RGD keeps the bit centre where it starts)
+        match (st.extreme_steps == 1, params.model == ModelKind::Dbtd) {
+            (true, true) => run.window::<true, true>(range, st, sa, pr),
+            (true, false) => run.window::<true, false>(range, st, sa, pr),
+            (false, true) => run.window::<false, true>(range, st, sa, pr),
+            (false, false) => run.window::<false, false>(range, st, sa, pr),
+        }?;
+        st.last = Some(WindowStats::point(run.model, run.model.time()));
+    }
+    run.steps::<false, false, false, false>(w_last + 1, total + 1, st, sa, pr)?;
     let first_stick = run.first_stick;
     progress(1.0);
     Ok((model, stats, samples, first_stick, total))
@@ -657,43 +666,63 @@ struct Loop<'a> {
     total: u64,
     /// Time of the first stuck point, s.
     first_stick: Option<f64>,
+    /// The lateral motion can stick (option `lateral_stick`, DBTD).
+    lateral: bool,
 }
 
 /// Steps between progress reports.
 const REPORT_STEPS: u64 = 100_000;
 
 impl Loop<'_> {
-    /// The points `from..to` of the run (point i after the i-th step; point 0, the start,
-    /// takes no step), all inside the summary window if `IN`, all outside otherwise.
+    /// The window's points `from..to` (at least one): its first point, then the others
+    /// (see [`WindowStats::push`] for `SINGLE` and `MOVES`).
     #[inline(always)]
-    fn steps<const IN: bool>(
+    fn window<const SINGLE: bool, const MOVES: bool>(
+        &mut self,
+        (from, to): (u64, u64),
+        stats: &mut WindowStats,
+        samples: &mut WindowSamples,
+        progress: &mut impl FnMut(f64),
+    ) -> Result<(), RunError> {
+        self.steps::<true, true, SINGLE, MOVES>(from, from + 1, stats, samples, progress)?;
+        self.steps::<true, false, SINGLE, MOVES>(from + 1, to, stats, samples, progress)?;
+        let points = to - from;
+        stats.points += points;
+        stats.load_steps += points - 1;
+        Ok(())
+    }
+
+    /// The points `from..to` of the run (point i after the i-th step; point 0, the start,
+    /// takes no step), all inside the summary window if `IN` (`FIRST` for its first
+    /// point), all outside otherwise.
+    #[inline(always)]
+    fn steps<const IN: bool, const FIRST: bool, const SINGLE: bool, const MOVES: bool>(
         &mut self,
         from: u64,
         to: u64,
         stats: &mut WindowStats,
         samples: &mut WindowSamples,
-        lateral: bool,
         progress: &mut impl FnMut(f64),
     ) -> Result<(), RunError> {
         for i in from..to {
             if i > 0 {
                 self.model.step()?;
             }
-            let omega = self.model.state().kin.omega;
-            if self.first_stick.is_none() && omega == 0.0 {
+            let (s, c) = self.model.current();
+            let k = &s.kin;
+            if self.first_stick.is_none() && k.omega == 0.0 {
                 self.first_stick = Some(self.model.time());
             }
             if IN {
-                if i == from {
+                if FIRST {
                     stats.first = Some(WindowStats::point(self.model, self.model.time()));
                 }
-                stats.push(self.model, i > from, lateral);
+                stats.push::<FIRST, SINGLE, MOVES>(self.model, k, c, self.lateral);
             }
             if self.to_sample == 0 {
                 self.to_sample = self.every;
                 self.recorder.sample(self.model)?;
                 if IN {
-                    let k = &self.model.state().kin;
                     samples.vz.push(k.vz);
                     samples.vx.push(k.vx);
                 }
@@ -704,11 +733,6 @@ impl Loop<'_> {
                 progress(i as f64 / self.total.max(1) as f64);
             }
             self.to_report -= 1;
-        }
-        if IN {
-            let points = to - from;
-            stats.points += points;
-            stats.load_steps += points.saturating_sub(1);
         }
         Ok(())
     }

@@ -494,6 +494,16 @@ impl Model {
         self.view.as_ref().map_or(&self.state, |v| &v.state)
     }
 
+    /// The current state and interaction at once ([`Model::state`] and
+    /// [`Model::contact`]).
+    #[inline]
+    pub fn current(&self) -> (&BitState, &Contact) {
+        match &self.view {
+            Some(v) => (&v.state, &v.contact),
+            None => (&self.state, &self.contact),
+        }
+    }
+
     /// The bit-rock interaction and its history.
     pub fn bit_rock(&self) -> &BitRock {
         &self.bit
