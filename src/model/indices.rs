@@ -80,9 +80,14 @@ pub(crate) fn peak_of_bins(bins: &[Complex<f64>], n: usize, mean: f64, dt: f64) 
 /// The mean of `signal`, or none if it only carries round-off about it (its standard
 /// deviation at most 1e-9 of its size): such a signal has no dominant frequency.
 pub(crate) fn signal_mean(signal: &[f64]) -> Option<f64> {
-    let n = signal.len() as f64;
-    let mean = signal.iter().sum::<f64>() / n;
-    let var = signal.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / n;
+    signal_mean_of(signal.iter().copied(), signal.len())
+}
+
+/// [`signal_mean`] of the `n` samples of `signal` (in the same order, bitwise the same).
+pub(crate) fn signal_mean_of(signal: impl Iterator<Item = f64> + Clone, n: usize) -> Option<f64> {
+    let n = n as f64;
+    let mean = signal.clone().sum::<f64>() / n;
+    let var = signal.map(|v| (v - mean) * (v - mean)).sum::<f64>() / n;
     if var.sqrt() <= 1e-9 * (mean.abs() + 1e-6) {
         None
     } else {

@@ -33,6 +33,12 @@ pub struct StreamingSpectrum {
     count: u64,
     /// Sum of the samples pushed.
     sum: f64,
+    /// Every sample pushed so far is `count` times this one, bitwise (a constant series
+    /// so far, e.g. RGD's lateral speed): none is stored until another one comes, then
+    /// they are stored as if pushed one by one.
+    constant: Option<f64>,
+    /// A constant series is held as such (else every sample is stored as it comes).
+    hold_constant: bool,
     /// Sum of the periodograms of the completed segments, bins 0..=cap/2 (empty before the
     /// first).
     power: Vec<f64>,
@@ -60,6 +66,8 @@ impl StreamingSpectrum {
             pos: 0,
             count: 0,
             sum: 0.0,
+            constant: None,
+            hold_constant: true,
             power: Vec::new(),
             segments: 0,
             signal_segments: 0,
@@ -70,6 +78,33 @@ impl StreamingSpectrum {
     /// Adds the next sample.
     #[inline]
     pub fn push(&mut self, v: f64) {
+        if self.count == 0 && self.hold_constant {
+            self.constant = Some(v);
+        } else if let Some(c) = self.constant {
+            if c.to_bits() != v.to_bits() {
+                self.store_constant();
+                self.store(v);
+            }
+        } else {
+            self.store(v);
+        }
+        self.count += 1;
+        self.sum += v;
+    }
+
+    /// Stores the constant series held so far, as if its samples came one by one.
+    #[cold]
+    fn store_constant(&mut self) {
+        if let Some(c) = self.constant.take() {
+            for _ in 0..self.count {
+                self.store(c);
+            }
+        }
+    }
+
+    /// Stores the next sample in the ring.
+    #[inline]
+    fn store(&mut self, v: f64) {
         if self.ring.len() < self.cap {
             self.ring.push(v);
         } else {
@@ -83,8 +118,6 @@ impl StreamingSpectrum {
         if self.pos == self.cap {
             self.pos = 0;
         }
-        self.count += 1;
-        self.sum += v;
     }
 
     /// Samples pushed so far.
@@ -107,6 +140,20 @@ impl StreamingSpectrum {
     /// shorter than 4 samples). `planner` serves the whole-series transform of a series
     /// that fits the cap.
     pub fn dominant_frequency(mut self, planner: &mut FftPlanner<f64>) -> f64 {
+        if let Some(c) = self.constant {
+            // A constant series that fits the cap: what the whole-series rule finds of
+            // it, without storing it, unless it carries more than round-off.
+            let n = self.count as usize;
+            if self.count <= self.cap as u64
+                && (n < 4
+                    || self.dt.is_nan()
+                    || self.dt <= 0.0
+                    || indices::signal_mean_of(std::iter::repeat_n(c, n), n).is_none())
+            {
+                return 0.0;
+            }
+            self.store_constant();
+        }
         if self.count <= self.cap as u64 {
             return indices::dominant_frequency_with(planner, &self.ring, self.dt);
         }
@@ -192,6 +239,53 @@ mod tests {
                 assert!((got - f).abs() <= bin, "f {f} n {n}: got {got}, bin {bin}");
             }
         }
+    }
+
+    /// Holding a constant series unstored gives what storing every sample gives, bitwise:
+    /// constant series (zero, minus zero, others, NaN) of lengths below, at and beyond
+    /// the cap, then tails that differ from the first sample (by one unit in the last
+    /// place, by sign of zero, by a sine) and do or do not pass the cap.
+    #[test]
+    fn a_constant_series_held_unstored_is_the_stored_one_bitwise() {
+        let (cap, dt) = (64, 1e-3);
+        let run = |hold: bool, series: &[f64]| {
+            let mut s = StreamingSpectrum::with_cap(dt, cap, series.len() as u64);
+            s.hold_constant = hold;
+            series.iter().for_each(|&v| s.push(v));
+            let count = s.len();
+            (count, s.dominant_frequency(&mut FftPlanner::new()))
+        };
+        let mut cases = 0;
+        for c in [0.0, -0.0, 2.5, 1e-300, f64::NAN] {
+            for lead in [0, 1, 3, 4, 5, 63, 64, 65, 128, 199] {
+                let tails: [Vec<f64>; 5] = [
+                    vec![],
+                    vec![f64::from_bits(c.to_bits() ^ 1)],
+                    vec![-c, c, -c],
+                    sine(10, 37.3, dt).collect(),
+                    sine(150, 37.3, dt).map(|v| v * 1e-3 + c).collect(),
+                ];
+                for tail in &tails {
+                    let series: Vec<f64> = std::iter::repeat_n(c, lead)
+                        .chain(tail.iter().copied())
+                        .collect();
+                    let (a, b) = (run(true, &series), run(false, &series));
+                    assert_eq!(a.0, b.0);
+                    assert_eq!(
+                        a.1.to_bits(),
+                        b.1.to_bits(),
+                        "c {c} lead {lead} tail {}",
+                        tail.len()
+                    );
+                    cases += 1;
+                }
+            }
+        }
+        assert_eq!(cases, 250);
+        // A constant series is found as none, and its samples are not stored.
+        let mut s = StreamingSpectrum::with_cap(dt, cap, 1000);
+        (0..1000).for_each(|_| s.push(0.0));
+        assert!(s.ring.is_empty());
     }
 
     #[test]
