@@ -371,6 +371,21 @@ fn model_name(p: &Params) -> &'static str {
     }
 }
 
+/// Writes `bytes` to the file `path` (created if need be), replacing what it held: over
+/// the old content, then cut to the new length. Unlike truncating the file first, this
+/// does not make ext4 write the old content back before the file is closed (its
+/// replace-by-truncate safeguard, `auto_da_alloc`), about a millisecond when a run
+/// rewrites the summary of the run before it.
+fn write_over(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let mut f = std::fs::OpenOptions::new()
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(path)?;
+    f.write_all(bytes)?;
+    f.set_len(bytes.len() as u64)
+}
+
 fn run_simulate(args: SimulateArgs) -> Result<(), String> {
     let params = build_params(
         &args.case,
@@ -461,7 +476,7 @@ fn run_simulate(args: SimulateArgs) -> Result<(), String> {
         if path == dash {
             print!("{text}");
         } else {
-            std::fs::write(path, text)
+            write_over(path, text.as_bytes())
                 .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
         }
     }
