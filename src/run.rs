@@ -293,6 +293,17 @@ pub trait Recorder {
     /// At a sample instant.
     fn sample(&mut self, model: &Model) -> std::io::Result<()>;
 
+    /// Whether [`Recorder::sample`] is to be called at the sample instants (asked once,
+    /// before the first). One that keeps nothing of the samples answers false and is told
+    /// the last one's time only ([`Recorder::last_sample`]).
+    fn wants_samples(&self) -> bool {
+        true
+    }
+
+    /// The time of the last sample instant the run reached, s, once it has ended or
+    /// failed (before [`Recorder::finish`]; not called if it reached none).
+    fn last_sample(&mut self, _time: f64) {}
+
     /// After the last sample, also when a step failed (a buffered writer flushes here).
     fn finish(&mut self) -> std::io::Result<()> {
         Ok(())
@@ -305,6 +316,10 @@ pub struct NoRecord;
 impl Recorder for NoRecord {
     fn sample(&mut self, _model: &Model) -> std::io::Result<()> {
         Ok(())
+    }
+
+    fn wants_samples(&self) -> bool {
+        false
     }
 }
 
@@ -626,6 +641,7 @@ fn step_and_sample(
     let lateral = params.lateral_stick && params.model == crate::model::ModelKind::Dbtd;
     let mut run = Loop {
         model: &mut model,
+        sampling: recorder.wants_samples(),
         recorder,
         every,
         to_sample: 0,
@@ -633,21 +649,28 @@ fn step_and_sample(
         total,
         first_stick: None,
         lateral,
+        last_sample: None,
     };
     let (st, sa, pr) = (&mut stats, &mut samples, &mut progress);
-    run.steps::<false, false, false, false>(0, w_first, st, sa, pr)?;
-    if w_first <= w_last {
-        let range = (w_first, w_last + 1);
-        // (the moving lateral state: DBTD; RGD keeps the bit centre where it starts)
-        match (st.extreme_steps == 1, params.model == ModelKind::Dbtd) {
-            (true, true) => run.window::<true, true>(range, st, sa, pr),
-            (true, false) => run.window::<true, false>(range, st, sa, pr),
-            (false, true) => run.window::<false, true>(range, st, sa, pr),
-            (false, false) => run.window::<false, false>(range, st, sa, pr),
-        }?;
-        st.last = Some(WindowStats::point(run.model, run.model.time()));
+    let stepped = (|| {
+        run.steps::<false, false, false, false>(0, w_first, st, sa, pr)?;
+        if w_first <= w_last {
+            let range = (w_first, w_last + 1);
+            // (the moving lateral state: DBTD; RGD keeps the bit centre where it starts)
+            match (st.extreme_steps == 1, params.model == ModelKind::Dbtd) {
+                (true, true) => run.window::<true, true>(range, st, sa, pr),
+                (true, false) => run.window::<true, false>(range, st, sa, pr),
+                (false, true) => run.window::<false, true>(range, st, sa, pr),
+                (false, false) => run.window::<false, false>(range, st, sa, pr),
+            }?;
+            st.last = Some(WindowStats::point(run.model, run.model.time()));
+        }
+        run.steps::<false, false, false, false>(w_last + 1, total + 1, st, sa, pr)
+    })();
+    if let Some(i) = run.last_sample {
+        run.recorder.last_sample(run.model.time_at_step(i));
     }
-    run.steps::<false, false, false, false>(w_last + 1, total + 1, st, sa, pr)?;
+    stepped?;
     let first_stick = run.first_stick;
     progress(1.0);
     Ok((model, stats, samples, first_stick, total))
@@ -657,6 +680,10 @@ fn step_and_sample(
 struct Loop<'a> {
     model: &'a mut Model,
     recorder: &'a mut dyn Recorder,
+    /// The recorder is handed the samples ([`Recorder::wants_samples`]).
+    sampling: bool,
+    /// The point of the last sample instant reached.
+    last_sample: Option<u64>,
     /// Steps between samples.
     every: u64,
     /// Countdowns to the next sample and progress report (no division per step).
@@ -721,7 +748,10 @@ impl Loop<'_> {
             }
             if self.to_sample == 0 {
                 self.to_sample = self.every;
-                self.recorder.sample(self.model)?;
+                self.last_sample = Some(i);
+                if self.sampling {
+                    self.recorder.sample(self.model)?;
+                }
                 if IN {
                     samples.vz.push(k.vz);
                     samples.vx.push(k.vx);

@@ -81,6 +81,14 @@ impl dbtd::run::Recorder for Recorder {
         self.note(r)
     }
 
+    fn wants_samples(&self) -> bool {
+        self.csv.is_some() || self.keep
+    }
+
+    fn last_sample(&mut self, time: f64) {
+        self.last_time = time;
+    }
+
     fn finish(&mut self) -> std::io::Result<()> {
         let r = match self.csv.as_mut() {
             Some(csv) => dbtd::run::Recorder::finish(csv),
