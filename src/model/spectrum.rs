@@ -76,7 +76,7 @@ impl StreamingSpectrum {
     }
 
     /// Adds the next sample.
-    #[inline]
+    #[inline(always)]
     pub fn push(&mut self, v: f64) {
         if self.count == 0 && self.hold_constant {
             self.constant = Some(v);
@@ -103,7 +103,7 @@ impl StreamingSpectrum {
     }
 
     /// Stores the next sample in the ring.
-    #[inline]
+    #[inline(always)]
     fn store(&mut self, v: f64) {
         if self.ring.len() < self.cap {
             self.ring.push(v);
@@ -172,6 +172,7 @@ impl StreamingSpectrum {
     }
 
     /// Adds the periodogram of the ring's samples taken from `pos` on (oldest first).
+    #[inline(never)]
     fn add_segment(&mut self) {
         self.segments += 1;
         let (newer, older) = self.ring.split_at(self.pos);
