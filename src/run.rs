@@ -733,7 +733,7 @@ impl Loop<'_> {
     ) -> Result<(), RunError> {
         for i in from..to {
             if i > 0 {
-                self.model.step()?;
+                self.model.step_inlined()?;
             }
             let (s, c) = self.model.current();
             let k = &s.kin;

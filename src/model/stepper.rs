@@ -708,6 +708,13 @@ impl Model {
     /// into the next step is kept.
     #[inline]
     pub fn step(&mut self) -> Result<(), ModelError> {
+        self.step_inlined()
+    }
+
+    /// [`Model::step`], inlined into the caller (for a loop that steps many times in a
+    /// row, such as the run loop of [`crate::run`]: no call a step).
+    #[inline(always)]
+    pub fn step_inlined(&mut self) -> Result<(), ModelError> {
         if self.clock.extra == 0.0 && self.view.is_none() {
             // On the grid (the usual case): nothing to set aside and restore.
             return self.step_whole();
@@ -735,7 +742,7 @@ impl Model {
     }
 
     /// One whole step from the last whole step (no lead).
-    #[inline]
+    #[inline(always)]
     fn step_whole(&mut self) -> Result<(), ModelError> {
         if let Some(kernel) = &mut self.kernel {
             let face = self.contact.face();
