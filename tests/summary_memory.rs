@@ -19,16 +19,21 @@ fn rgd(rpm: f64) -> Params {
 #[test]
 fn a_ten_times_longer_run_holds_about_the_same_summary_memory() {
     let p = rgd(40.0);
-    let short = simulate(p, RunConfig::new(100.0), None, |_| {}).unwrap();
-    let long = simulate(p, RunConfig::new(1000.0), None, |_| {}).unwrap();
-    // The long run is a stick-slip one whose spectra pass the cap (500,001 samples).
+    // Both windows pass the blocks' and the spectra's caps (100 s and 1,000 s of window:
+    // blocks of 2 and 20 steps, 100,001 and 1,000,001 samples); a 100 s run, whose
+    // 50 s window keeps blocks of one step once, holds less than either.
+    let short = simulate(p, RunConfig::new(200.0), None, |_| {}).unwrap();
+    let long = simulate(p, RunConfig::new(2000.0), None, |_| {}).unwrap();
+    let shorter = simulate(p, RunConfig::new(100.0), None, |_| {}).unwrap();
+    // The long run is a stick-slip one whose spectra pass the cap.
     assert!(long.summary.f_axial_hz > 0.0 && long.summary.ssi > 0.1);
     let (a, b) = (short.summary_memory_bytes, long.summary_memory_bytes);
     assert!(a > 0);
     assert!(
         b as f64 <= 1.5 * a as f64,
-        "summary bytes: {a} over 100 s, {b} over 1000 s"
+        "summary bytes: {a} over 200 s, {b} over 2000 s"
     );
+    assert!(shorter.summary_memory_bytes <= a);
     // Whatever the duration: the extremes' blocks and three capped spectra.
     let bound = (2 * (MAX_EXTREME_BLOCKS as usize + 2) + 3 * (SPECTRUM_CAP + SPECTRUM_CAP / 2 + 1))
         * std::mem::size_of::<f64>();
