@@ -494,6 +494,16 @@ impl Model {
         self.view.as_ref().map_or(&self.state, |v| &v.state)
     }
 
+    /// The current state and interaction at once ([`Model::state`] and
+    /// [`Model::contact`]).
+    #[inline]
+    pub fn current(&self) -> (&BitState, &Contact) {
+        match &self.view {
+            Some(v) => (&v.state, &v.contact),
+            None => (&self.state, &self.contact),
+        }
+    }
+
     /// The bit-rock interaction and its history.
     pub fn bit_rock(&self) -> &BitRock {
         &self.bit
@@ -502,6 +512,18 @@ impl Model {
     /// Current time, s.
     pub fn time(&self) -> f64 {
         self.clock.time(self.params.dt)
+    }
+
+    /// Time at the whole step `steps` counted from the start time, s: what
+    /// [`Model::time`] reads there when no lead into the next step is kept. It does not
+    /// decrease with `steps`.
+    pub fn time_at_step(&self, steps: u64) -> f64 {
+        Clock {
+            start: self.clock.start,
+            steps,
+            extra: 0.0,
+        }
+        .time(self.params.dt)
     }
 
     /// Time since the start time, s (full resolution whatever the start time).
@@ -684,11 +706,27 @@ impl Model {
 
     /// One internal step of length `dt` (the parameter), from the last whole step; a lead
     /// into the next step is kept.
+    #[inline]
     pub fn step(&mut self) -> Result<(), ModelError> {
+        self.step_inlined()
+    }
+
+    /// [`Model::step`], inlined into the caller (for a loop that steps many times in a
+    /// row, such as the run loop of [`crate::run`]: no call a step).
+    #[inline(always)]
+    pub fn step_inlined(&mut self) -> Result<(), ModelError> {
         if self.clock.extra == 0.0 && self.view.is_none() {
             // On the grid (the usual case): nothing to set aside and restore.
             return self.step_whole();
         }
+        self.step_off_grid()
+    }
+
+    /// [`Model::step`] from between two whole steps: the whole step from the last one,
+    /// then the lead again.
+    #[cold]
+    #[inline(never)]
+    fn step_off_grid(&mut self) -> Result<(), ModelError> {
         let (lead, view) = (self.clock.extra, self.view.take());
         self.clock.extra = 0.0;
         if let Err(e) = self.step_whole() {
@@ -704,7 +742,7 @@ impl Model {
     }
 
     /// One whole step from the last whole step (no lead).
-    #[inline]
+    #[inline(always)]
     fn step_whole(&mut self) -> Result<(), ModelError> {
         if let Some(kernel) = &mut self.kernel {
             let face = self.contact.face();
