@@ -517,6 +517,49 @@ fn outputs_go_to_stdout_or_a_file_of_their_format() {
     std::fs::remove_dir_all(&dir).ok();
 }
 
+/// The summary file is written over what it held and cut to length, except where there is
+/// no length to cut: a pipe or a device (regression: `--summary /dev/null` and a shell's
+/// process substitution failed with "Invalid argument" when the length was cut).
+#[test]
+fn summaries_replace_longer_files_and_go_to_pipes_and_devices() {
+    let dir = scratch("summary");
+    let path = dir.join("s.json");
+    std::fs::write(&path, vec![b'x'; 100_000]).unwrap();
+    let (ok, _, err) = dbtd(&[
+        "simulate",
+        "--duration",
+        "1",
+        "--summary",
+        path.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert!(
+        text.len() < 100_000 && text.trim_end().ends_with('}'),
+        "{text}"
+    );
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert!(v["ssi"].is_number(), "{text}");
+    if cfg!(unix) {
+        let (ok, _, err) = dbtd(&["simulate", "--duration", "1", "--summary", "/dev/null"]);
+        assert!(ok, "{err}");
+        // The test's stdout is a pipe (`-q`: the readable summary would follow the JSON
+        // there; `--summary -` is the way to send the JSON to stdout alone).
+        let (ok, out, err) = dbtd(&[
+            "simulate",
+            "-q",
+            "--duration",
+            "1",
+            "--summary",
+            "/dev/stdout",
+        ]);
+        assert!(ok, "{err}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        assert!(v["ssi"].is_number(), "{out}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}
+
 #[test]
 fn a_failed_run_writes_its_summary_partial_csv_and_figure() {
     let dir = scratch("fail");

@@ -375,7 +375,8 @@ fn model_name(p: &Params) -> &'static str {
 /// the old content, then cut to the new length. Unlike truncating the file first, this
 /// does not make ext4 write the old content back before the file is closed (its
 /// replace-by-truncate safeguard, `auto_da_alloc`), about a millisecond when a run
-/// rewrites the summary of the run before it.
+/// rewrites the summary of the run before it. A pipe or a device (`/dev/stdout`,
+/// `/dev/null`, a shell's process substitution) has no length to cut: it is only written.
 fn write_over(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
     let mut f = std::fs::OpenOptions::new()
         .write(true)
@@ -383,7 +384,10 @@ fn write_over(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         .truncate(false)
         .open(path)?;
     f.write_all(bytes)?;
-    f.set_len(bytes.len() as u64)
+    if f.metadata()?.is_file() {
+        f.set_len(bytes.len() as u64)?;
+    }
+    Ok(())
 }
 
 fn run_simulate(args: SimulateArgs) -> Result<(), String> {
