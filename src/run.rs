@@ -638,7 +638,7 @@ fn step_and_sample(
     // The steps before the window, in it and after it (each possibly empty).
     let (w_first, w_last) =
         window_steps(&model, total, (w_start, w_end), tol).unwrap_or((total + 1, total));
-    let lateral = params.lateral_stick && params.model == crate::model::ModelKind::Dbtd;
+    let (lateral, moves) = (model.can_stick_laterally(), model.moves_laterally());
     let mut run = Loop {
         model: &mut model,
         sampling: recorder.wants_samples(),
@@ -656,8 +656,7 @@ fn step_and_sample(
         run.steps::<false, false, false, false>(0, w_first, st, sa, pr)?;
         if w_first <= w_last {
             let range = (w_first, w_last + 1);
-            // (the moving lateral state: DBTD; RGD keeps the bit centre where it starts)
-            match (st.extreme_steps == 1, params.model == ModelKind::Dbtd) {
+            match (st.extreme_steps == 1, moves) {
                 (true, true) => run.window::<true, true>(range, st, sa, pr),
                 (true, false) => run.window::<true, false>(range, st, sa, pr),
                 (false, true) => run.window::<false, true>(range, st, sa, pr),
@@ -833,8 +832,8 @@ fn summarise(
     };
     Summary {
         model: match params.model {
-            crate::model::ModelKind::Dbtd => "dbtd".into(),
-            crate::model::ModelKind::Rgd => "rgd".into(),
+            ModelKind::Dbtd => "dbtd".into(),
+            ModelKind::Rgd => "rgd".into(),
         },
         axial_drive: match params.axial_drive {
             AxialDrive::Rop => "rop".into(),

@@ -627,10 +627,10 @@ impl Model {
         drive: (f64, f64),
         h: f64,
     ) -> Option<(lateral_stick::Resolution, [f64; 2])> {
-        let p = &self.params;
-        if !p.lateral_stick || p.model != ModelKind::Dbtd {
+        if !self.can_stick_laterally() {
             return None;
         }
+        let p = &self.params;
         let n = c.n.min(MAX_BLADES);
         let held = loads.held_rotation;
         let rigid = |d: f64| d >= p.d_lc || (held && d > 0.0);
@@ -689,6 +689,19 @@ impl Model {
         Some((res, [f[0] - res.reaction[0], f[1] - res.reaction[1]]))
     }
 
+    /// Whether the bit centre can move at all: DBTD; RGD keeps it where it starts.
+    #[inline]
+    pub fn moves_laterally(&self) -> bool {
+        self.params.model == ModelKind::Dbtd
+    }
+
+    /// Whether the lateral motion can stick ([`Model::stuck_lateral`] is false otherwise):
+    /// the option `lateral_stick` on a model whose centre moves.
+    #[inline]
+    pub fn can_stick_laterally(&self) -> bool {
+        self.params.lateral_stick && self.moves_laterally()
+    }
+
     /// The lateral motion is stuck (option `lateral_stick`): the bit centre at rest while
     /// the rotation is stuck (held by the face's friction) or against the rigid wall of a
     /// blade at its lateral cutting limit.
@@ -697,8 +710,7 @@ impl Model {
         let p = &self.params;
         let k = &self.state().kin;
         let c = self.contact();
-        p.lateral_stick
-            && p.model == ModelKind::Dbtd
+        self.can_stick_laterally()
             && k.vx == 0.0
             && k.vy == 0.0
             && (k.omega == 0.0 || c.d_l[..c.n.min(MAX_BLADES)].iter().any(|&d| d >= p.d_lc))
@@ -714,7 +726,7 @@ impl Model {
     /// [`Model::step`], inlined into the caller (for a loop that steps many times in a
     /// row, such as the run loop of [`crate::run`]: no call a step).
     #[inline(always)]
-    pub fn step_inlined(&mut self) -> Result<(), ModelError> {
+    pub(crate) fn step_inlined(&mut self) -> Result<(), ModelError> {
         if self.clock.extra == 0.0 && self.view.is_none() {
             // On the grid (the usual case): nothing to set aside and restore.
             return self.step_whole();
