@@ -2,6 +2,7 @@
 """Convergence of the sampled lateral wall (docs/model.md, "Lateral trajectory history").
 
 Usage: python3 scripts/lateral_grid.py [--duration 100] [--jobs 2] [--starts 15]
+           [--speeds 40,70,120,270] [--set NAME=VALUE ...]
            [--tool target/release/dbtd] [--before OLD/target/release/dbtd --before-name NAME]
 
 Runs `dbtd simulate` at 40, 70, 120 and 270 r/min with the default grid (angular_nodes =
@@ -11,7 +12,8 @@ fraction, LVII and the whirl rate the mean, its standard error and the range ove
 runs that did not stop: the indices of a chaotic motion move with its start, so a grid is
 judged by where the runs lie, not by one run. With --before (a build of the tool with
 another wall, e.g. the polyline wall of main 2588690's predecessor, or a trial stride) the
-same runs of that build, at its default grid and twice as fine, are added.
+same runs of that build, at its default grid and twice as fine, are added. --set passes
+parameters to every run (e.g. `--set c_contact=3e6` for the strongly damped case).
 """
 import argparse
 import json
@@ -51,24 +53,29 @@ def main():
     ap.add_argument("--tool", default="target/release/dbtd")
     ap.add_argument("--before", default=None)
     ap.add_argument("--before-name", default="before")
+    ap.add_argument("--speeds", default=",".join(map(str, SPEEDS)))
+    ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE")
     a = ap.parse_args()
+    speeds = [int(v) for v in a.speeds.split(",")]
+    given = [x for kv in a.set for x in ("--set", kv)]
     offsets = [f"{0.00006 + 0.00008 * i / max(a.starts - 1, 1):.7f}" for i in range(a.starts)]
     variants = [("default grid", a.tool, []), ("twice as fine", a.tool, FINE)]
     if a.before:
         variants += [(f"{a.before_name}, default grid", a.before, []),
                      (f"{a.before_name}, twice as fine", a.before, FINE)]
-    cases = [(rpm, name, tool, extra + ["--set", f"x0={x0}"])
-             for rpm in SPEEDS for name, tool, extra in variants for x0 in offsets]
+    cases = [(rpm, name, tool, given + extra + ["--set", f"x0={x0}"])
+             for rpm in speeds for name, tool, extra in variants for x0 in offsets]
     with ThreadPoolExecutor(a.jobs) as ex:
         results = list(ex.map(lambda c: run(c[2], a.duration, c[0], c[3]), cases))
     runs = {}
     for (rpm, name, _, _), r in zip(cases, results):
         runs.setdefault((rpm, name), []).append(r)
     print(f"{a.duration:g} s runs from {a.starts} offsets x0 = 0.06 ... 0.14 mm (summary window:"
-          " the second half): mean ± standard error [min, max] of the runs that did not stop\n")
+          " the second half): mean ± standard error [min, max] of the runs that did not stop"
+          + (f"; {' '.join(a.set)}" if a.set else "") + "\n")
     print("| r/min | wall | runs | " + " | ".join(KEYS) + " |")
     print("|---|---|---|" + "---|" * len(KEYS))
-    for rpm in SPEEDS:
+    for rpm in speeds:
         for name, _, _ in variants:
             ok = [r for r in runs[(rpm, name)] if "error" not in r]
             cells = [cell([r[k] for r in ok]) for k in KEYS]

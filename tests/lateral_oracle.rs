@@ -1,11 +1,11 @@
 //! The lateral depths of cut (Eqs. 12-16) of recorded runs against an oracle with its own,
 //! plainly written geometry: the blade-tip trajectories rebuilt from the recorded motion,
-//! every segment of the window sampled on the bins' rays, every wall segment scanned, each
-//! intersection solved by Cramer's rule. Nothing of `src/model/lateral.rs` is shared but
+//! every segment of the window sampled on the bins' rays (each crossing solved by Cramer's
+//! rule), every wall curve scanned (each met by bisection). Nothing of `src/model/lateral.rs` is shared but
 //! the public query.
 //!
 //! The rule, as docs/model.md states it: every G-th rotation-angle node is a lateral node
-//! (G = 4 when `angular_nodes` is a multiple of 4). At every lateral node k the bit
+//! (G = 8 when `angular_nodes` is a multiple of 8). At every lateral node k the bit
 //! crosses, blade j's tip is recorded at `C_k + (r - e_kj) (cos, sin)(k delta + 2 pi j / N)`,
 //! C_k the bit centre at the crossing (linear in angle within the step), e_kj the blade's
 //! penetration beyond d_lc during that step. Blade i's window holds the segments (k, k + G)
@@ -13,8 +13,10 @@
 //! `k_now = floor(theta / delta)`, `lag_min` = half a blade spacing, `lag_max` = s blade
 //! spacings plus a half. The hole's polar angle is cut into `M = angular_nodes / G` bins,
 //! bin b's ray at polar angle `b G delta`; the wall at bin b is the largest distance
-//! from the axis at which a window segment crosses that ray, and the wall is the polyline
-//! through those points of consecutive bins. The depth of a blade whose ray leaves the
+//! from the axis at which a window segment crosses that ray. Between the points of two
+//! consecutive bins the wall is the parabola through them that bulges away from the axis by
+//! the sagitta of a circle through them (when the two walls are equal; in general by that
+//! fraction of the chord): no sag for a round hole. The depth of a blade whose ray leaves the
 //! centre c along e is `r - rho`, rho the farthest point where the ray meets the wall;
 //! minus infinity where it meets none. Before the start every centre sat on the hole axis.
 //! With blade angles (blade j at the node nearest its angle, `2 pi j / N` replaced by that
@@ -49,7 +51,7 @@ impl Trajectories {
         let per_rev = p.angular_nodes as i64;
         let per_blade = per_rev / p.n_blades as i64;
         let delta = TAU / per_rev as f64;
-        let stride = [4, 2, 1].into_iter().find(|g| per_rev % g == 0).unwrap();
+        let stride = [8, 4, 2, 1].into_iter().find(|g| per_rev % g == 0).unwrap();
         let n = p.n_blades as usize;
         let given = p.blade_angles_deg[1..n].iter().any(|&a| a != 0.0);
         let nodes: Vec<i64> = (0..n)
@@ -175,6 +177,10 @@ impl Trajectories {
                 }
             }
         }
+        // A circle's sagitta over its chord between two bins, R (1 - cos h) / (2 R sin h),
+        // h half a bin, is the parabola's bulge at its middle over a quarter of its chord.
+        let h = 0.5 * width;
+        let bulge = 4.0 * (1.0 - h.cos()) / (2.0 * h.sin());
         let mut farthest = f64::NEG_INFINITY;
         for i in 0..m {
             let i1 = (i + 1) % m;
@@ -184,7 +190,7 @@ impl Trajectories {
             let (v, w) = (self.rays[i], self.rays[i1]);
             let p = [wall[i] * v[0], wall[i] * v[1]];
             let q = [wall[i1] * w[0], wall[i1] * w[1]];
-            if let Some(rho) = crossing(c, e, p, q) {
+            if let Some(rho) = curve_crossing(c, e, p, q, bulge) {
                 farthest = farthest.max(rho);
             }
         }
@@ -192,13 +198,72 @@ impl Trajectories {
     }
 }
 
-/// Where `c + rho e` (rho > 0) meets the segment from `p` to `q`: solve
-/// `rho e - u (q - p) = p - c` for (rho, u) by Cramer's rule, u in [0, 1].
-fn crossing(c: [f64; 2], e: [f64; 2], p: [f64; 2], q: [f64; 2]) -> Option<f64> {
-    solve(c, e, p, q, 0.0)
+/// The farthest point where `c + rho e` (rho > 0) meets the curve from `p` to `q` that lies
+/// `kappa u (1 - u) |q - p|` beyond their chord at its point `p + u (q - p)`, u in [0, 1],
+/// away from the axis. The side of the ray the curve's point lies on is a quadratic in u:
+/// [0, 1] is cut where it turns (found from its values at 0, 1/2 and 1), and each piece
+/// whose ends lie on opposite sides is bisected until u no longer changes.
+fn curve_crossing(c: [f64; 2], e: [f64; 2], p: [f64; 2], q: [f64; 2], kappa: f64) -> Option<f64> {
+    let w = [q[0] - p[0], q[1] - p[1]];
+    // Quarter turn clockwise: away from the axis for q counter-clockwise of p.
+    let out = [w[1], -w[0]];
+    let point = |u: f64| {
+        let b = kappa * u * (1.0 - u);
+        [
+            p[0] + u * w[0] + b * out[0] - c[0],
+            p[1] + u * w[1] + b * out[1] - c[1],
+        ]
+    };
+    let side = |u: f64| {
+        let x = point(u);
+        e[0] * x[1] - e[1] * x[0]
+    };
+    let along = |u: f64| {
+        let x = point(u);
+        x[0] * e[0] + x[1] * e[1]
+    };
+    // side(u) = a u^2 + b u + side(0); it turns at -b / (2 a).
+    let a = 2.0 * (side(0.0) - 2.0 * side(0.5) + side(1.0));
+    let b = side(1.0) - side(0.0) - a;
+    let turn = -b / (2.0 * a);
+    let cuts = if turn > 0.0 && turn < 1.0 {
+        vec![0.0, turn, 1.0]
+    } else {
+        vec![0.0, 1.0]
+    };
+    let mut farthest: Option<f64> = None;
+    for piece in cuts.windows(2) {
+        let (mut lo, mut hi) = (piece[0], piece[1]);
+        let (s_lo, s_hi) = (side(lo), side(hi));
+        let u = if s_lo == 0.0 {
+            lo
+        } else if s_hi == 0.0 {
+            hi
+        } else if (s_lo > 0.0) == (s_hi > 0.0) {
+            continue;
+        } else {
+            loop {
+                let mid = 0.5 * (lo + hi);
+                if mid <= lo || mid >= hi {
+                    break mid;
+                }
+                if (side(mid) > 0.0) == (s_lo > 0.0) {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+        };
+        let rho = along(u);
+        if rho > 0.0 {
+            farthest = Some(farthest.map_or(rho, |f| f.max(rho)));
+        }
+    }
+    farthest
 }
 
-/// [`crossing`] with u in [-slack, 1 + slack].
+/// Where `c + rho e` (rho > 0) meets the segment from `p` to `q`: solve
+/// `rho e - u (q - p) = p - c` for (rho, u) by Cramer's rule, u in [-slack, 1 + slack].
 fn solve(c: [f64; 2], e: [f64; 2], p: [f64; 2], q: [f64; 2], slack: f64) -> Option<f64> {
     let w = [q[0] - p[0], q[1] - p[1]];
     let rhs = [p[0] - c[0], p[1] - c[1]];
@@ -213,7 +278,7 @@ fn solve(c: [f64; 2], e: [f64; 2], p: [f64; 2], q: [f64; 2], slack: f64) -> Opti
 }
 
 /// Where the half-line `t v` (t > 0) from the axis meets the segment from `p` to `q`: the
-/// system of [`crossing`] from the origin, u widened by 1e-9 at both ends (a tip of a
+/// system of [`solve`] from the origin, u widened by 1e-9 at both ends (a tip of a
 /// centred bit lies on a ray: both of its segments may then count it, never neither).
 fn ray_crossing(v: [f64; 2], p: [f64; 2], q: [f64; 2]) -> Option<f64> {
     solve([0.0, 0.0], v, p, q, 1e-9)

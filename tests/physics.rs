@@ -183,12 +183,12 @@ fn centred_start_stays_centred() {
     run_for(&mut m, 5.0, |m| {
         worst = worst.max(m.state().kin.x.hypot(m.state().kin.y))
     });
-    // The four blades see the same wall to round-off (about 1e-15 m of depth: the chord
-    // between two bins' points cancels three digits), and the lateral contact forces of a
-    // bit on the axis (the wall's chord sags 0.15 micrometre between the bins' rays, so
-    // every blade touches) turn that into about 1.5e-9 m in 5 s; an asymmetry of the model
-    // moves it by the offset's own 0.1 mm scale.
-    assert!(worst < 1e-8, "centred bit moved {worst} m");
+    // The four blades see the same wall to round-off (about 1e-15 m of depth), and a bit
+    // on the axis meets its own round wall, which has no sag between the bins' rays: it
+    // stays within about 2e-15 m of the axis in 5 s (on the chord wall, which sagged
+    // 0.16 micrometre so that every blade touched, it drifted 1.5e-9 m); an asymmetry of
+    // the model moves it by the offset's own 0.1 mm scale.
+    assert!(worst < 1e-12, "centred bit moved {worst} m");
 }
 
 #[test]
@@ -283,10 +283,11 @@ fn rgd_limit_without_lateral_cutting() {
 
 #[test]
 fn rgd_and_dbtd_differ_as_documented() {
-    // The paper's 40 r/min case, 100 s with indices over 10-100 s: DBTD 0.0129 stuck,
-    // SSI 0.91, LVII 14.4, backward whirl of 19.6 mm (the sampled wall; the polyline wall
-    // before it gave 0.0232, 0.90, 14.5 and 15.5 mm, see docs/model.md for the spread of
-    // such runs); RGD 0.0503 stuck, SSI 0.85. Margins: a few per cent of each figure.
+    // The paper's 40 r/min case, 100 s with indices over 10-100 s: DBTD 0.0354 stuck,
+    // SSI 0.98, LVII 14.9, backward whirl of 16.8 mm (the wall curve at stride 8; the
+    // chord wall at stride 4 before it gave 0.0129, 0.91, 14.4 and 19.6 mm, the polyline
+    // wall before that 0.0232, 0.90, 14.5 and 15.5 mm, see docs/model.md for the spread
+    // of such runs); RGD 0.0503 stuck, SSI 0.85. Margins: a few per cent of each figure.
     let run = |model| {
         // The conditions of the documented tables (docs/reproduction.md, before issue 10):
         // unperturbed start, indices over 10-100 s.
@@ -319,14 +320,14 @@ fn rgd_and_dbtd_differ_as_documented() {
     // (net winding backward, -19 turns; under the dead band of issue 10 it is "mixed")
     assert!(d.whirl_turns < -10.0, "{}", d.whirl_turns);
     assert_ne!(d.whirl, dbtd::model::indices::Whirl::Forward);
-    within(d.lvii, 14.4, 1.0, "DBTD LVII");
-    within(d.max_lateral_mm, 19.6, 1.5, "DBTD whirl radius, mm");
+    within(d.lvii, 14.9, 1.0, "DBTD LVII");
+    within(d.max_lateral_mm, 16.8, 1.5, "DBTD whirl radius, mm");
     // Torsionally: DBTD slips harder (higher SSI) and sticks for a shorter time.
-    within(d.ssi, 0.91, 0.02, "DBTD SSI");
+    within(d.ssi, 0.98, 0.02, "DBTD SSI");
     within(r.ssi, 0.85, 0.02, "RGD SSI");
-    within(d.stick_fraction, 0.0129, 0.003, "DBTD stick fraction");
+    within(d.stick_fraction, 0.0354, 0.003, "DBTD stick fraction");
     within(r.stick_fraction, 0.0503, 0.005, "RGD stick fraction");
-    assert!(d.ssi > r.ssi && d.stick_fraction < 0.7 * r.stick_fraction);
+    assert!(d.ssi > r.ssi && d.stick_fraction < 0.8 * r.stick_fraction);
 }
 
 #[test]
@@ -564,14 +565,16 @@ fn memory_stays_bounded_when_stuck_or_stopped() {
 
 #[test]
 fn stuck_phase_holds_without_chattering() {
-    // Unperturbed start (omega_kick = 0) from x0 = 0.11 mm. Some starts end a stick phase
+    // Unperturbed start (omega_kick = 0) from x0 = 0.08 mm. Some starts end a stick phase
     // by creeping instead: one-step releases every few steps for about 0.1 s, as the blade
     // crosses profile nodes (the default kick: 104 switches in 30 s on the polyline wall;
-    // on the sampled wall, unperturbed from x0 = 0.08 and 0.10 mm: 412 and 136). Reported
-    // in issue 10, not fixed here; this test holds the phases of a start that does not creep.
+    // on the chord wall at stride 4, unperturbed from x0 = 0.08 and 0.10 mm: 412 and 136;
+    // on the wall curve at stride 8, from 0.12 mm: 304, and from 0.11 mm no stick at all
+    // in 30 s). Reported in issue 10, not fixed here; this test holds the phases of a
+    // start that does not creep (10 switches, 7,394 steps stuck).
     let mut m = Model::new(Params {
         omega_kick: 0.0,
-        x0: 1.1e-4,
+        x0: 8e-5,
         ..base(40.0)
     })
     .unwrap();

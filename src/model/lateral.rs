@@ -1,7 +1,7 @@
 //! Lateral cutting history (Eqs. 12-16): blade-tip trajectories and the lateral depth.
 //!
 //! **Trajectories.** Every `G`-th rotation-angle node is a lateral node (`G` =
-//! [`LateralHistory::stride`], 4 when `angular_nodes` allows it). When the bit crosses
+//! [`LateralHistory::stride`], 8 when `angular_nodes` allows it). When the bit crosses
 //! lateral node k, the tip of each blade j is recorded at
 //! `P_kj = C_k + (r - e_kj) (cos, sin)(theta_k + theta_j)`, where `C_k` is the bit centre
 //! at the crossing, `theta_j` the blade's angle on the grid ([`super::blades`]) and `e_kj`
@@ -14,9 +14,13 @@
 //! polar angle `b G delta`, the angle of lateral node bG. Each trajectory
 //! segment that crosses a bin's ray deposits there its distance from the axis at the
 //! crossing, tagged with its node k and blade. Blade i's wall at bin b is the largest
-//! deposit whose segment lies in blade i's window (below); the wall is the closed polyline
-//! through the points `W_b (cos, sin)(b G delta)` of consecutive bins that hold one. For a
-//! bit on the axis the tips lie on the rays and the wall is the polyline through them.
+//! deposit whose segment lies in blade i's window (below). Between the points
+//! `W_b (cos, sin)(b G delta)` of two consecutive bins that hold one, the wall is the
+//! parabola through them that bulges away from the axis by `kappa u (1 - u)` times their
+//! chord's length, `kappa = 2 tan(G delta / 4)`: for equal walls its middle lies on their
+//! circle, so a round hole's wall has no sag between the bins (the chord's would be
+//! `W (1 - cos(G delta / 2))`, 0.66 um at the default grid). For a bit on the axis the tips
+//! lie on the rays and the wall is the curve through them.
 //!
 //! **Depth.** The lateral depth of blade i is `r - rho`, where rho is the largest distance
 //! from the current bit centre at which the blade's ray (direction theta + theta_i) meets
@@ -100,34 +104,71 @@ struct Hit {
     near1: bool,
 }
 
-/// Distance along the ray `c + rho e` (rho > 0) to the segment p0-p1, if they meet.
-/// Misses are decided without a division.
+/// Where the ray `c + rho e` (rho > 0) meets the wall curve between two bin points p0 and
+/// p1 (p1 the next bin's, counter-clockwise), farthest first, if they meet. The curve is
+/// the parabola `p(u) = p0 + u w + kappa u (1 - u) n`, u in [0, 1], with `w = p1 - p0` and
+/// `n = (w_y, -w_x)` (w turned a quarter turn away from the axis): for two equal walls it
+/// bulges out by the sagitta of their circle, so that a circular hole's wall has no sag.
+/// Putting the ray into it gives `kappa we u^2 + (den - kappa we) u - un = 0`
+/// (`den = e x w`, `we = w . e`, `un = (p0 - c) x e`), whose root near the chord's
+/// `un / den` is taken in the form that does not cancel; the other root lies within reach
+/// only for a ray within about `3 kappa` of the chord's direction ([`ray_hit_grazing`]).
+/// The range of u is widened by [`VERTEX_SLACK`] at both ends (a ray through a shared
+/// vertex meets one of the two).
 #[inline]
-fn ray_hit(c: [f64; 2], e: [f64; 2], p0: [f64; 2], p1: [f64; 2]) -> Option<Hit> {
+fn ray_hit(c: [f64; 2], e: [f64; 2], p0: [f64; 2], p1: [f64; 2], kappa: f64) -> Option<Hit> {
     let w = [p1[0] - p0[0], p1[1] - p0[1]];
     let den = e[0] * w[1] - e[1] * w[0];
+    let we = w[0] * e[0] + w[1] * e[1];
     let a = [p0[0] - c[0], p0[1] - c[1]];
-    // u = un / den in [0, 1] and rho = rn / den > 0, the range of u widened by
-    // VERTEX_SLACK at both ends (a ray through a shared vertex meets one of the two).
     let un = a[0] * e[1] - a[1] * e[0];
-    let rn = a[0] * w[1] - a[1] * w[0];
-    let slack = VERTEX_SLACK * den.abs();
-    let inside = if den > 0.0 {
-        un >= -slack && un <= den + slack && rn > 0.0
-    } else if den < 0.0 {
-        un <= slack && un >= den - slack && rn < 0.0
-    } else {
-        false
-    };
-    inside.then(|| {
-        // u = t / |den|, without the division.
-        let (t, d) = if den > 0.0 { (un, den) } else { (-un, -den) };
-        Hit {
-            rho: rn / den,
-            near0: t <= NEAR_END * d,
-            near1: t >= (1.0 - NEAR_END) * d,
-        }
+    let qa = kappa * we;
+    let qb = den - qa;
+    let disc = qb * qb + 4.0 * qa * un;
+    if disc.is_nan() || disc < 0.0 {
+        return None;
+    }
+    let root = disc.sqrt();
+    let q = if qb >= 0.0 { qb + root } else { qb - root };
+    let u = 2.0 * un / q;
+    // The distance along the ray of the curve's point u is (p(u) - c) . e, with n . e = den.
+    let ae = a[0] * e[0] + a[1] * e[1];
+    // The roots sum to -qb / qa: the other lies within [-1, 2] only if |qb| <= 3 |qa|.
+    if qb.abs() <= 3.0 * qa.abs() {
+        return ray_hit_grazing([u, -qb / qa - u], [ae, we, kappa * den]);
+    }
+    // (q = 0 gives an infinite or NaN u, outside)
+    if !(-VERTEX_SLACK..=1.0 + VERTEX_SLACK).contains(&u) {
+        return None;
+    }
+    let rho = ae + u * we + kappa * den * (u * (1.0 - u));
+    (rho > 0.0).then_some(Hit {
+        rho,
+        near0: u <= NEAR_END,
+        near1: u >= 1.0 - NEAR_END,
     })
+}
+
+/// [`ray_hit`] for a ray that may meet the curve twice, at its roots `us`, the distance
+/// along the ray of the curve's point u being `ae + u we + kd u (1 - u)`: the farther hit.
+#[cold]
+#[inline(never)]
+fn ray_hit_grazing(us: [f64; 2], [ae, we, kd]: [f64; 3]) -> Option<Hit> {
+    let mut best: Option<Hit> = None;
+    for u in us {
+        if !(-VERTEX_SLACK..=1.0 + VERTEX_SLACK).contains(&u) {
+            continue;
+        }
+        let rho = ae + u * we + kd * (u * (1.0 - u));
+        if rho > 0.0 && best.is_none_or(|b| rho > b.rho) {
+            best = Some(Hit {
+                rho,
+                near0: u <= NEAR_END,
+                near1: u >= 1.0 - NEAR_END,
+            });
+        }
+    }
+    best
 }
 
 /// Distance from the axis at which the segment p0-p1 crosses the half-line from the axis
@@ -330,10 +371,13 @@ fn bins_between(r0: Reach, r1: Reach, m: i64) -> (i64, i64) {
     (b_lo, b_hi)
 }
 
-/// Rotation-angle nodes per lateral node for `per_rev` nodes per revolution: 4, or 2 or 1
-/// when `per_rev` is not a multiple of 4.
+/// Rotation-angle nodes per lateral node for `per_rev` nodes per revolution: 8, or the
+/// largest of 4, 2 and 1 that divides `per_rev`.
 fn stride_for(per_rev: u128) -> u128 {
-    [4, 2].into_iter().find(|g| per_rev % g == 0).unwrap_or(1)
+    [8, 4, 2]
+        .into_iter()
+        .find(|g| per_rev % g == 0)
+        .unwrap_or(1)
 }
 
 /// Lateral depth r - rho for the farthest hit rho, m; minus infinity (no wall) when
@@ -597,11 +641,14 @@ struct Wall {
     /// exact recomputations).
     w_min: f64,
     w_max: f64,
-    /// cos of half a bin width: a wall segment lies at least this fraction of its ends'
-    /// smaller distance from the axis.
+    /// cos of half a bin width: a wall's chord between two bins lies at least this
+    /// fraction of its ends' smaller distance from the axis, and the curve lies beyond it.
     cos_half: f64,
+    /// The wall curve's bulge, `2 tan(bin width / 4)` ([`ray_hit`]).
+    kappa: f64,
     /// Lower bound of the wall's distance from the axis, `w_min cos_half`, m, and the
-    /// reciprocals of it and of `w_max`, 1/m.
+    /// reciprocals of it and of an upper bound, `w_max (1 + kappa / 2)`, 1/m (the curve
+    /// lies within `kappa |w| / 4 <= kappa w_max / 2` beyond its chord).
     r_lo: f64,
     inv_lo: f64,
     inv_hi: f64,
@@ -614,9 +661,8 @@ struct Wall {
 
 impl Wall {
     /// A wall of `m` bins of `cap` slots each (a power of two) holding no deposit, with the
-    /// bins' rays `unit`, final deposits up to node `fin_node`, and `cos_half` the cosine
-    /// of half a bin width.
-    fn empty(m: usize, cap: usize, unit: Vec<[f64; 2]>, fin_node: i64, cos_half: f64) -> Wall {
+    /// bins' rays `unit`, `bin_width` (rad) apart, and final deposits up to node `fin_node`.
+    fn empty(m: usize, cap: usize, unit: Vec<[f64; 2]>, fin_node: i64, bin_width: f64) -> Wall {
         debug_assert!(cap.is_power_of_two() && unit.len() == m);
         Wall {
             m,
@@ -633,7 +679,8 @@ impl Wall {
             fin_node,
             w_min: f64::INFINITY,
             w_max: f64::NEG_INFINITY,
-            cos_half,
+            cos_half: (0.5 * bin_width).cos(),
+            kappa: 2.0 * (0.25 * bin_width).tan(),
             r_lo: f64::INFINITY,
             inv_lo: 0.0,
             inv_hi: 0.0,
@@ -742,7 +789,7 @@ impl Wall {
         self.w_max = hi;
         self.r_lo = lo * self.cos_half;
         self.inv_lo = 1.0 / self.r_lo;
-        self.inv_hi = 1.0 / hi;
+        self.inv_hi = 1.0 / (hi * (1.0 + 0.5 * self.kappa));
     }
 
     /// Removes the deposit of segment `tag` from bin b, if it holds one.
@@ -1148,7 +1195,7 @@ impl LateralHistory {
         // The rays of the lateral nodes' angles, from the node table itself: the tips of a
         // centred bit lie exactly on them.
         let rays = (0..m).map(|b| self.d.unit[b * g as usize]).collect();
-        self.wall = Wall::empty(m, cap, rays, self.fin_node(), (0.5 * bin_width).cos());
+        self.wall = Wall::empty(m, cap, rays, self.fin_node(), bin_width);
         self.wall.bounds_at = self.ring.k_hi();
         self.tips = vec![[0.0; 2]; lateral * self.n];
         self.coord = vec![Reach::default(); lateral * self.n];
@@ -1528,8 +1575,11 @@ impl LateralHistory {
             // depth_at returns before it uses the base)
             bin_base: floor_i64(theta * (1.0 / std::f64::consts::TAU)).wrapping_mul(w.m as i64),
             // The bracket below needs the centre inside every wall point's distance from the
-            // axis; otherwise (never in a run: the centre stays within r / 2) the scan.
-            fast: w.r_lo > 0.0 && cc < w.r_lo * w.r_lo,
+            // axis, and the walk needs each wall curve within its two bins' rays, which
+            // holds while no wall is more than twice another (its polar angle then grows
+            // along it for bins up to 45 degrees wide); otherwise (never in a run: the
+            // centre stays within r / 2 and the walls near r) the scan.
+            fast: w.r_lo > 0.0 && cc < w.r_lo * w.r_lo && w.w_max <= 2.0 * w.r_lo,
         }
     }
 
@@ -1678,13 +1728,14 @@ impl LateralHistory {
             return None;
         }
         let (v0, v1) = (self.wall.unit[u0], self.wall.unit[u1]);
-        ray_hit(c, e, [w0 * v0[0], w0 * v0[1]], [w1 * v1[0], w1 * v1[1]])
+        let (p0, p1) = ([w0 * v0[0], w0 * v0[1]], [w1 * v1[0], w1 * v1[1]]);
+        ray_hit(c, e, p0, p1, self.wall.kappa)
     }
 
     /// The same depth from the definition alone (test oracle): the tips are computed
     /// afresh from the recorded centres and pull-backs, every bin's wall from every
-    /// segment of blade `blade`'s window taken literally, and every wall segment is met by
-    /// solving the 2 x 2 system of ray and segment.
+    /// segment of blade `blade`'s window taken literally, and every wall curve is met by
+    /// Newton's method from the chord's crossing ([`ray_meets_curve`]).
     pub fn depth_brute(&self, c: [f64; 2], theta: f64, e: [f64; 2], blade: usize) -> f64 {
         let g = Self::stride(&self.grid);
         let far = 2 * super::nodes::MAX_NODE;
@@ -1736,7 +1787,7 @@ impl LateralHistory {
             }
             let (v0, v1) = (self.wall.unit[b], self.wall.unit[b1]);
             let (q0, q1) = ([w0 * v0[0], w0 * v0[1]], [w1 * v1[0], w1 * v1[1]]);
-            if let Some(rho) = ray_meets_segment(c, e, q0, q1) {
+            if let Some(rho) = ray_meets_curve(c, e, q0, q1, 2.0 * (0.25 * bin_width).tan()) {
                 best = best.max(rho);
             }
         }
@@ -1812,19 +1863,71 @@ impl LateralHistory {
     }
 }
 
-/// Oracle geometry: the distance rho > 0 at which the ray c + rho e meets the segment
-/// p0 + u (p1 - p0), u in [0, 1], from Cramer's rule on rho e - u (p1 - p0) = p0 - c.
-fn ray_meets_segment(c: [f64; 2], e: [f64; 2], p0: [f64; 2], p1: [f64; 2]) -> Option<f64> {
+/// Oracle geometry: the largest distance rho > 0 at which the ray c + rho e meets the wall
+/// curve `p(u) = p0 + u d + kappa u (1 - u) (d_y, -d_x)`, d = p1 - p0, u in [0, 1]. The
+/// curve's side of the ray, `f(u) = (p(u) - c) x e`, is a quadratic in u: Newton's method
+/// from the chord's crossing (Cramer's rule on `rho e - u d = p0 - c`) finds one root, the
+/// sum of the roots (from f's values at 0, 1/2 and 1) gives the other, Newton polishes it,
+/// and rho = (p(u) - c) . e.
+fn ray_meets_curve(
+    c: [f64; 2],
+    e: [f64; 2],
+    p0: [f64; 2],
+    p1: [f64; 2],
+    kappa: f64,
+) -> Option<f64> {
     let d = [p1[0] - p0[0], p1[1] - p0[1]];
     let b = [p0[0] - c[0], p0[1] - c[1]];
+    let n = [d[1], -d[0]];
+    let at = |u: f64| {
+        let q = kappa * u * (1.0 - u);
+        [b[0] + u * d[0] + q * n[0], b[1] + u * d[1] + q * n[1]]
+    };
+    let f = |u: f64| {
+        let p = at(u);
+        p[0] * e[1] - p[1] * e[0]
+    };
+    let newton = |mut u: f64| {
+        for _ in 0..60 {
+            let dq = kappa * (1.0 - 2.0 * u);
+            let dp = [d[0] + dq * n[0], d[1] + dq * n[1]];
+            let slope = dp[0] * e[1] - dp[1] * e[0];
+            if slope == 0.0 {
+                break;
+            }
+            let step = f(u) / slope;
+            u -= step;
+            if step.is_nan() || step.abs() <= 1e-15 {
+                break;
+            }
+        }
+        u
+    };
     // Columns of the matrix: e and -d.
     let det = e[0] * -d[1] - -d[0] * e[1];
-    if det == 0.0 {
-        return None;
+    let start = if det == 0.0 {
+        0.5
+    } else {
+        (e[0] * b[1] - b[0] * e[1]) / det
+    };
+    let u1 = newton(start);
+    let alpha = 2.0 * (f(0.0) - 2.0 * f(0.5) + f(1.0));
+    let beta = f(1.0) - f(0.0) - alpha;
+    let mut roots = vec![u1];
+    if alpha != 0.0 {
+        roots.push(newton(-beta / alpha - u1));
     }
-    let rho = (b[0] * -d[1] - -d[0] * b[1]) / det;
-    let u = (e[0] * b[1] - b[0] * e[1]) / det;
-    (rho > 0.0 && (0.0..=1.0).contains(&u)).then_some(rho)
+    roots
+        .into_iter()
+        .filter(|u| (0.0..=1.0).contains(u) && f(*u).abs() <= 1e-15)
+        .map(|u| {
+            let p = at(u);
+            p[0] * e[0] + p[1] * e[1]
+        })
+        .filter(|&rho| rho > 0.0)
+        .fold(None, |best: Option<f64>, rho| {
+            Some(best.map_or(rho, |b| b.max(rho)))
+        })
 }
 
 /// The query's walk over several wall segments, against the brute-force scan.
@@ -1866,6 +1969,100 @@ mod query_tests {
             h.commit(t0, t1, centre(i), centre(i + 1), &pull);
         }
         (h, p)
+    }
+
+    /// A round hole's wall has no sag between its bins: a ray from the axis, or from a
+    /// centre off it, meets the curve through the bin points of a circle of radius R at the
+    /// circle itself (the parabola's own error, about R h^4 / 8 for half a bin h, is below
+    /// 1e-11 m here), where the chord would lie up to R (1 - cos h), 0.66 um, inside.
+    #[test]
+    fn a_round_wall_has_no_sag_between_its_bins() {
+        let (rr, m) = (0.108, 900usize);
+        let width = TAU / m as f64;
+        let kappa = 2.0 * (0.25 * width).tan();
+        let at = |b: usize| {
+            let t = b as f64 * width;
+            [rr * t.cos(), rr * t.sin()]
+        };
+        let mut worst: f64 = 0.0;
+        for b in [0usize, 1, 223, 450, 899] {
+            let (p0, p1) = (at(b), at((b + 1) % m));
+            for i in 0..=20 {
+                let phi = (b as f64 + i as f64 / 20.0) * width;
+                for c in [[0.0, 0.0], [2e-4, -1e-4], [-3e-3, 2e-3]] {
+                    // The ray from c through the circle's point at polar angle phi.
+                    let x = [rr * phi.cos() - c[0], rr * phi.sin() - c[1]];
+                    let len = x[0].hypot(x[1]);
+                    let e = [x[0] / len, x[1] / len];
+                    let Some(h) = ray_hit(c, e, p0, p1, kappa) else {
+                        panic!("bin {b}, i {i}, c {c:?}: no hit");
+                    };
+                    worst = worst.max((h.rho - len).abs());
+                    assert_eq!((h.near0, h.near1), (i == 0, i == 20), "bin {b}, i {i}");
+                }
+            }
+        }
+        assert!(worst < 1e-11, "{worst:e} m off the circle");
+        // The chord alone sags by the sagitta at the middle.
+        let (p0, p1) = (at(0), at(1));
+        let mid = 0.5 * width;
+        let chord = ray_hit([0.0; 2], [mid.cos(), mid.sin()], p0, p1, 0.0).unwrap();
+        assert!((rr - chord.rho - rr * (1.0 - mid.cos())).abs() < 1e-15);
+    }
+
+    /// The query's closed form meets the wall curve where the oracle's Newton iteration
+    /// does, on random walls (unequal, up to twice each other), centres and rays through
+    /// the segment and near its ends, for bins from 0.05 to 45 degrees, to 1e-14 m times
+    /// the hit's condition (1 / the sine of the angle between ray and chord; a ray along a
+    /// nearly radial chord is met only to round-off over that sine); and rays that pass
+    /// beside the segment meet it in neither.
+    #[test]
+    fn the_closed_form_meets_the_curve_where_newtons_method_does() {
+        let mut rng = crate::model::test_rng::XorShift(0x5851_f42d_4c95_7f2d);
+        let (mut hits, mut misses) = (0, 0);
+        for round in 0..20_000 {
+            let width = [TAU / 7200.0, TAU / 900.0, TAU / 64.0, TAU / 8.0][round % 4];
+            let kappa = 2.0 * (0.25 * width).tan();
+            let b0 = rng.unit() * TAU;
+            let w0 = 0.05 + 0.1 * rng.unit();
+            let w1 = w0 * (0.5 + 1.5 * rng.unit());
+            let p0 = [w0 * b0.cos(), w0 * b0.sin()];
+            let p1 = [w1 * (b0 + width).cos(), w1 * (b0 + width).sin()];
+            let cr = 0.4 * w0.min(w1) * rng.unit();
+            let ca = rng.unit() * TAU;
+            let c = [cr * ca.cos(), cr * ca.sin()];
+            // A target point on the chord from slightly before p0 to slightly after p1.
+            let u = -0.05 + 1.1 * rng.unit();
+            let x = [
+                p0[0] + u * (p1[0] - p0[0]) - c[0],
+                p0[1] + u * (p1[1] - p0[1]) - c[1],
+            ];
+            let len = x[0].hypot(x[1]);
+            let e = [x[0] / len, x[1] / len];
+            let fast = ray_hit(c, e, p0, p1, kappa);
+            let slow = ray_meets_curve(c, e, p0, p1, kappa);
+            let w = [p1[0] - p0[0], p1[1] - p0[1]];
+            let sine = (e[0] * w[1] - e[1] * w[0]).abs() / w[0].hypot(w[1]);
+            match (fast, slow) {
+                (Some(h), Some(rho)) => {
+                    let tol = 1e-14 / sine.min(1.0);
+                    assert!(
+                        (h.rho - rho).abs() <= tol,
+                        "round {round}: {} {rho}, c {c:?} e {e:?} p0 {p0:?} p1 {p1:?} sine {sine}",
+                        h.rho
+                    );
+                    hits += 1;
+                }
+                (None, None) => misses += 1,
+                // Within the vertex slack of an end only the closed form counts a hit.
+                (Some(_), None) => assert!(!(0.0..=1.0).contains(&u), "round {round}: u {u}"),
+                (None, Some(rho)) => panic!("round {round}: only Newton met it at {rho}, u {u}"),
+            }
+        }
+        assert!(
+            hits > 15_000 && misses > 500,
+            "{hits} hits, {misses} misses"
+        );
     }
 
     /// An angle far beyond the nodes held (as an importer's input may be) has an empty
@@ -2172,12 +2369,12 @@ mod tests {
         let mut theta = 0.3 * grid.delta;
         let (mut checked, mut back) = (0, 0);
         for stretch in 0..12 {
-            // Forward by a third of a revolution, then back by up to 25 nodes.
+            // Forward by a third of a revolution, then back by up to 47 nodes.
             for dir in [1.0, -1.0] {
                 let steps = if dir > 0.0 {
                     2_700
                 } else {
-                    3 + 5 * (stretch % 6)
+                    3 + 10 * (stretch % 6)
                 };
                 for _ in 0..steps {
                     let t1 = theta + dir * 0.9 * grid.delta;
@@ -2206,7 +2403,7 @@ mod tests {
             }
         }
         assert!(
-            checked > 50_000 && back > 30,
+            checked > 40_000 && back > 30,
             "{checked} checked, {back} nodes back"
         );
     }
@@ -2297,7 +2494,7 @@ mod tests {
                     [t.cos(), t.sin()]
                 })
                 .collect();
-            let mut wall = Wall::empty(m, cap, rays, -12, 1.0);
+            let mut wall = Wall::empty(m, cap, rays, -12, 0.0);
             let mut plain: Vec<PlainBin> = (0..m).map(|_| PlainBin::default()).collect();
             let (mut lo_rad, mut hi_rad) = (f64::INFINITY, f64::NEG_INFINITY);
             let mut k = 0i64;
