@@ -50,16 +50,26 @@ const RUN_BLOCK: usize = 2;
 /// Fewest nodes one commit takes by blade runs (a shorter one costs less node by node).
 const RUN_MIN: u64 = 4;
 
+/// The height (m) a node at height `u` keeps after a blade at height `z` crosses it: `u`
+/// if `z <= u`, else `z.min(u + d_ac)`, for finite `u`, `z` finite or minus infinity (which
+/// leaves `u`) and `d_ac > 0` (m). Written as `max(min(u + d_ac, z), u)` by selects, which
+/// compile to one `minsd` and one `maxsd` without a branch: for `z > u` the minimum exceeds
+/// `u` (or equals it in value and bits, when `d_ac` is below u's resolution), for `z <= u`
+/// it is at most `u`, and ties keep `u`.
+#[inline(always)]
+fn cut(u: f64, z: f64, d_ac: f64) -> f64 {
+    let w = u + d_ac;
+    let m = if w < z { w } else { z };
+    if m > u { m } else { u }
+}
+
 /// Cuts the heights `u` (m) at the blade heights `z` (m), each by no more than `d_ac` (m):
-/// what the node by node commit does at each node, `z.min(u + d_ac)` for finite values.
-/// A height `z` of minus infinity leaves its node as it is.
+/// what the node by node commit does at each node ([`cut`]). A height `z` of minus
+/// infinity leaves its node as it is.
 #[inline(always)]
 fn cut_run(u: &mut [f64], z: &[f64], d_ac: f64) {
     for (u, &z) in u.iter_mut().zip(z) {
-        let w = *u + d_ac;
-        // (f64::min without the NaN test: `z` is finite; equal values give `z`.)
-        let cut = if w < z { w } else { z };
-        *u = if z > *u { cut } else { *u };
+        *u = cut(*u, z, d_ac);
     }
 }
 
@@ -203,12 +213,7 @@ impl AxialProfile {
                 } else {
                     g + o
                 };
-                let u = self.u[i];
-                if z > u {
-                    let w = u + d_ac;
-                    // (f64::min without the NaN test: `z` is finite; equal values give `z`.)
-                    self.u[i] = if w < z { w } else { z };
-                }
+                self.u[i] = cut(self.u[i], z, d_ac);
             }
             if step_back {
                 k -= 1;
