@@ -184,9 +184,10 @@ impl AxialProfile {
     /// cuts: the order of cuts at distinct nodes does not matter).
     #[inline]
     pub fn commit(&mut self, theta0: f64, theta1: f64, z0: f64, z1: f64, d_ac: f64) {
-        let (a, _) = self.node_of(theta0);
+        let (a, g_a) = self.node_of(theta0);
         let b = self.grid.floor(theta1);
-        let mut g = self.global(b);
+        // (b's global node from a's: no division for a move within a revolution)
+        let mut g = self.moved(g_a, b - a);
         self.last_end = (theta1, b, g);
         if a == b || theta0 == theta1 {
             return;
