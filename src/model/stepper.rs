@@ -797,10 +797,10 @@ impl Model {
     /// [`Self::step_whole`] by the general step (any model).
     fn step_general(&mut self) -> Result<(), ModelError> {
         let (next, loads) = self.trial(self.params.dt)?;
-        let k0 = self.state.kin;
         // `trial` has checked the motion (`BitRock::check_motion`); the interaction at
         // the new state, evaluated in place, sees the history just committed.
-        self.bit.commit_checked(&k0, &next.kin, &mut self.contact);
+        self.bit
+            .commit_checked(&self.state.kin, &next.kin, &mut self.contact);
         self.state = next;
         self.applied = loads;
         self.clock.steps += 1;
@@ -835,7 +835,7 @@ impl Model {
             self.inputs.at(e0)
         };
         let (f_drive, t_drive) = self.drive_at(inputs_a, &self.state);
-        let k0 = self.state.kin;
+        let k0 = &self.state.kin;
         let mut loads = self.contact.resolve(k0.omega, k0.vz, f_drive, t_drive);
 
         // Stuck motion stays stuck; a speed that would change sign is stopped at zero (the
@@ -850,15 +850,14 @@ impl Model {
             }),
         };
         let mut k1 = bit_node::step(
-            &k0,
+            k0,
             &node,
             &bit_node::NodeLoads::from_loads(&loads, f_drive, t_drive),
             h,
         );
         // The lateral stick (an option): at a blade at its limit the wall is rigid.
         if p.lateral_stick {
-            if let Some((res, f_rock)) =
-                self.wall(&k0, &self.contact, &loads, (f_drive, t_drive), h)
+            if let Some((res, f_rock)) = self.wall(k0, &self.contact, &loads, (f_drive, t_drive), h)
             {
                 (k1.vx, k1.vy) = (res.v[0], res.v[1]);
                 k1.x = k0.x + h * k1.vx;
@@ -915,7 +914,7 @@ impl Model {
         // the nodes it crosses (the values are finite and the centre is within half the
         // bit radius: tested above).
         self.bit
-            .check_rotation(&k0, &k1)
+            .check_rotation(k0, &k1)
             .map_err(|error| ModelError::Commit { time, error })?;
         Ok((
             BitState {
