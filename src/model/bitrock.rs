@@ -597,6 +597,32 @@ impl BitRock {
         to: &Kinematics,
         contact: &mut Contact,
     ) {
+        self.commit_as::<false>(from, to, contact);
+    }
+
+    /// [`Self::commit_checked`] of a `contact` whose lateral contacts the record already
+    /// holds: the interaction the last commit returned, or one the record was settled on
+    /// ([`Self::settle_contacts`]). The contacts at `from` are then the record itself
+    /// (`lateral_contacts` applied twice changes nothing), not derived again.
+    #[inline]
+    pub(crate) fn commit_settled(
+        &mut self,
+        from: &Kinematics,
+        to: &Kinematics,
+        contact: &mut Contact,
+    ) {
+        debug_assert_eq!(lateral_contacts(contact, self.in_contact), self.in_contact);
+        self.commit_as::<true>(from, to, contact);
+    }
+
+    /// [`Self::commit_checked`], or [`Self::commit_settled`] if `SETTLED`.
+    #[inline(always)]
+    fn commit_as<const SETTLED: bool>(
+        &mut self,
+        from: &Kinematics,
+        to: &Kinematics,
+        contact: &mut Contact,
+    ) {
         match &mut self.axial {
             AxialHistory::Profile(u) => {
                 u.commit(from.theta, to.theta, from.z, to.z, self.params.d_ac)
@@ -612,7 +638,11 @@ impl BitRock {
         };
         // The contacts at `from`: those already recorded there when `contact` is the
         // interaction a previous commit returned, else those it shows now.
-        let before = lateral_contacts(contact, self.in_contact);
+        let before = if SETTLED {
+            self.in_contact
+        } else {
+            lateral_contacts(contact, self.in_contact)
+        };
         lat.commit(
             from.theta,
             to.theta,
@@ -735,5 +765,49 @@ pub(crate) fn same_params(a: &Params, b: &Params) -> bool {
 impl From<AxialProfile> for AxialHistory {
     fn from(u: AxialProfile) -> Self {
         AxialHistory::Profile(u)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::lateral_contacts;
+    use crate::model::{Model, Params, RPM};
+
+    /// The model commits by [`super::BitRock::commit_settled`]: its contact record must be
+    /// settled on its interaction after creation, after every step and after a restore
+    /// (through a whirl with many contact events), and a restored model counts the same
+    /// events as the one it was saved from.
+    #[test]
+    fn the_models_contact_record_stays_settled_on_its_interaction() {
+        let p = Params {
+            omega0: 270.0 * RPM,
+            ..Params::default()
+        };
+        let settled = |m: &Model| {
+            let record = m.bit_rock().in_contact();
+            lateral_contacts(m.contact(), record) == record
+        };
+        let mut m = Model::new(p).unwrap();
+        assert!(settled(&m));
+        let mut restored = None;
+        for i in 0..15_000 {
+            m.step().unwrap();
+            assert!(settled(&m), "step {i}");
+            if i == 7_000 {
+                let r = Model::load_state(&m.save_state()).unwrap();
+                assert!(settled(&r));
+                restored = Some(r);
+            }
+            if let Some(r) = &mut restored {
+                if i > 7_000 {
+                    r.step().unwrap();
+                    assert!(settled(r), "restored, step {i}");
+                    assert_eq!(r.contact_events(), m.contact_events(), "step {i}");
+                    assert_eq!(r.bit_rock().in_contact(), m.bit_rock().in_contact());
+                }
+            }
+        }
+        let events = m.contact_events();
+        assert!(events > 50, "only {events} contact events");
     }
 }

@@ -473,6 +473,8 @@ impl Model {
         self.bit.rebuild();
         self.kernel = RgdKernel::of(&self.params);
         self.contact = self.bit.evaluate(&self.state.kin);
+        // (a record saved by a commit is settled on that interaction already)
+        self.bit.settle_contacts(&self.contact);
         self.view = None;
         if self.clock.extra > 0.0 {
             // A state saved between whole steps: derive the partial step again (it was
@@ -798,9 +800,10 @@ impl Model {
     fn step_general(&mut self) -> Result<(), ModelError> {
         let (next, loads) = self.trial(self.params.dt)?;
         // `trial` has checked the motion (`BitRock::check_motion`); the interaction at
-        // the new state, evaluated in place, sees the history just committed.
+        // the new state, evaluated in place, sees the history just committed. The contact
+        // record is settled on `self.contact` (by the last commit, `new` or `rebuild`).
         self.bit
-            .commit_checked(&self.state.kin, &next.kin, &mut self.contact);
+            .commit_settled(&self.state.kin, &next.kin, &mut self.contact);
         self.state = next;
         self.applied = loads;
         self.clock.steps += 1;
