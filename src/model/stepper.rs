@@ -828,14 +828,16 @@ impl Model {
     #[inline(always)]
     fn trial(&self, h: f64) -> Result<(BitState, Loads), ModelError> {
         let p = &self.params;
-        let e0 = self.grid_elapsed();
-        let time = self.clock.start + e0;
+        // The step's start, since the start time and as a time (s): read only by inputs
+        // that vary and by the errors.
+        let e0 = || self.grid_elapsed();
+        let time = || self.clock.start + e0();
         // Constant inputs (the usual case) are the same at both ends of the step.
         let constant = self.inputs.rates == [0.0; 3];
         let inputs_a = if constant {
             (self.inputs.omega0, self.inputs.v0, self.inputs.w0)
         } else {
-            self.inputs.at(e0)
+            self.inputs.at(e0())
         };
         let (f_drive, t_drive) = self.drive_at(inputs_a, &self.state);
         let k0 = &self.state.kin;
@@ -872,7 +874,7 @@ impl Model {
         let (om_b, v_b, _) = if constant {
             inputs_a
         } else {
-            self.inputs.at(e0 + h)
+            self.inputs.at(e0() + h)
         };
         let phi = self.state.phi + 0.5 * h * (om_a + om_b);
         // Imposed WOB: the hook is released at the bit's speed, the stretch stays as it was.
@@ -898,27 +900,36 @@ impl Model {
                 ("hook position", z_hook),
             ];
             if let Some((variable, _)) = checks.iter().find(|(_, v)| !v.is_finite()) {
-                return Err(ModelError::NonFinite { time, variable });
+                return Err(ModelError::NonFinite {
+                    time: time(),
+                    variable,
+                });
             }
         }
         if k1.x * k1.x + k1.y * k1.y > 0.25 * p.r * p.r {
             let offset = k1.x.hypot(k1.y);
             return Err(ModelError::LateralRunaway {
-                time,
+                time: time(),
                 offset,
                 wall: LateralWall::of(p),
             });
         }
         let stretch = k1.z - z_hook;
         if stretch.abs() > 1.0 + p.w0.abs() / p.k_a {
-            return Err(ModelError::AxialRunaway { time, stretch });
+            return Err(ModelError::AxialRunaway {
+                time: time(),
+                stretch,
+            });
         }
         // Refuse a rotation too large to record (an unstable step) before any loop over
         // the nodes it crosses (the values are finite and the centre is within half the
         // bit radius: tested above).
         self.bit
             .check_rotation(k0, &k1)
-            .map_err(|error| ModelError::Commit { time, error })?;
+            .map_err(|error| ModelError::Commit {
+                time: time(),
+                error,
+            })?;
         Ok((
             BitState {
                 kin: k1,
