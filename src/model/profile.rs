@@ -73,6 +73,22 @@ fn cut_run(u: &mut [f64], z: &[f64], d_ac: f64) {
     }
 }
 
+/// Cuts the heights `u` (m, one per global node) where the blades at node `offsets` from
+/// the first blade's global node `g` cross at the height `z` (m), each by no more than
+/// `d_ac` (m) ([`cut`]).
+#[inline(always)]
+fn cut_blades(u: &mut [f64], offsets: &[usize], g: usize, z: f64, d_ac: f64) {
+    let per_rev = u.len();
+    for &o in offsets {
+        let i = if g + o >= per_rev {
+            g + o - per_rev
+        } else {
+            g + o
+        };
+        u[i] = cut(u[i], z, d_ac);
+    }
+}
+
 impl AxialProfile {
     /// A profile from `height(a)` for every global node a, for the blades of `layout`.
     pub fn new(grid: AngleGrid, layout: &BladeLayout, height: impl Fn(i64) -> f64) -> Self {
@@ -208,13 +224,10 @@ impl AxialProfile {
         for _ in 0..count {
             let lambda = ((k as f64 * delta - theta0) / span).clamp(0.0, 1.0);
             let z = z0 + lambda * dz;
-            for &o in &self.offsets {
-                let i = if g + o >= per_rev {
-                    g + o - per_rev
-                } else {
-                    g + o
-                };
-                self.u[i] = cut(self.u[i], z, d_ac);
+            match self.offsets.len() {
+                // (the default count, the loop unrolled)
+                4 => cut_blades(&mut self.u, &self.offsets[..4], g, z, d_ac),
+                _ => cut_blades(&mut self.u, &self.offsets, g, z, d_ac),
             }
             if step_back {
                 k -= 1;
