@@ -278,8 +278,13 @@ impl AxialProfile {
     pub fn depths(&self, theta: f64, z: f64, out: &mut [f64]) {
         let (_, a) = self.node_of(theta);
         let a0 = self.next_global(a);
-        for (blade, d) in out.iter_mut().enumerate() {
+        let depth = |(blade, d): (usize, &mut f64)| {
             *d = z - self.u[self.node_after_first(a0, blade)];
+        };
+        match out.len() {
+            // (the default count, the loop unrolled)
+            4 => out[..4].iter_mut().enumerate().for_each(depth),
+            _ => out.iter_mut().enumerate().for_each(depth),
         }
     }
 
