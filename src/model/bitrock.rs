@@ -349,8 +349,13 @@ impl BitRock {
     #[inline]
     pub(crate) fn directions(&self, theta: f64, out: &mut [[f64; 2]; MAX_BLADES]) -> usize {
         let (s, c) = theta.sin_cos();
-        for (o, off) in out.iter_mut().zip(&self.offsets) {
+        let rotate = |(o, off): (&mut [f64; 2], &[f64; 2])| {
             *o = [c * off[0] - s * off[1], s * off[0] + c * off[1]];
+        };
+        match self.offsets.len() {
+            // (the default count, the loop unrolled)
+            4 => out.iter_mut().zip(&self.offsets[..4]).for_each(rotate),
+            _ => out.iter_mut().zip(&self.offsets).for_each(rotate),
         }
         self.offsets.len()
     }
