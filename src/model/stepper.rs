@@ -799,12 +799,13 @@ impl Model {
     /// [`Self::step_whole`] by the general step (any model).
     fn step_general(&mut self) -> Result<(), ModelError> {
         let (next, loads) = self.trial(self.params.dt)?;
+        let from = self.state.kin;
+        self.state = next;
         // `trial` has checked the motion (`BitRock::check_motion`); the interaction at
         // the new state, evaluated in place, sees the history just committed. The contact
         // record is settled on `self.contact` (by the last commit, `new` or `rebuild`).
         self.bit
-            .commit_settled(&self.state.kin, &next.kin, &mut self.contact);
-        self.state = next;
+            .commit_settled(&from, &self.state.kin, &mut self.contact);
         self.applied = loads;
         self.clock.steps += 1;
         Ok(())
