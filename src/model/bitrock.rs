@@ -657,7 +657,11 @@ impl BitRock {
         );
         self.evaluate_into(to, contact);
         let after = lateral_contacts(contact, before);
-        self.contact_events += (after & !before).count_ones() as u64;
+        let entered = after & !before;
+        if entered != 0 {
+            // (rare: the count of bits is a dozen instructions without a popcnt)
+            self.contact_events += entered.count_ones() as u64;
+        }
         self.in_contact = after;
     }
 
