@@ -779,8 +779,45 @@ impl From<AxialProfile> for AxialHistory {
 
 #[cfg(test)]
 mod tests {
-    use super::lateral_contacts;
+    use super::{BitRock, lateral_contacts};
+    use crate::model::params::MAX_BLADES;
     use crate::model::{Model, Params, RPM};
+
+    /// The blade directions (the 4-blade count by its own loop) are the blades' angles
+    /// rotated by theta, `(cos, sin)(theta) x (cos, sin)(theta_i)` as complex numbers, for 1
+    /// to 6 blades, equal and unequal, at random angles; entries beyond the blades are
+    /// left as they were.
+    #[test]
+    fn the_blade_directions_are_the_blade_angles_rotated() {
+        let unequal = [0.0, 85.0, 180.0, 275.0];
+        let mut rng = crate::model::test_rng::XorShift(0x9e37_79b9_7f4a_7c15);
+        for (n_blades, angles) in (1..=6).map(|n| (n, None)).chain([(4, Some(unequal))]) {
+            let mut p = Params {
+                angular_nodes: 720,
+                n_blades,
+                ..Params::default()
+            };
+            if let Some(a) = angles {
+                p.blade_angles_deg[..4].copy_from_slice(&a);
+            }
+            let bit = BitRock::new(p, 0.0, 0.0);
+            for _ in 0..200 {
+                let theta = (rng.unit() - 0.3) * 1e3;
+                let mut out = [[7.0; 2]; MAX_BLADES];
+                assert_eq!(bit.directions(theta, &mut out), n_blades as usize);
+                let (s, c) = theta.sin_cos();
+                for (i, o) in out.iter().enumerate() {
+                    let want = if i < n_blades as usize {
+                        let (si, ci) = bit.layout().angle(i).sin_cos();
+                        [c * ci - s * si, s * ci + c * si]
+                    } else {
+                        [7.0; 2]
+                    };
+                    assert_eq!(o.map(f64::to_bits), want.map(f64::to_bits), "blade {i}");
+                }
+            }
+        }
+    }
 
     /// The model commits by [`super::BitRock::commit_settled`]: its contact record must be
     /// settled on its interaction after creation, after every step and after a restore

@@ -327,6 +327,83 @@ mod tests {
     use super::*;
     use crate::model::Params;
 
+    /// A node's cut by selects ([`cut`]) is bit for bit the definition's branch, `u` if
+    /// `z <= u`, else `z.min(u + d_ac)`: on ties, zeros of both signs, minus infinity,
+    /// exposures below the height's resolution, and random values.
+    #[test]
+    fn the_cut_by_selects_is_the_definitions_branch() {
+        let definition = |u: f64, z: f64, d_ac: f64| if z > u { z.min(u + d_ac) } else { u };
+        let mut cases = Vec::new();
+        for u in [0.0f64, -0.0, 1.0, -1.0, 2.5e-3, -7.3, 1e6] {
+            for d_ac in [8e-3, 1e-9, 1e-300, 5e-324] {
+                for z in [
+                    u,
+                    u + d_ac,
+                    u + 0.5 * d_ac,
+                    u + 2.0 * d_ac,
+                    u - d_ac,
+                    f64::from_bits(u.to_bits() + 1),
+                    f64::from_bits(u.to_bits() ^ (1 << 63)),
+                    0.0,
+                    -0.0,
+                    f64::NEG_INFINITY,
+                ] {
+                    cases.push((u, z, d_ac));
+                }
+            }
+        }
+        let mut rng = crate::model::test_rng::XorShift(0x9e37_79b9_7f4a_7c15);
+        for _ in 0..20_000 {
+            let u = (rng.unit() - 0.5) * 10f64.powi(rng.below(7) as i32 - 4);
+            let z = u + (rng.unit() - 0.4) * 10f64.powi(rng.below(9) as i32 - 6);
+            cases.push((u, z, 10f64.powi(-(rng.below(12) as i32))));
+        }
+        for (u, z, d_ac) in cases {
+            let (got, want) = (cut(u, z, d_ac), definition(u, z, d_ac));
+            assert_eq!(
+                got.to_bits(),
+                want.to_bits(),
+                "u {u:e}, z {z:e}, d_ac {d_ac:e}"
+            );
+        }
+    }
+
+    /// The depths of every blade at once (the 4-blade count by its own loop) are the
+    /// depths blade by blade, for 1 to 6 blades, equal and unequal, after random commits.
+    #[test]
+    fn the_depths_at_once_are_the_depths_blade_by_blade() {
+        let unequal = [0.0, 85.0, 180.0, 275.0];
+        for (n_blades, angles) in (1..=6).map(|n| (n, None)).chain([(4, Some(unequal))]) {
+            let mut params = Params {
+                angular_nodes: 720,
+                n_blades,
+                ..Params::default()
+            };
+            if let Some(a) = angles {
+                params.blade_angles_deg[..4].copy_from_slice(&a);
+            }
+            let layout = BladeLayout::of(&params);
+            let grid = AngleGrid::new(720, n_blades);
+            let mut u = AxialProfile::new(grid, &layout, |a| -1e-3 * (a % 11) as f64);
+            let mut rng = crate::model::test_rng::XorShift(0x2545_f491_4f6c_dd1d);
+            let (mut theta, mut z) = (0.3, 0.0);
+            for i in 0..500 {
+                let (theta1, z1) = (theta + (rng.unit() - 0.2) * 0.1, z + 1e-4 * rng.unit());
+                u.commit(theta, theta1, z, z1, 2e-4);
+                (theta, z) = (theta1, z1);
+                // (also at an angle that is not the last commit's end)
+                for t in [theta, theta + 0.01 * rng.unit()] {
+                    let mut d = vec![0.0; n_blades as usize];
+                    u.depths(t, z, &mut d);
+                    for (b, d) in d.iter().enumerate() {
+                        let want = u.depth(t, z, b);
+                        assert_eq!(d.to_bits(), want.to_bits(), "{n_blades} blades, move {i}");
+                    }
+                }
+            }
+        }
+    }
+
     /// The cut of the profile as the crossings and the ring arithmetic of the definition
     /// give it: every node of `AngleGrid::crossings`, each blade's global node by `rem_euclid`.
     fn cut_by_definition(p: &mut [f64], grid: &AngleGrid, offsets: &[i64], mv: [f64; 5]) {
