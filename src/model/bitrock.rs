@@ -349,8 +349,13 @@ impl BitRock {
     #[inline]
     pub(crate) fn directions(&self, theta: f64, out: &mut [[f64; 2]; MAX_BLADES]) -> usize {
         let (s, c) = theta.sin_cos();
-        for (o, off) in out.iter_mut().zip(&self.offsets) {
+        let rotate = |(o, off): (&mut [f64; 2], &[f64; 2])| {
             *o = [c * off[0] - s * off[1], s * off[0] + c * off[1]];
+        };
+        match self.offsets.len() {
+            // (the default count, the loop unrolled)
+            4 => out.iter_mut().zip(&self.offsets[..4]).for_each(rotate),
+            _ => out.iter_mut().zip(&self.offsets).for_each(rotate),
         }
         self.offsets.len()
     }
@@ -597,6 +602,32 @@ impl BitRock {
         to: &Kinematics,
         contact: &mut Contact,
     ) {
+        self.commit_as::<false>(from, to, contact);
+    }
+
+    /// [`Self::commit_checked`] of a `contact` whose lateral contacts the record already
+    /// holds: the interaction the last commit returned, or one the record was settled on
+    /// ([`Self::settle_contacts`]). The contacts at `from` are then the record itself
+    /// (`lateral_contacts` applied twice changes nothing), not derived again.
+    #[inline]
+    pub(crate) fn commit_settled(
+        &mut self,
+        from: &Kinematics,
+        to: &Kinematics,
+        contact: &mut Contact,
+    ) {
+        debug_assert_eq!(lateral_contacts(contact, self.in_contact), self.in_contact);
+        self.commit_as::<true>(from, to, contact);
+    }
+
+    /// [`Self::commit_checked`], or [`Self::commit_settled`] if `SETTLED`.
+    #[inline(always)]
+    fn commit_as<const SETTLED: bool>(
+        &mut self,
+        from: &Kinematics,
+        to: &Kinematics,
+        contact: &mut Contact,
+    ) {
         match &mut self.axial {
             AxialHistory::Profile(u) => {
                 u.commit(from.theta, to.theta, from.z, to.z, self.params.d_ac)
@@ -612,7 +643,11 @@ impl BitRock {
         };
         // The contacts at `from`: those already recorded there when `contact` is the
         // interaction a previous commit returned, else those it shows now.
-        let before = lateral_contacts(contact, self.in_contact);
+        let before = if SETTLED {
+            self.in_contact
+        } else {
+            lateral_contacts(contact, self.in_contact)
+        };
         lat.commit(
             from.theta,
             to.theta,
@@ -622,7 +657,11 @@ impl BitRock {
         );
         self.evaluate_into(to, contact);
         let after = lateral_contacts(contact, before);
-        self.contact_events += (after & !before).count_ones() as u64;
+        let entered = after & !before;
+        if entered != 0 {
+            // (rare: the count of bits is a dozen instructions without a popcnt)
+            self.contact_events += entered.count_ones() as u64;
+        }
         self.in_contact = after;
     }
 
@@ -735,5 +774,86 @@ pub(crate) fn same_params(a: &Params, b: &Params) -> bool {
 impl From<AxialProfile> for AxialHistory {
     fn from(u: AxialProfile) -> Self {
         AxialHistory::Profile(u)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{BitRock, lateral_contacts};
+    use crate::model::params::MAX_BLADES;
+    use crate::model::{Model, Params, RPM};
+
+    /// The blade directions (the 4-blade count by its own loop) are the blades' angles
+    /// rotated by theta, `(cos, sin)(theta) x (cos, sin)(theta_i)` as complex numbers, for 1
+    /// to 6 blades, equal and unequal, at random angles; entries beyond the blades are
+    /// left as they were.
+    #[test]
+    fn the_blade_directions_are_the_blade_angles_rotated() {
+        let unequal = [0.0, 85.0, 180.0, 275.0];
+        let mut rng = crate::model::test_rng::XorShift(0x9e37_79b9_7f4a_7c15);
+        for (n_blades, angles) in (1..=6).map(|n| (n, None)).chain([(4, Some(unequal))]) {
+            let mut p = Params {
+                angular_nodes: 720,
+                n_blades,
+                ..Params::default()
+            };
+            if let Some(a) = angles {
+                p.blade_angles_deg[..4].copy_from_slice(&a);
+            }
+            let bit = BitRock::new(p, 0.0, 0.0);
+            for _ in 0..200 {
+                let theta = (rng.unit() - 0.3) * 1e3;
+                let mut out = [[7.0; 2]; MAX_BLADES];
+                assert_eq!(bit.directions(theta, &mut out), n_blades as usize);
+                let (s, c) = theta.sin_cos();
+                for (i, o) in out.iter().enumerate() {
+                    let want = if i < n_blades as usize {
+                        let (si, ci) = bit.layout().angle(i).sin_cos();
+                        [c * ci - s * si, s * ci + c * si]
+                    } else {
+                        [7.0; 2]
+                    };
+                    assert_eq!(o.map(f64::to_bits), want.map(f64::to_bits), "blade {i}");
+                }
+            }
+        }
+    }
+
+    /// The model commits by [`super::BitRock::commit_settled`]: its contact record must be
+    /// settled on its interaction after creation, after every step and after a restore
+    /// (through a whirl with many contact events), and a restored model counts the same
+    /// events as the one it was saved from.
+    #[test]
+    fn the_models_contact_record_stays_settled_on_its_interaction() {
+        let p = Params {
+            omega0: 270.0 * RPM,
+            ..Params::default()
+        };
+        let settled = |m: &Model| {
+            let record = m.bit_rock().in_contact();
+            lateral_contacts(m.contact(), record) == record
+        };
+        let mut m = Model::new(p).unwrap();
+        assert!(settled(&m));
+        let mut restored = None;
+        for i in 0..15_000 {
+            m.step().unwrap();
+            assert!(settled(&m), "step {i}");
+            if i == 7_000 {
+                let r = Model::load_state(&m.save_state()).unwrap();
+                assert!(settled(&r));
+                restored = Some(r);
+            }
+            if let Some(r) = &mut restored {
+                if i > 7_000 {
+                    r.step().unwrap();
+                    assert!(settled(r), "restored, step {i}");
+                    assert_eq!(r.contact_events(), m.contact_events(), "step {i}");
+                    assert_eq!(r.bit_rock().in_contact(), m.bit_rock().in_contact());
+                }
+            }
+        }
+        let events = m.contact_events();
+        assert!(events > 50, "only {events} contact events");
     }
 }

@@ -50,16 +50,42 @@ const RUN_BLOCK: usize = 2;
 /// Fewest nodes one commit takes by blade runs (a shorter one costs less node by node).
 const RUN_MIN: u64 = 4;
 
+/// The height (m) a node at height `u` keeps after a blade at height `z` crosses it: `u`
+/// if `z <= u`, else `z.min(u + d_ac)`, for finite `u`, `z` finite or minus infinity (which
+/// leaves `u`) and `d_ac > 0` (m). Written as `max(min(u + d_ac, z), u)` by selects, which
+/// compile to one `minsd` and one `maxsd` without a branch: for `z > u` the minimum exceeds
+/// `u` (or equals it in value and bits, when `d_ac` is below u's resolution), for `z <= u`
+/// it is at most `u`, and ties keep `u`.
+#[inline(always)]
+fn cut(u: f64, z: f64, d_ac: f64) -> f64 {
+    let w = u + d_ac;
+    let m = if w < z { w } else { z };
+    if m > u { m } else { u }
+}
+
 /// Cuts the heights `u` (m) at the blade heights `z` (m), each by no more than `d_ac` (m):
-/// what the node by node commit does at each node, `z.min(u + d_ac)` for finite values.
-/// A height `z` of minus infinity leaves its node as it is.
+/// what the node by node commit does at each node ([`cut`]). A height `z` of minus
+/// infinity leaves its node as it is.
 #[inline(always)]
 fn cut_run(u: &mut [f64], z: &[f64], d_ac: f64) {
     for (u, &z) in u.iter_mut().zip(z) {
-        let w = *u + d_ac;
-        // (f64::min without the NaN test: `z` is finite; equal values give `z`.)
-        let cut = if w < z { w } else { z };
-        *u = if z > *u { cut } else { *u };
+        *u = cut(*u, z, d_ac);
+    }
+}
+
+/// Cuts the heights `u` (m, one per global node) where the blades at node `offsets` from
+/// the first blade's global node `g` cross at the height `z` (m), each by no more than
+/// `d_ac` (m) ([`cut`]).
+#[inline(always)]
+fn cut_blades(u: &mut [f64], offsets: &[usize], g: usize, z: f64, d_ac: f64) {
+    let per_rev = u.len();
+    for &o in offsets {
+        let i = if g + o >= per_rev {
+            g + o - per_rev
+        } else {
+            g + o
+        };
+        u[i] = cut(u[i], z, d_ac);
     }
 }
 
@@ -174,9 +200,10 @@ impl AxialProfile {
     /// cuts: the order of cuts at distinct nodes does not matter).
     #[inline]
     pub fn commit(&mut self, theta0: f64, theta1: f64, z0: f64, z1: f64, d_ac: f64) {
-        let (a, _) = self.node_of(theta0);
+        let (a, g_a) = self.node_of(theta0);
         let b = self.grid.floor(theta1);
-        let mut g = self.global(b);
+        // (b's global node from a's: no division for a move within a revolution)
+        let mut g = self.moved(g_a, b - a);
         self.last_end = (theta1, b, g);
         if a == b || theta0 == theta1 {
             return;
@@ -197,18 +224,10 @@ impl AxialProfile {
         for _ in 0..count {
             let lambda = ((k as f64 * delta - theta0) / span).clamp(0.0, 1.0);
             let z = z0 + lambda * dz;
-            for &o in &self.offsets {
-                let i = if g + o >= per_rev {
-                    g + o - per_rev
-                } else {
-                    g + o
-                };
-                let u = self.u[i];
-                if z > u {
-                    let w = u + d_ac;
-                    // (f64::min without the NaN test: `z` is finite; equal values give `z`.)
-                    self.u[i] = if w < z { w } else { z };
-                }
+            match self.offsets.len() {
+                // (the default count, the loop unrolled)
+                4 => cut_blades(&mut self.u, &self.offsets[..4], g, z, d_ac),
+                _ => cut_blades(&mut self.u, &self.offsets, g, z, d_ac),
             }
             if step_back {
                 k -= 1;
@@ -259,8 +278,13 @@ impl AxialProfile {
     pub fn depths(&self, theta: f64, z: f64, out: &mut [f64]) {
         let (_, a) = self.node_of(theta);
         let a0 = self.next_global(a);
-        for (blade, d) in out.iter_mut().enumerate() {
+        let depth = |(blade, d): (usize, &mut f64)| {
             *d = z - self.u[self.node_after_first(a0, blade)];
+        };
+        match out.len() {
+            // (the default count, the loop unrolled)
+            4 => out[..4].iter_mut().enumerate().for_each(depth),
+            _ => out.iter_mut().enumerate().for_each(depth),
         }
     }
 
@@ -302,6 +326,83 @@ impl AxialProfile {
 mod tests {
     use super::*;
     use crate::model::Params;
+
+    /// A node's cut by selects ([`cut`]) is bit for bit the definition's branch, `u` if
+    /// `z <= u`, else `z.min(u + d_ac)`: on ties, zeros of both signs, minus infinity,
+    /// exposures below the height's resolution, and random values.
+    #[test]
+    fn the_cut_by_selects_is_the_definitions_branch() {
+        let definition = |u: f64, z: f64, d_ac: f64| if z > u { z.min(u + d_ac) } else { u };
+        let mut cases = Vec::new();
+        for u in [0.0f64, -0.0, 1.0, -1.0, 2.5e-3, -7.3, 1e6] {
+            for d_ac in [8e-3, 1e-9, 1e-300, 5e-324] {
+                for z in [
+                    u,
+                    u + d_ac,
+                    u + 0.5 * d_ac,
+                    u + 2.0 * d_ac,
+                    u - d_ac,
+                    f64::from_bits(u.to_bits() + 1),
+                    f64::from_bits(u.to_bits() ^ (1 << 63)),
+                    0.0,
+                    -0.0,
+                    f64::NEG_INFINITY,
+                ] {
+                    cases.push((u, z, d_ac));
+                }
+            }
+        }
+        let mut rng = crate::model::test_rng::XorShift(0x9e37_79b9_7f4a_7c15);
+        for _ in 0..20_000 {
+            let u = (rng.unit() - 0.5) * 10f64.powi(rng.below(7) as i32 - 4);
+            let z = u + (rng.unit() - 0.4) * 10f64.powi(rng.below(9) as i32 - 6);
+            cases.push((u, z, 10f64.powi(-(rng.below(12) as i32))));
+        }
+        for (u, z, d_ac) in cases {
+            let (got, want) = (cut(u, z, d_ac), definition(u, z, d_ac));
+            assert_eq!(
+                got.to_bits(),
+                want.to_bits(),
+                "u {u:e}, z {z:e}, d_ac {d_ac:e}"
+            );
+        }
+    }
+
+    /// The depths of every blade at once (the 4-blade count by its own loop) are the
+    /// depths blade by blade, for 1 to 6 blades, equal and unequal, after random commits.
+    #[test]
+    fn the_depths_at_once_are_the_depths_blade_by_blade() {
+        let unequal = [0.0, 85.0, 180.0, 275.0];
+        for (n_blades, angles) in (1..=6).map(|n| (n, None)).chain([(4, Some(unequal))]) {
+            let mut params = Params {
+                angular_nodes: 720,
+                n_blades,
+                ..Params::default()
+            };
+            if let Some(a) = angles {
+                params.blade_angles_deg[..4].copy_from_slice(&a);
+            }
+            let layout = BladeLayout::of(&params);
+            let grid = AngleGrid::new(720, n_blades);
+            let mut u = AxialProfile::new(grid, &layout, |a| -1e-3 * (a % 11) as f64);
+            let mut rng = crate::model::test_rng::XorShift(0x2545_f491_4f6c_dd1d);
+            let (mut theta, mut z) = (0.3, 0.0);
+            for i in 0..500 {
+                let (theta1, z1) = (theta + (rng.unit() - 0.2) * 0.1, z + 1e-4 * rng.unit());
+                u.commit(theta, theta1, z, z1, 2e-4);
+                (theta, z) = (theta1, z1);
+                // (also at an angle that is not the last commit's end)
+                for t in [theta, theta + 0.01 * rng.unit()] {
+                    let mut d = vec![0.0; n_blades as usize];
+                    u.depths(t, z, &mut d);
+                    for (b, d) in d.iter().enumerate() {
+                        let want = u.depth(t, z, b);
+                        assert_eq!(d.to_bits(), want.to_bits(), "{n_blades} blades, move {i}");
+                    }
+                }
+            }
+        }
+    }
 
     /// The cut of the profile as the crossings and the ring arithmetic of the definition
     /// give it: every node of `AngleGrid::crossings`, each blade's global node by `rem_euclid`.

@@ -473,6 +473,8 @@ impl Model {
         self.bit.rebuild();
         self.kernel = RgdKernel::of(&self.params);
         self.contact = self.bit.evaluate(&self.state.kin);
+        // (a record saved by a commit is settled on that interaction already)
+        self.bit.settle_contacts(&self.contact);
         self.view = None;
         if self.clock.extra > 0.0 {
             // A state saved between whole steps: derive the partial step again (it was
@@ -797,11 +799,13 @@ impl Model {
     /// [`Self::step_whole`] by the general step (any model).
     fn step_general(&mut self) -> Result<(), ModelError> {
         let (next, loads) = self.trial(self.params.dt)?;
-        let k0 = self.state.kin;
-        // `trial` has checked the motion (`BitRock::check_motion`); the interaction at
-        // the new state, evaluated in place, sees the history just committed.
-        self.bit.commit_checked(&k0, &next.kin, &mut self.contact);
+        let from = self.state.kin;
         self.state = next;
+        // `trial` has checked the motion (`BitRock::check_motion`); the interaction at
+        // the new state, evaluated in place, sees the history just committed. The contact
+        // record is settled on `self.contact` (by the last commit, `new` or `rebuild`).
+        self.bit
+            .commit_settled(&from, &self.state.kin, &mut self.contact);
         self.applied = loads;
         self.clock.steps += 1;
         Ok(())
@@ -825,17 +829,19 @@ impl Model {
     #[inline(always)]
     fn trial(&self, h: f64) -> Result<(BitState, Loads), ModelError> {
         let p = &self.params;
-        let e0 = self.grid_elapsed();
-        let time = self.clock.start + e0;
+        // The step's start, since the start time and as a time (s): read only by inputs
+        // that vary and by the errors.
+        let e0 = || self.grid_elapsed();
+        let time = || self.clock.start + e0();
         // Constant inputs (the usual case) are the same at both ends of the step.
         let constant = self.inputs.rates == [0.0; 3];
         let inputs_a = if constant {
             (self.inputs.omega0, self.inputs.v0, self.inputs.w0)
         } else {
-            self.inputs.at(e0)
+            self.inputs.at(e0())
         };
         let (f_drive, t_drive) = self.drive_at(inputs_a, &self.state);
-        let k0 = self.state.kin;
+        let k0 = &self.state.kin;
         let mut loads = self.contact.resolve(k0.omega, k0.vz, f_drive, t_drive);
 
         // Stuck motion stays stuck; a speed that would change sign is stopped at zero (the
@@ -850,15 +856,14 @@ impl Model {
             }),
         };
         let mut k1 = bit_node::step(
-            &k0,
+            k0,
             &node,
             &bit_node::NodeLoads::from_loads(&loads, f_drive, t_drive),
             h,
         );
         // The lateral stick (an option): at a blade at its limit the wall is rigid.
         if p.lateral_stick {
-            if let Some((res, f_rock)) =
-                self.wall(&k0, &self.contact, &loads, (f_drive, t_drive), h)
+            if let Some((res, f_rock)) = self.wall(k0, &self.contact, &loads, (f_drive, t_drive), h)
             {
                 (k1.vx, k1.vy) = (res.v[0], res.v[1]);
                 k1.x = k0.x + h * k1.vx;
@@ -870,7 +875,7 @@ impl Model {
         let (om_b, v_b, _) = if constant {
             inputs_a
         } else {
-            self.inputs.at(e0 + h)
+            self.inputs.at(e0() + h)
         };
         let phi = self.state.phi + 0.5 * h * (om_a + om_b);
         // Imposed WOB: the hook is released at the bit's speed, the stretch stays as it was.
@@ -896,27 +901,36 @@ impl Model {
                 ("hook position", z_hook),
             ];
             if let Some((variable, _)) = checks.iter().find(|(_, v)| !v.is_finite()) {
-                return Err(ModelError::NonFinite { time, variable });
+                return Err(ModelError::NonFinite {
+                    time: time(),
+                    variable,
+                });
             }
         }
         if k1.x * k1.x + k1.y * k1.y > 0.25 * p.r * p.r {
             let offset = k1.x.hypot(k1.y);
             return Err(ModelError::LateralRunaway {
-                time,
+                time: time(),
                 offset,
                 wall: LateralWall::of(p),
             });
         }
         let stretch = k1.z - z_hook;
         if stretch.abs() > 1.0 + p.w0.abs() / p.k_a {
-            return Err(ModelError::AxialRunaway { time, stretch });
+            return Err(ModelError::AxialRunaway {
+                time: time(),
+                stretch,
+            });
         }
         // Refuse a rotation too large to record (an unstable step) before any loop over
         // the nodes it crosses (the values are finite and the centre is within half the
         // bit radius: tested above).
         self.bit
-            .check_rotation(&k0, &k1)
-            .map_err(|error| ModelError::Commit { time, error })?;
+            .check_rotation(k0, &k1)
+            .map_err(|error| ModelError::Commit {
+                time: time(),
+                error,
+            })?;
         Ok((
             BitState {
                 kin: k1,
