@@ -4,7 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release -q --bin dbtd --example drill_off --example blade_whirl
-dbtd=target/release/dbtd
+dbtd="${CARGO_TARGET_DIR:-target}/release/dbtd"
 out=docs/figures
 mkdir -p "$out"
 tmp=$(mktemp -d)

@@ -1575,11 +1575,11 @@ impl LateralHistory {
             // depth_at returns before it uses the base)
             bin_base: floor_i64(theta * (1.0 / std::f64::consts::TAU)).wrapping_mul(w.m as i64),
             // The bracket below needs the centre inside every wall point's distance from the
-            // axis, and the walk needs each wall curve within its two bins' rays, which
-            // holds while no wall is more than twice another (its polar angle then grows
-            // along it for bins up to 45 degrees wide); otherwise (never in a run: the
-            // centre stays within r / 2 and the walls near r) the scan.
-            fast: w.r_lo > 0.0 && cc < w.r_lo * w.r_lo && w.w_max <= 2.0 * w.r_lo,
+            // axis; otherwise (never in a run: the centre stays within r / 2) the scan. (The
+            // walk needs each wall curve within its two bins' rays, which holds for any two
+            // walls: along the curve `p x p'` is at least `W0 W1 sin(g)` inside and stays
+            // positive at its ends while `tan g > kappa`, for bins g up to 45 degrees.)
+            fast: w.r_lo > 0.0 && cc < w.r_lo * w.r_lo,
         }
     }
 
@@ -1735,7 +1735,7 @@ impl LateralHistory {
     /// The same depth from the definition alone (test oracle): the tips are computed
     /// afresh from the recorded centres and pull-backs, every bin's wall from every
     /// segment of blade `blade`'s window taken literally, and every wall curve is met by
-    /// Newton's method from the chord's crossing ([`ray_meets_curve`]).
+    /// the quadratic formula on its side of the ray, sampled ([`ray_meets_curve`]).
     pub fn depth_brute(&self, c: [f64; 2], theta: f64, e: [f64; 2], blade: usize) -> f64 {
         let g = Self::stride(&self.grid);
         let far = 2 * super::nodes::MAX_NODE;
@@ -1865,10 +1865,10 @@ impl LateralHistory {
 
 /// Oracle geometry: the largest distance rho > 0 at which the ray c + rho e meets the wall
 /// curve `p(u) = p0 + u d + kappa u (1 - u) (d_y, -d_x)`, d = p1 - p0, u in [0, 1]. The
-/// curve's side of the ray, `f(u) = (p(u) - c) x e`, is a quadratic in u: Newton's method
-/// from the chord's crossing (Cramer's rule on `rho e - u d = p0 - c`) finds one root, the
-/// sum of the roots (from f's values at 0, 1/2 and 1) gives the other, Newton polishes it,
-/// and rho = (p(u) - c) . e.
+/// curve's side of the ray, `f(u) = (p(u) - c) x e`, is a quadratic in u: its coefficients
+/// from its values at 0, 1/2 and 1, its roots by the quadratic formula (each in the form
+/// that does not cancel), each polished by two steps of Newton's method on f itself, and
+/// rho = (p(u) - c) . e.
 fn ray_meets_curve(
     c: [f64; 2],
     e: [f64; 2],
@@ -1887,39 +1887,41 @@ fn ray_meets_curve(
         let p = at(u);
         p[0] * e[1] - p[1] * e[0]
     };
-    let newton = |mut u: f64| {
-        for _ in 0..60 {
+    let polish = |mut u: f64| {
+        for _ in 0..2 {
             let dq = kappa * (1.0 - 2.0 * u);
             let dp = [d[0] + dq * n[0], d[1] + dq * n[1]];
             let slope = dp[0] * e[1] - dp[1] * e[0];
-            if slope == 0.0 {
-                break;
-            }
-            let step = f(u) / slope;
-            u -= step;
-            if step.is_nan() || step.abs() <= 1e-15 {
-                break;
+            if slope != 0.0 {
+                u -= f(u) / slope;
             }
         }
         u
     };
-    // Columns of the matrix: e and -d.
-    let det = e[0] * -d[1] - -d[0] * e[1];
-    let start = if det == 0.0 {
-        0.5
+    let (f0, fh, f1) = (f(0.0), f(0.5), f(1.0));
+    let alpha = 2.0 * (f0 - 2.0 * fh + f1);
+    let beta = f1 - f0 - alpha;
+    let roots = if alpha == 0.0 {
+        if beta == 0.0 {
+            return None;
+        }
+        vec![-f0 / beta]
     } else {
-        (e[0] * b[1] - b[0] * e[1]) / det
+        let disc = beta * beta - 4.0 * alpha * f0;
+        if disc < 0.0 {
+            return None;
+        }
+        let q = -0.5 * (beta + disc.sqrt().copysign(beta));
+        if q == 0.0 {
+            vec![0.0]
+        } else {
+            vec![q / alpha, f0 / q]
+        }
     };
-    let u1 = newton(start);
-    let alpha = 2.0 * (f(0.0) - 2.0 * f(0.5) + f(1.0));
-    let beta = f(1.0) - f(0.0) - alpha;
-    let mut roots = vec![u1];
-    if alpha != 0.0 {
-        roots.push(newton(-beta / alpha - u1));
-    }
     roots
         .into_iter()
-        .filter(|u| (0.0..=1.0).contains(u) && f(*u).abs() <= 1e-15)
+        .map(polish)
+        .filter(|u| (0.0..=1.0).contains(u))
         .map(|u| {
             let p = at(u);
             p[0] * e[0] + p[1] * e[1]
@@ -2010,14 +2012,14 @@ mod query_tests {
         assert!((rr - chord.rho - rr * (1.0 - mid.cos())).abs() < 1e-15);
     }
 
-    /// The query's closed form meets the wall curve where the oracle's Newton iteration
-    /// does, on random walls (unequal, up to twice each other), centres and rays through
+    /// The query's closed form meets the wall curve where the oracle's sampled quadratic
+    /// does, on random walls (unequal, up to three times each other), centres and rays through
     /// the segment and near its ends, for bins from 0.05 to 45 degrees, to 1e-14 m times
     /// the hit's condition (1 / the sine of the angle between ray and chord; a ray along a
     /// nearly radial chord is met only to round-off over that sine); and rays that pass
     /// beside the segment meet it in neither.
     #[test]
-    fn the_closed_form_meets_the_curve_where_newtons_method_does() {
+    fn the_closed_form_meets_the_curve_where_the_sampled_quadratic_does() {
         let mut rng = crate::model::test_rng::XorShift(0x5851_f42d_4c95_7f2d);
         let (mut hits, mut misses) = (0, 0);
         for round in 0..20_000 {
@@ -2025,7 +2027,7 @@ mod query_tests {
             let kappa = 2.0 * (0.25 * width).tan();
             let b0 = rng.unit() * TAU;
             let w0 = 0.05 + 0.1 * rng.unit();
-            let w1 = w0 * (0.5 + 1.5 * rng.unit());
+            let w1 = w0 * (0.3 + 2.7 * rng.unit());
             let p0 = [w0 * b0.cos(), w0 * b0.sin()];
             let p1 = [w1 * (b0 + width).cos(), w1 * (b0 + width).sin()];
             let cr = 0.4 * w0.min(w1) * rng.unit();
@@ -2056,13 +2058,56 @@ mod query_tests {
                 (None, None) => misses += 1,
                 // Within the vertex slack of an end only the closed form counts a hit.
                 (Some(_), None) => assert!(!(0.0..=1.0).contains(&u), "round {round}: u {u}"),
-                (None, Some(rho)) => panic!("round {round}: only Newton met it at {rho}, u {u}"),
+                (None, Some(rho)) => {
+                    panic!("round {round}: only the oracle met it at {rho}, u {u}")
+                }
             }
         }
         assert!(
             hits > 15_000 && misses > 500,
             "{hits} hits, {misses} misses"
         );
+    }
+
+    /// A bit whirling 45 mm off the axis (near the r / 2 at which a run stops) leaves walls
+    /// from about 63 to 153 mm, one more than twice another: the queries stay on the
+    /// bracketed walk (a scan of every bin and segment per query had made such a run take
+    /// minutes instead of a tenth of a second) and agree with the scan.
+    #[test]
+    fn walls_far_apart_keep_the_fast_query_and_agree_with_the_scan() {
+        let p = Params::default();
+        let (grid, layout, mut h) = test_history(&p, 0);
+        let pull = vec![0.0; layout.n()];
+        let centre = |i: i64| {
+            let a = 0.9 * i as f64 * grid.delta;
+            [0.045 * a.cos(), 0.045 * a.sin()]
+        };
+        let steps = 3 * grid.per_rev;
+        for i in 0..steps {
+            let (t0, t1) = (grid.angle(i), grid.angle(i + 1));
+            h.commit(t0, t1, centre(i), centre(i + 1), &pull);
+        }
+        assert!(
+            h.wall.w_max > 2.0 * h.wall.r_lo,
+            "{} {}",
+            h.wall.w_min,
+            h.wall.w_max
+        );
+        let theta = grid.angle(steps);
+        let c = centre(steps);
+        assert!(h.frame(c, theta).fast);
+        let mut met = 0;
+        for i in 0..360 {
+            let phi = theta + i as f64 * TAU / 360.0;
+            let e = [phi.cos(), phi.sin()];
+            let (fast, slow) = (h.depth(c, theta, e, phi, 0), h.depth_brute(c, theta, e, 0));
+            assert!(
+                fast == slow || (fast - slow).abs() <= 1e-12,
+                "{i}: {fast} {slow}"
+            );
+            met += (fast > f64::NEG_INFINITY) as u32;
+        }
+        assert!(met > 300, "{met} rays met the wall");
     }
 
     /// An angle far beyond the nodes held (as an importer's input may be) has an empty
