@@ -138,10 +138,17 @@ fn ray_hit(c: [f64; 2], e: [f64; 2], p0: [f64; 2], p1: [f64; 2], kappa: f64) -> 
         return ray_hit_grazing([u, -qb / qa - u], [ae, we, kappa * den]);
     }
     // (q = 0 gives an infinite or NaN u, outside)
+    curve_hit(u, [ae, we, kappa * den])
+}
+
+/// The hit at the curve's point u, if u lies on the curve (within [`VERTEX_SLACK`]) and
+/// ahead on the ray, its distance along the ray being `ae + u we + kd u (1 - u)`.
+#[inline(always)]
+fn curve_hit(u: f64, [ae, we, kd]: [f64; 3]) -> Option<Hit> {
     if !(-VERTEX_SLACK..=1.0 + VERTEX_SLACK).contains(&u) {
         return None;
     }
-    let rho = ae + u * we + kappa * den * (u * (1.0 - u));
+    let rho = ae + u * we + kd * (u * (1.0 - u));
     (rho > 0.0).then_some(Hit {
         rho,
         near0: u <= NEAR_END,
@@ -153,22 +160,11 @@ fn ray_hit(c: [f64; 2], e: [f64; 2], p0: [f64; 2], p1: [f64; 2], kappa: f64) -> 
 /// along the ray of the curve's point u being `ae + u we + kd u (1 - u)`: the farther hit.
 #[cold]
 #[inline(never)]
-fn ray_hit_grazing(us: [f64; 2], [ae, we, kd]: [f64; 3]) -> Option<Hit> {
-    let mut best: Option<Hit> = None;
-    for u in us {
-        if !(-VERTEX_SLACK..=1.0 + VERTEX_SLACK).contains(&u) {
-            continue;
-        }
-        let rho = ae + u * we + kd * (u * (1.0 - u));
-        if rho > 0.0 && best.is_none_or(|b| rho > b.rho) {
-            best = Some(Hit {
-                rho,
-                near0: u <= NEAR_END,
-                near1: u >= 1.0 - NEAR_END,
-            });
-        }
+fn ray_hit_grazing(us: [f64; 2], along: [f64; 3]) -> Option<Hit> {
+    match us.map(|u| curve_hit(u, along)) {
+        [Some(a), Some(b)] => Some(if b.rho > a.rho { b } else { a }),
+        [a, b] => a.or(b),
     }
-    best
 }
 
 /// Distance from the axis at which the segment p0-p1 crosses the half-line from the axis
@@ -1787,7 +1783,7 @@ impl LateralHistory {
             }
             let (v0, v1) = (self.wall.unit[b], self.wall.unit[b1]);
             let (q0, q1) = ([w0 * v0[0], w0 * v0[1]], [w1 * v1[0], w1 * v1[1]]);
-            if let Some(rho) = ray_meets_curve(c, e, q0, q1, 2.0 * (0.25 * bin_width).tan()) {
+            if let Some(rho) = ray_meets_curve(c, e, q0, q1, self.wall.kappa) {
                 best = best.max(rho);
             }
         }
@@ -1901,11 +1897,12 @@ fn ray_meets_curve(
     let (f0, fh, f1) = (f(0.0), f(0.5), f(1.0));
     let alpha = 2.0 * (f0 - 2.0 * fh + f1);
     let beta = f1 - f0 - alpha;
+    // (NaN: no root; it fails the range test below)
     let roots = if alpha == 0.0 {
         if beta == 0.0 {
             return None;
         }
-        vec![-f0 / beta]
+        [-f0 / beta, f64::NAN]
     } else {
         let disc = beta * beta - 4.0 * alpha * f0;
         if disc < 0.0 {
@@ -1913,9 +1910,9 @@ fn ray_meets_curve(
         }
         let q = -0.5 * (beta + disc.sqrt().copysign(beta));
         if q == 0.0 {
-            vec![0.0]
+            [0.0, f64::NAN]
         } else {
-            vec![q / alpha, f0 / q]
+            [q / alpha, f0 / q]
         }
     };
     roots
@@ -1952,16 +1949,23 @@ mod query_tests {
     /// A history whose bit turned four revolutions about a centre that moved round a
     /// small circle (a wall that is not a circle about the axis), from the defaults.
     fn whirled(s: u32) -> (LateralHistory, Params) {
+        whirled_on(s, [0.004, 0.003], 1.7, 4)
+    }
+
+    /// A history whose bit turned `turns` revolutions, 0.3 of a node past the nodes, about
+    /// a centre that moved round the ellipse of half-axes `radii` (m), `rate` times as fast
+    /// as the bit turned.
+    fn whirled_on(s: u32, radii: [f64; 2], rate: f64, turns: i64) -> (LateralHistory, Params) {
         let p = Params {
             regen_order: s,
             ..Params::default()
         };
         let (grid, layout, mut h) = test_history(&p, 0);
         let pull = vec![0.0; layout.n()];
-        let steps = 4 * grid.per_rev;
+        let steps = turns * grid.per_rev;
         let centre = |i: i64| {
-            let a = 1.7 * i as f64 * grid.delta;
-            [0.004 * a.cos(), 0.003 * a.sin()]
+            let a = rate * i as f64 * grid.delta;
+            [radii[0] * a.cos(), radii[1] * a.sin()]
         };
         for i in 0..steps {
             let (t0, t1) = (
@@ -2075,26 +2079,18 @@ mod query_tests {
     /// minutes instead of a tenth of a second) and agree with the scan.
     #[test]
     fn walls_far_apart_keep_the_fast_query_and_agree_with_the_scan() {
-        let p = Params::default();
-        let (grid, layout, mut h) = test_history(&p, 0);
-        let pull = vec![0.0; layout.n()];
-        let centre = |i: i64| {
-            let a = 0.9 * i as f64 * grid.delta;
-            [0.045 * a.cos(), 0.045 * a.sin()]
-        };
-        let steps = 3 * grid.per_rev;
-        for i in 0..steps {
-            let (t0, t1) = (grid.angle(i), grid.angle(i + 1));
-            h.commit(t0, t1, centre(i), centre(i + 1), &pull);
-        }
+        let (h, _) = whirled_on(12, [0.045, 0.045], 0.9, 3);
         assert!(
             h.wall.w_max > 2.0 * h.wall.r_lo,
             "{} {}",
             h.wall.w_min,
             h.wall.w_max
         );
-        let theta = grid.angle(steps);
-        let c = centre(steps);
+        // The last commit's end: the bit's angle and its centre there.
+        let steps = 3 * h.grid.per_rev;
+        let theta = h.grid.angle(steps) + 0.3 * h.grid.delta;
+        let a = 0.9 * steps as f64 * h.grid.delta;
+        let c = [0.045 * a.cos(), 0.045 * a.sin()];
         assert!(h.frame(c, theta).fast);
         let mut met = 0;
         for i in 0..360 {
