@@ -44,13 +44,13 @@ fn hash_steps(m: &mut Model, steps: u64) -> u64 {
 #[test]
 fn equal_angles_given_explicitly_reproduce_the_recorded_trajectories_bitwise() {
     // Hashes of 4 s (20,000 steps) of equally spaced blades: RGD recorded on 78dd971,
-    // before blade angles existed, DBTD on the wall curve at stride 8, session 10
-    // (tests/hot_path.rs holds the same).
+    // before blade angles existed, DBTD on the wall curve at stride 8 with the table sine,
+    // session 11 (tests/hot_path.rs holds the same).
     let quarter = [0.0, 90.0, 180.0, 270.0];
     for (model, rpm, want) in [
-        (ModelKind::Dbtd, 40.0, 0x5dad4d4302521797u64),
-        (ModelKind::Dbtd, 120.0, 0xcb2dc26c09533753),
-        (ModelKind::Dbtd, 270.0, 0xd8bb380fddf581a8),
+        (ModelKind::Dbtd, 40.0, 0x2d840ce3406f730au64),
+        (ModelKind::Dbtd, 120.0, 0x4c0c3b4a95e6958c),
+        (ModelKind::Dbtd, 270.0, 0x78d6c6a9acca2a8a),
         (ModelKind::Rgd, 120.0, 0x0974cc00b9776381),
     ] {
         let p = with_angles(case(model, rpm, 12), &quarter);

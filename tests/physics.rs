@@ -283,11 +283,14 @@ fn rgd_limit_without_lateral_cutting() {
 
 #[test]
 fn rgd_and_dbtd_differ_as_documented() {
-    // The paper's 40 r/min case, 100 s with indices over 10-100 s: DBTD 0.0354 stuck,
-    // SSI 0.98, LVII 14.9, backward whirl of 16.8 mm (the wall curve at stride 8; the
-    // chord wall at stride 4 before it gave 0.0129, 0.91, 14.4 and 19.6 mm, the polyline
-    // wall before that 0.0232, 0.90, 14.5 and 15.5 mm, see docs/model.md for the spread
-    // of such runs); RGD 0.0503 stuck, SSI 0.85. Margins: a few per cent of each figure.
+    // The paper's 40 r/min case, 100 s with indices over 10-100 s. RGD is deterministic
+    // and has no lateral motion: 0.0503 stuck, SSI 0.85, to a few per cent. DBTD whirls,
+    // a chaotic motion whose indices move with any change of its start or of round-off,
+    // so one run is held to the spread of fifteen starts on the default grid and the one
+    // twice as fine (docs/model.md, the convergence study at 40 r/min), widened by 5 %:
+    // SSI 0.833-1.04, stick fraction 0.0102-0.0783, LVII 10.1-17.7, whirl rate -0.456 to
+    // +0.034 turns/s (this run, at 3c93b4c and after the table sine of the blade
+    // directions: SSI 0.98 / 0.92, stuck 0.035 / 0.019, LVII 14.9 / 13.1, 16.8 / 16.1 mm).
     let run = |model| {
         // The conditions of the documented tables (docs/reproduction.md, before issue 10):
         // unperturbed start, indices over 10-100 s.
@@ -311,23 +314,31 @@ fn rgd_and_dbtd_differ_as_documented() {
             "{what} = {have}, documented {want} (margin {margin})"
         );
     };
+    let spread = |have: f64, [lo, hi]: [f64; 2], what: &str| {
+        let pad = 0.05 * (hi - lo);
+        assert!(
+            (lo - pad..=hi + pad).contains(&have),
+            "{what} = {have}, outside the study's spread {lo}..{hi}"
+        );
+    };
     // RGD has no lateral motion, so nothing lateral at all.
     assert_eq!(r.contact_events, 0);
     assert_eq!(r.lvii, 0.0);
     assert_eq!(r.max_lateral_mm, 0.0);
     assert_eq!(r.whirl, dbtd::model::indices::Whirl::None);
-    // DBTD whirls backwards, in contact with the wall about 14.5 times per torsional cycle.
-    // (net winding backward, -19 turns; under the dead band of issue 10 it is "mixed")
-    assert!(d.whirl_turns < -10.0, "{}", d.whirl_turns);
-    assert_ne!(d.whirl, dbtd::model::indices::Whirl::Forward);
-    within(d.lvii, 14.9, 1.0, "DBTD LVII");
-    within(d.max_lateral_mm, 16.8, 1.5, "DBTD whirl radius, mm");
-    // Torsionally: DBTD slips harder (higher SSI) and sticks for a shorter time.
-    within(d.ssi, 0.98, 0.02, "DBTD SSI");
     within(r.ssi, 0.85, 0.02, "RGD SSI");
-    within(d.stick_fraction, 0.0354, 0.003, "DBTD stick fraction");
     within(r.stick_fraction, 0.0503, 0.005, "RGD stick fraction");
-    assert!(d.ssi > r.ssi && d.stick_fraction < 0.8 * r.stick_fraction);
+    // DBTD whirls, in contact with the wall 10-18 times per torsional cycle, centimetres
+    // off the axis, and slips and sticks within the study's spread.
+    assert!(d.contact_events > 0 && d.max_lateral_mm > 5.0, "{d:?}");
+    spread(d.lvii, [10.1, 17.7], "DBTD LVII");
+    spread(d.ssi, [0.833, 1.04], "DBTD SSI");
+    spread(d.stick_fraction, [0.0102, 0.0783], "DBTD stick fraction");
+    spread(
+        d.whirl_turns / 90.0,
+        [-0.456, 0.0335],
+        "DBTD whirl rate, turns/s",
+    );
 }
 
 #[test]

@@ -348,7 +348,7 @@ impl BitRock {
     /// Unit radial directions of the blades at rotation angle theta.
     #[inline]
     pub(crate) fn directions(&self, theta: f64, out: &mut [[f64; 2]; MAX_BLADES]) -> usize {
-        let (s, c) = theta.sin_cos();
+        let (s, c) = super::sincos::sin_cos(theta);
         let rotate = |(o, off): (&mut [f64; 2], &[f64; 2])| {
             *o = [c * off[0] - s * off[1], s * off[0] + c * off[1]];
         };
@@ -805,7 +805,7 @@ mod tests {
                 let theta = (rng.unit() - 0.3) * 1e3;
                 let mut out = [[7.0; 2]; MAX_BLADES];
                 assert_eq!(bit.directions(theta, &mut out), n_blades as usize);
-                let (s, c) = theta.sin_cos();
+                let (s, c) = crate::model::sincos::sin_cos(theta);
                 for (i, o) in out.iter().enumerate() {
                     let want = if i < n_blades as usize {
                         let (si, ci) = bit.layout().angle(i).sin_cos();

@@ -20,6 +20,7 @@ pub mod params;
 pub mod persist;
 pub mod profile;
 mod rgd_kernel;
+pub mod sincos;
 pub mod spectrum;
 pub mod stability;
 pub mod stepper;
