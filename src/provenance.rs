@@ -97,8 +97,13 @@ impl Provenance {
         }
     }
 
-    /// Writes the record beside `table`.
+    /// Writes the record beside `table`, if the table is a regular file: a device
+    /// (`/dev/stdout`, `/dev/null`) or a pipe has no place beside it, and the record would
+    /// land in `/dev`.
     pub fn write_for(&self, table: &Path) -> Result<(), String> {
+        if !std::fs::metadata(table).is_ok_and(|m| m.is_file()) {
+            return Ok(());
+        }
         let path = Self::path_for(table);
         let json = serde_json::to_string_pretty(self).expect("record serializes");
         std::fs::write(&path, json + "\n")

@@ -543,19 +543,38 @@ fn summaries_replace_longer_files_and_go_to_pipes_and_devices() {
     if cfg!(unix) {
         let (ok, _, err) = dbtd(&["simulate", "--duration", "1", "--summary", "/dev/null"]);
         assert!(ok, "{err}");
-        // The test's stdout is a pipe (`-q`: the readable summary would follow the JSON
-        // there; `--summary -` is the way to send the JSON to stdout alone).
-        let (ok, out, err) = dbtd(&[
+        // The test's stdout is a pipe: the JSON alone goes there, as with `--summary -`,
+        // with or without -q; the readable summary goes to stderr.
+        for quiet in [true, false] {
+            let mut args = vec!["simulate", "--duration", "1", "--summary", "/dev/stdout"];
+            if quiet {
+                args.push("-q");
+            }
+            let (ok, out, err) = dbtd(&args);
+            assert!(ok, "{err}");
+            let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+            assert!(v["ssi"].is_number(), "{out}");
+            assert_eq!(err.contains("SSI"), !quiet, "{err}");
+        }
+        let (ok, _, err) = dbtd(&[
             "simulate",
-            "-q",
             "--duration",
             "1",
             "--summary",
             "/dev/stdout",
+            "--out",
+            "-",
         ]);
-        assert!(ok, "{err}");
-        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-        assert!(v["ssi"].is_number(), "{out}");
+        assert!(!ok && err.contains("cannot both write to stdout"), "{err}");
+        // A table sent to a device has no record beside it (it was written into /dev).
+        for dev in ["/dev/null", "/dev/stdout"] {
+            let beside = format!("{dev}.meta.json");
+            std::fs::remove_file(&beside).ok();
+            let (ok, _, err) = dbtd(&["simulate", "-q", "--duration", "0.01", "--out", dev]);
+            let written = std::path::Path::new(&beside).exists();
+            std::fs::remove_file(&beside).ok();
+            assert!(ok && !written, "{dev}: {err}");
+        }
     }
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -371,6 +371,34 @@ fn model_name(p: &Params) -> &'static str {
     }
 }
 
+/// Whether `path` names this process's stdout: `-`, or (Unix) a path to the very file
+/// stdout is open on, such as `/dev/stdout`, `/dev/fd/1` or the file stdout is redirected
+/// to.
+fn is_stdout(path: &Path) -> bool {
+    if path == Path::new("-") {
+        return true;
+    }
+    #[cfg(unix)]
+    {
+        use std::os::fd::AsFd;
+        use std::os::unix::fs::MetadataExt;
+        let Ok(stdout) = std::io::stdout().as_fd().try_clone_to_owned() else {
+            return false;
+        };
+        match (
+            std::fs::metadata(path),
+            std::fs::File::from(stdout).metadata(),
+        ) {
+            (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
+            _ => false,
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        false
+    }
+}
+
 /// Writes `bytes` to the file `path` (created if need be), replacing what it held: over
 /// the old content, then cut to the new length. Unlike truncating the file first, this
 /// does not make ext4 write the old content back before the file is closed (its
@@ -416,10 +444,15 @@ fn run_simulate(args: SimulateArgs) -> Result<(), String> {
         check_figure("--plot", path)?;
     }
     let dash = Path::new("-");
-    if args.out.as_deref() == Some(dash) && args.summary.as_deref() == Some(dash) {
-        return Err("--out - and --summary - cannot both write to stdout".into());
+    let (out_to_stdout, summary_to_stdout) = (
+        args.out.as_deref().is_some_and(is_stdout),
+        args.summary.as_deref().is_some_and(is_stdout),
+    );
+    if out_to_stdout && summary_to_stdout {
+        return Err("--out and --summary cannot both write to stdout".into());
     }
-    let stdout_taken = args.out.as_deref() == Some(dash) || args.summary.as_deref() == Some(dash);
+    // (the readable summary then goes to stderr, so as not to follow the CSV or JSON)
+    let stdout_taken = out_to_stdout || summary_to_stdout;
     let duration = args.case.duration;
     let mut cfg = RunConfig::new(duration);
     cfg.sample_interval = args.case.sample;
