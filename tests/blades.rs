@@ -44,13 +44,13 @@ fn hash_steps(m: &mut Model, steps: u64) -> u64 {
 #[test]
 fn equal_angles_given_explicitly_reproduce_the_recorded_trajectories_bitwise() {
     // Hashes of 4 s (20,000 steps) of equally spaced blades: RGD recorded on 78dd971,
-    // before blade angles existed, DBTD on the wall curve at stride 8, session 10
+    // before blade angles existed, DBTD on curved trajectories at stride 16, session 11
     // (tests/hot_path.rs holds the same).
     let quarter = [0.0, 90.0, 180.0, 270.0];
     for (model, rpm, want) in [
-        (ModelKind::Dbtd, 40.0, 0x5dad4d4302521797u64),
-        (ModelKind::Dbtd, 120.0, 0xcb2dc26c09533753),
-        (ModelKind::Dbtd, 270.0, 0xd8bb380fddf581a8),
+        (ModelKind::Dbtd, 40.0, 0x6419448372c2efc7u64),
+        (ModelKind::Dbtd, 120.0, 0x32ce9a4285b6a798),
+        (ModelKind::Dbtd, 270.0, 0xaed6e4710d046951),
         (ModelKind::Rgd, 120.0, 0x0974cc00b9776381),
     ] {
         let p = with_angles(case(model, rpm, 12), &quarter);

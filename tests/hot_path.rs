@@ -1,8 +1,9 @@
 //! The stepping hot path changes speed, never results: trajectories hashed bit for bit
 //! against recorded hashes (RGD from 78dd971, before the performance work; DBTD from the
-//! wall curve at stride 8, session 10, which changed the lateral depth's definition), a
-//! restored model continuing bitwise as an uninterrupted one (derived caches rebuilt), and an
-//! interaction evaluated in place equal to a fresh one whatever the buffer held.
+//! curved trajectories at stride 16, session 11, which changed the lateral depth's
+//! definition), a restored model continuing bitwise as an uninterrupted one (derived
+//! caches rebuilt), and an interaction evaluated in place equal to a fresh one whatever the
+//! buffer held.
 //!
 //! A change of the physics that is meant to move trajectories changes these hashes: record
 //! the new ones (`cargo bench --bench steps -- MODEL RPM 4 S [centred]` prints them) in the
@@ -30,16 +31,16 @@ fn params(model: ModelKind, rpm: f64, s: u32, centred: bool) -> Params {
 #[test]
 fn trajectories_are_bitwise_those_recorded_before_the_speed_work() {
     // (model, r/min, s, centred bit, hash of 4 s = 20,000 steps: RGD recorded on 78dd971,
-    // DBTD on the wall curve at stride 8, session 10)
+    // DBTD on curved trajectories at stride 16, session 11)
     let cases = [
-        (ModelKind::Dbtd, 40.0, 12, false, 0x5dad4d4302521797u64),
-        (ModelKind::Dbtd, 120.0, 12, false, 0xcb2dc26c09533753),
-        (ModelKind::Dbtd, 270.0, 12, false, 0xd8bb380fddf581a8),
+        (ModelKind::Dbtd, 40.0, 12, false, 0x6419448372c2efc7u64),
+        (ModelKind::Dbtd, 120.0, 12, false, 0x32ce9a4285b6a798),
+        (ModelKind::Dbtd, 270.0, 12, false, 0xaed6e4710d046951),
         (ModelKind::Rgd, 40.0, 12, false, 0x6e2e578c2669cc8a),
         (ModelKind::Rgd, 120.0, 12, false, 0x0974cc00b9776381),
-        (ModelKind::Dbtd, 120.0, 3, false, 0x6e969c75b198afaf),
-        (ModelKind::Dbtd, 120.0, 48, false, 0xcb2dc26c09533753),
-        (ModelKind::Dbtd, 120.0, 12, true, 0x84ec3af0e9e93cda),
+        (ModelKind::Dbtd, 120.0, 3, false, 0x28a409422cfce7ac),
+        (ModelKind::Dbtd, 120.0, 48, false, 0x32ce9a4285b6a798),
+        (ModelKind::Dbtd, 120.0, 12, true, 0xe97f68d4654fd6fc),
     ];
     let mut wrong = Vec::new();
     for (model, rpm, s, centred, want) in cases {

@@ -1,19 +1,22 @@
 //! The lateral depths of cut (Eqs. 12-16) of recorded runs against an oracle with its own,
 //! plainly written geometry: the blade-tip trajectories rebuilt from the recorded motion,
-//! every segment of the window sampled on the bins' rays (each crossing solved by Cramer's
-//! rule), every wall curve scanned (each met by bisection). Nothing of `src/model/lateral.rs` is shared but
-//! the public query.
+//! every trajectory curve of the window sampled on the bins' rays and every wall curve
+//! scanned (each met by bisection). Nothing of `src/model/lateral.rs` is shared but the
+//! public query.
 //!
 //! The rule, as docs/model.md states it: every G-th rotation-angle node is a lateral node
-//! (G = 8 when `angular_nodes` is a multiple of 8). At every lateral node k the bit
+//! (G = 16 when `angular_nodes` is a multiple of 16 of at least 128). At every lateral node k the bit
 //! crosses, blade j's tip is recorded at `C_k + (r - e_kj) (cos, sin)(k delta + 2 pi j / N)`,
 //! C_k the bit centre at the crossing (linear in angle within the step), e_kj the blade's
-//! penetration beyond d_lc during that step. Blade i's window holds the segments (k, k + G)
+//! penetration beyond d_lc during that step. Between the tips of nodes k and k + G blade j's
+//! trajectory is the parabola through them that bulges away from the bit centre by the
+//! sagitta of the tip's circle (when the two pull-backs are equal and the centre fixed; in
+//! general by that fraction of their chord). Blade i's window holds the segments (k, k + G)
 //! of every blade with `k_now - lag_max <= k` and `k + G <= k_now - lag_min`,
 //! `k_now = floor(theta / delta)`, `lag_min` = half a blade spacing, `lag_max` = s blade
 //! spacings plus a half. The hole's polar angle is cut into `M = angular_nodes / G` bins,
 //! bin b's ray at polar angle `b G delta`; the wall at bin b is the largest distance
-//! from the axis at which a window segment crosses that ray. Between the points of two
+//! from the axis at which a window segment's curve crosses that ray. Between the points of two
 //! consecutive bins the wall is the parabola through them that bulges away from the axis by
 //! the sagitta of a circle through them (when the two walls are equal; in general by that
 //! fraction of the chord): no sag for a round hole. The depth of a blade whose ray leaves the
@@ -51,7 +54,10 @@ impl Trajectories {
         let per_rev = p.angular_nodes as i64;
         let per_blade = per_rev / p.n_blades as i64;
         let delta = TAU / per_rev as f64;
-        let stride = [8, 4, 2, 1].into_iter().find(|g| per_rev % g == 0).unwrap();
+        let stride = [16, 8, 4, 2, 1]
+            .into_iter()
+            .find(|g| per_rev % g == 0 && (*g < 16 || per_rev / g >= 8))
+            .unwrap();
         let n = p.n_blades as usize;
         let given = p.blade_angles_deg[1..n].iter().any(|&a| a != 0.0);
         let nodes: Vec<i64> = (0..n)
@@ -153,7 +159,14 @@ impl Trajectories {
         let g = self.stride;
         let m = self.rays.len();
         let width = g as f64 * self.delta;
-        // The wall at each bin: the farthest crossing of a window segment with its ray.
+        // A circle's sagitta over its chord between two bins, R (1 - cos h) / (2 R sin h),
+        // h half a bin, is the parabola's bulge at its middle over a quarter of its chord:
+        // for the wall between two bins' rays about the axis and for a trajectory between
+        // two tips G nodes apart about the bit centre alike.
+        let h = 0.5 * width;
+        let bulge = 4.0 * (1.0 - h.cos()) / (2.0 * h.sin());
+        // The wall at each bin: the farthest crossing of a window segment's curve with its
+        // ray (from the axis).
         let mut wall = vec![f64::NEG_INFINITY; m];
         for k in k_now - lag_max..=k_now - lag_min - g {
             if k.rem_euclid(g) != 0 {
@@ -171,16 +184,12 @@ impl Trajectories {
                 let (lo, hi) = (a.min(b).floor() as i64 - 1, a.max(b).ceil() as i64 + 1);
                 for i in lo..=hi {
                     let i = i.rem_euclid(m as i64) as usize;
-                    if let Some(t) = ray_crossing(self.rays[i], p, q) {
+                    if let Some(t) = curve_crossing([0.0, 0.0], self.rays[i], p, q, bulge) {
                         wall[i] = wall[i].max(t);
                     }
                 }
             }
         }
-        // A circle's sagitta over its chord between two bins, R (1 - cos h) / (2 R sin h),
-        // h half a bin, is the parabola's bulge at its middle over a quarter of its chord.
-        let h = 0.5 * width;
-        let bulge = 4.0 * (1.0 - h.cos()) / (2.0 * h.sin());
         let mut farthest = f64::NEG_INFINITY;
         for i in 0..m {
             let i1 = (i + 1) % m;
@@ -200,7 +209,8 @@ impl Trajectories {
 
 /// The farthest point where `c + rho e` (rho > 0) meets the curve from `p` to `q` that lies
 /// `kappa u (1 - u) |q - p|` beyond their chord at its point `p + u (q - p)`, u in [0, 1],
-/// away from the axis. The side of the ray the curve's point lies on is a quadratic in u:
+/// on the side of the chord turned a quarter turn clockwise (away from the axis, or from
+/// the bit centre, for q counter-clockwise of p). The side of the ray the curve's point lies on is a quadratic in u:
 /// [0, 1] is cut where it turns (found from its values at 0, 1/2 and 1), and each piece
 /// whose ends lie on opposite sides is bisected until u no longer changes.
 fn curve_crossing(c: [f64; 2], e: [f64; 2], p: [f64; 2], q: [f64; 2], kappa: f64) -> Option<f64> {
@@ -260,28 +270,6 @@ fn curve_crossing(c: [f64; 2], e: [f64; 2], p: [f64; 2], q: [f64; 2], kappa: f64
         }
     }
     farthest
-}
-
-/// Where `c + rho e` (rho > 0) meets the segment from `p` to `q`: solve
-/// `rho e - u (q - p) = p - c` for (rho, u) by Cramer's rule, u in [-slack, 1 + slack].
-fn solve(c: [f64; 2], e: [f64; 2], p: [f64; 2], q: [f64; 2], slack: f64) -> Option<f64> {
-    let w = [q[0] - p[0], q[1] - p[1]];
-    let rhs = [p[0] - c[0], p[1] - c[1]];
-    // Columns (e, -w).
-    let det = e[0] * (-w[1]) - (-w[0]) * e[1];
-    if det == 0.0 {
-        return None;
-    }
-    let rho = (rhs[0] * (-w[1]) - (-w[0]) * rhs[1]) / det;
-    let u = (e[0] * rhs[1] - e[1] * rhs[0]) / det;
-    ((-slack..=1.0 + slack).contains(&u) && rho > 0.0).then_some(rho)
-}
-
-/// Where the half-line `t v` (t > 0) from the axis meets the segment from `p` to `q`: the
-/// system of [`solve`] from the origin, u widened by 1e-9 at both ends (a tip of a
-/// centred bit lies on a ray: both of its segments may then count it, never neither).
-fn ray_crossing(v: [f64; 2], p: [f64; 2], q: [f64; 2]) -> Option<f64> {
-    solve([0.0, 0.0], v, p, q, 1e-9)
 }
 
 fn agree(have: f64, want: f64) -> bool {

@@ -1,25 +1,31 @@
 //! Lateral cutting history (Eqs. 12-16): blade-tip trajectories and the lateral depth.
 //!
 //! **Trajectories.** Every `G`-th rotation-angle node is a lateral node (`G` =
-//! [`LateralHistory::stride`], 8 when `angular_nodes` allows it). When the bit crosses
+//! [`LateralHistory::stride`], 16 when `angular_nodes` allows it). When the bit crosses
 //! lateral node k, the tip of each blade j is recorded at
 //! `P_kj = C_k + (r - e_kj) (cos, sin)(theta_k + theta_j)`, where `C_k` is the bit centre
 //! at the crossing, `theta_j` the blade's angle on the grid ([`super::blades`]) and `e_kj`
 //! the part of that blade's penetration beyond d_lc (not cut, Eq. 9). Blade j's
-//! trajectory is the polyline through its tips at consecutive lateral nodes: segments
-//! (k, k + G).
+//! trajectory runs through its tips at consecutive lateral nodes, segments (k, k + G):
+//! between `p0 = P_kj` and `p1 = P_(k+G)j` it is the parabola
+//! `p(u) = p0 + u w + kappa u (1 - u) (w_y, -w_x)`, `w = p1 - p0`, u in [0, 1],
+//! `kappa = 2 tan(G delta / 4)`, which bulges away from the bit centre (the tips turn
+//! counter-clockwise about it, whatever the sense of rotation): for equal pull-backs and a
+//! fixed centre its middle lies on the tip's circle, so a bit off the axis leaves no sag
+//! between its tips (the chord's would be `R (1 - cos(G delta / 2))`, 2.6 um at G = 16).
 //!
 //! **The wall, sampled on an angle grid.** The hole's polar angle (about the hole axis) is
 //! divided into `M = angular_nodes / G` bins; bin b's ray is the half-line from the axis at
 //! polar angle `b G delta`, the angle of lateral node bG. Each trajectory
-//! segment that crosses a bin's ray deposits there its distance from the axis at the
-//! crossing, tagged with its node k and blade. Blade i's wall at bin b is the largest
+//! segment that crosses a bin's ray (its tips on either side, [`ray_crossing`]) deposits
+//! there its curve's distance from the axis at the crossing, tagged with its node k and
+//! blade. Blade i's wall at bin b is the largest
 //! deposit whose segment lies in blade i's window (below). Between the points
 //! `W_b (cos, sin)(b G delta)` of two consecutive bins that hold one, the wall is the
 //! parabola through them that bulges away from the axis by `kappa u (1 - u)` times their
 //! chord's length, `kappa = 2 tan(G delta / 4)`: for equal walls its middle lies on their
 //! circle, so a round hole's wall has no sag between the bins (the chord's would be
-//! `W (1 - cos(G delta / 2))`, 0.66 um at the default grid). For a bit on the axis the tips
+//! `W (1 - cos(G delta / 2))`, 2.6 um at the default grid). For a bit on the axis the tips
 //! lie on the rays and the wall is the curve through them.
 //!
 //! **Depth.** The lateral depth of blade i is `r - rho`, where rho is the largest distance
@@ -51,11 +57,12 @@
 //! commit that starts where the last ended takes that end's node instead of a division.
 //! A query visits the one or two wall segments its ray can reach at the radii
 //! present. Each blade keeps the walls of the last two bins its queries met, with the
-//! windows each holds for (`BinMemo`): while the blade stays in a bin (about four steps
+//! windows each holds for (`BinMemo`): while the blade stays in a bin (about 17 steps
 //! at 40 r/min) a wall costs a few comparisons instead of the queue's and the pending
-//! scan; when the last step turned the bit through 1.5 bins or more (270 r/min), the
-//! queries neither look the memos up nor keep them. Nothing in a query or a filing depends on s, on the number of passes or
-//! on where the bit is, and no answer on the queries made before.
+//! scan; when the last step turned the bit through 1.5 bins or more (24 nodes at G = 16,
+//! beyond the 6.5 a step of 270 r/min), the queries neither look the memos up nor keep
+//! them. Nothing in a query or a filing depends on s, on the number of passes or on where
+//! the bit is, and no answer on the queries made before.
 //! [`LateralHistory::depth_brute`] is the oracle: it computes every bin's wall from the
 //! window's segments (tips recomputed from the records) and scans every wall segment;
 //! the two agree to round-off (tested to 1e-12 m on every query of recorded runs).
@@ -167,21 +174,60 @@ fn ray_hit_grazing(us: [f64; 2], along: [f64; 3]) -> Option<Hit> {
     }
 }
 
-/// Distance from the axis at which the segment p0-p1 crosses the half-line from the axis
-/// along the unit vector v, if it does: the definition of a deposit, used by the filing
-/// and by the oracle alike. With `s = v x p` the segment crosses where s changes sign,
-/// at `t = (p0 x p1) / (s1 - s0)`, which must be positive. A tip exactly on the ray
-/// (s = 0, every tip of a centred bit may be) counts on the negative side, so that exactly
-/// one of its two segments deposits it: the bins then hold one deposit per pass.
+/// Distance from the axis (m) at which a blade's trajectory between its tips p0 and p1
+/// (m; p1 the tip G nodes later, counter-clockwise about the bit centre) crosses the
+/// half-line from the axis along the unit vector v, if it does: the definition of a
+/// deposit, used by the filing, by [`LateralHistory::withdraw`] and by the oracle alike.
+/// Between the tips the trajectory is the wall's parabola ([`ray_hit`]),
+/// `p(u) = p0 + u w + kappa u (1 - u) n`, `w = p1 - p0`, `n = (w_y, -w_x)`: for equal
+/// pull-backs about a fixed centre its middle lies on the tip's circle. The gate is the
+/// sides of the tips, `s = v x p`: the trajectory crosses where s changes sign. A tip exactly
+/// on the ray (s = 0, every tip of a centred bit may be) counts on the negative side, so
+/// that exactly one of its two segments deposits it, the tip itself (u = 0): the bins then
+/// hold one deposit per pass. There `v x p(u) = kappa (v.w) u^2 + (s1 - s0 - kappa (v.w)) u
+/// + s0` vanishes; u is its root in the form that does not cancel (the one near the chord's
+/// crossing, within [`VERTEX_SLACK`] of [0, 1]; else [`crossing_far_root`]), clamped to
+/// [0, 1], and the distance `p(u) . v`, which must be positive.
 #[inline]
-pub(crate) fn ray_crossing(v: [f64; 2], p0: [f64; 2], p1: [f64; 2]) -> Option<f64> {
+pub(crate) fn ray_crossing(v: [f64; 2], p0: [f64; 2], p1: [f64; 2], kappa: f64) -> Option<f64> {
     let s0 = v[0] * p0[1] - v[1] * p0[0];
     let s1 = v[0] * p1[1] - v[1] * p1[0];
     if (s0 > 0.0) == (s1 > 0.0) {
         return None;
     }
-    let t = (p0[0] * p1[1] - p0[1] * p1[0]) / (s1 - s0);
+    let w = [p1[0] - p0[0], p1[1] - p0[1]];
+    let vw = v[0] * w[0] + v[1] * w[1];
+    // v x w, and n . v: f(1) = s1.
+    let ds = s1 - s0;
+    let qa = kappa * vw;
+    let qb = ds - qa;
+    let root = (qb * qb - 4.0 * qa * s0).max(0.0).sqrt();
+    let q = if qb >= 0.0 { qb + root } else { qb - root };
+    let near = -2.0 * s0 / q;
+    let u = if (-VERTEX_SLACK..=1.0 + VERTEX_SLACK).contains(&near) {
+        near.clamp(0.0, 1.0)
+    } else {
+        crossing_far_root(near, q, qa)
+    };
+    let t = (p0[0] * v[0] + p0[1] * v[1]) + u * vw + kappa * (u * (1.0 - u)) * ds;
     (t > 0.0).then_some(t)
+}
+
+/// [`ray_crossing`]'s root when the one near the chord's crossing, `near`, lies off
+/// [0, 1] (a trajectory nearly along the ray; `near` NaN for a tip on it with q = 0): the
+/// other, `-q / (2 qa)`, or whichever lies nearer [0, 1], clamped to it.
+#[cold]
+#[inline(never)]
+fn crossing_far_root(near: f64, q: f64, qa: f64) -> f64 {
+    let near = if near.is_nan() { 0.0 } else { near };
+    let far = -0.5 * q / qa;
+    let off = |u: f64| (-u).max(u - 1.0);
+    let u = if far.is_nan() || off(near) <= off(far) {
+        near
+    } else {
+        far
+    };
+    u.clamp(0.0, 1.0)
 }
 
 /// Bounds of the bin coordinate of the point `p` whose nominal direction is the unit
@@ -367,9 +413,13 @@ fn bins_between(r0: Reach, r1: Reach, m: i64) -> (i64, i64) {
     (b_lo, b_hi)
 }
 
-/// Rotation-angle nodes per lateral node for `per_rev` nodes per revolution: 8, or the
-/// largest of 4, 2 and 1 that divides `per_rev`.
+/// Rotation-angle nodes per lateral node for `per_rev` nodes per revolution: 16 when it
+/// divides `per_rev` and leaves at least 8 bins (at most 45 degrees each, see
+/// [`LateralHistory::frame`]), else the largest of 8, 4, 2 and 1 that divides `per_rev`.
 fn stride_for(per_rev: u128) -> u128 {
+    if per_rev % 16 == 0 && per_rev / 16 >= 8 {
+        return 16;
+    }
     [8, 4, 2]
         .into_iter()
         .find(|g| per_rev % g == 0)
@@ -756,7 +806,7 @@ impl Wall {
         let m = self.m;
         let mut b = wrap_bin(b_lo, m as i64);
         for _ in 0..b_hi - b_lo + 1 {
-            if let Some(t) = ray_crossing(self.unit[b], p0, p1) {
+            if let Some(t) = ray_crossing(self.unit[b], p0, p1, self.kappa) {
                 self.insert(b, tag, t, old_tag);
             }
             b = if b + 1 == m { 0 } else { b + 1 };
@@ -1080,8 +1130,8 @@ impl LateralHistory {
         h
     }
 
-    /// Rotation-angle nodes per lateral node G: 4, or 2 or 1 when `angular_nodes` is not a
-    /// multiple of 4.
+    /// Rotation-angle nodes per lateral node G ([`stride_for`]): 16, or 8, 4, 2 or 1 when
+    /// `angular_nodes` is not a multiple of 16 or has fewer than 128 nodes.
     pub fn stride(grid: &AngleGrid) -> i64 {
         stride_for(grid.per_rev as u128) as i64
     }
@@ -1330,7 +1380,7 @@ impl LateralHistory {
             let (p0, p1, b_lo, b_hi) = self.segment(k, j);
             for b in b_lo..=b_hi {
                 let bm = self.wrap(b);
-                if ray_crossing(self.wall.unit[bm], p0, p1).is_some() {
+                if ray_crossing(self.wall.unit[bm], p0, p1, self.wall.kappa).is_some() {
                     self.wall.remove(bm, tag);
                 }
             }
@@ -1504,7 +1554,7 @@ impl LateralHistory {
         while k <= hi {
             for j in 0..self.n {
                 let (p0, p1) = (self.tips[self.at(k, j)], self.tips[self.at(k + g, j)]);
-                if let Some(t) = ray_crossing(v, p0, p1) {
+                if let Some(t) = ray_crossing(v, p0, p1, self.wall.kappa) {
                     best = best.max(t);
                 }
             }
@@ -1768,7 +1818,7 @@ impl LateralHistory {
                 let (lo, hi) = (a0.min(a1).floor() as i64 - 1, a0.max(a1).ceil() as i64 + 1);
                 for b in lo..=hi {
                     let b = b.rem_euclid(m as i64) as usize;
-                    if let Some(t) = ray_crossing(self.wall.unit[b], p0, p1) {
+                    if let Some(t) = ray_crossing(self.wall.unit[b], p0, p1, self.wall.kappa) {
                         wall[b] = wall[b].max(t);
                     }
                 }
@@ -2185,6 +2235,7 @@ mod tests {
     use super::*;
     use crate::model::params::Params;
     use crate::model::test_rng::XorShift;
+    use std::f64::consts::TAU;
 
     /// The initial wall (every centre on the axis) puts every tip exactly on a bin's ray:
     /// each pass must deposit it once, not once per segment, or the bins of a large s
@@ -2207,6 +2258,165 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// The trajectory's point at u between tips p0 and p1 ([`ray_crossing`]'s parabola).
+    fn trajectory_at(p0: [f64; 2], p1: [f64; 2], kappa: f64, u: f64) -> [f64; 2] {
+        let w = [p1[0] - p0[0], p1[1] - p0[1]];
+        let b = kappa * u * (1.0 - u);
+        [p0[0] + u * w[0] + b * w[1], p0[1] + u * w[1] - b * w[0]]
+    }
+
+    /// A bit at a fixed centre with equal pull-backs leaves trajectories on the tip's
+    /// circle: the curve's middle lies on it, and so does every deposit, from centres on the
+    /// axis to r / 2 off it (to the parabola's own error, about R (G delta / 2)^4 / 8, 3e-11
+    /// m at the default grid), where the chord's would lie up to its sagitta (2.6 um)
+    /// inside. The bins met are those between the tips' (the gate is the tips' sides).
+    #[test]
+    fn a_round_trajectory_has_no_sag_between_its_tips() {
+        let p = Params::default();
+        let (grid, _, h) = test_history(&p, 0);
+        let (g, kappa, m) = (h.g(), h.wall.kappa, h.wall.m);
+        let (mut worst, mut chord_worst, mut deposits): (f64, f64, usize) = (0.0, 0.0, 0);
+        for (i, c) in [[0.0, 0.0], [3e-4, -1e-4], [-0.02, 0.03], [0.054, 0.0]]
+            .into_iter()
+            .enumerate()
+        {
+            let rr = p.r - [0.0, 1e-4, 1e-3, 0.0][i];
+            let tip = |k: i64| {
+                let t = (k as f64 + 0.37 * i as f64) * grid.delta;
+                [c[0] + rr * t.cos(), c[1] + rr * t.sin()]
+            };
+            for k in (0..grid.per_rev).step_by(g as usize) {
+                let (p0, p1) = (tip(k), tip(k + g));
+                let mid = trajectory_at(p0, p1, kappa, 0.5);
+                let off = ((mid[0] - c[0]).hypot(mid[1] - c[1]) - rr).abs();
+                assert!(off < 1e-16 * rr * 8.0, "middle {off:e} m off the circle");
+                for b in 0..m {
+                    let v = h.wall.unit[b];
+                    let circle = |t: f64| ([t * v[0] - c[0], t * v[1] - c[1]]).map(|x| x * x);
+                    if let Some(t) = ray_crossing(v, p0, p1, kappa) {
+                        let d = circle(t);
+                        worst = worst.max(((d[0] + d[1]).sqrt() - rr).abs());
+                        deposits += 1;
+                        let chord = ray_crossing(v, p0, p1, 0.0).unwrap();
+                        let d = circle(chord);
+                        chord_worst = chord_worst.max(((d[0] + d[1]).sqrt() - rr).abs());
+                    }
+                }
+            }
+        }
+        assert!(deposits >= 4 * m, "{deposits} deposits");
+        assert!(worst < 1e-10, "a deposit {worst:e} m off the tip's circle");
+        assert!(chord_worst > 1e-6, "the chord's sag {chord_worst:e} m");
+    }
+
+    /// Between its tips the trajectory's polar angle about the axis only grows (`p x p' > 0`
+    /// along it: one crossing per ray, at the bins between the tips' bins) for centres up
+    /// to r / 2 off the axis and pull-backs up to 1 mm apart at G = 8 and 16. Along the
+    /// parabola `p x p' = p0 x p1 - kappa (1 - 2u) (p0 . w) + kappa u^2 |w|^2`, so
+    /// `p0 x p1 > kappa |p0 . w|` suffices: it is checked too, with its margin.
+    #[test]
+    fn a_trajectorys_polar_angle_grows_between_its_tips() {
+        let mut rng = XorShift(0x2545_f491_4f6c_dd1d);
+        let r = 0.108;
+        let delta = TAU / 7200.0;
+        let mut least_margin = f64::INFINITY;
+        for round in 0..20_000 {
+            let g: f64 = [8.0, 16.0][round % 2];
+            let kappa = 2.0 * (0.25 * g * delta).tan();
+            let (rad, dir) = (0.5 * r * rng.unit().sqrt(), TAU * rng.unit());
+            let c = [rad * dir.cos(), rad * dir.sin()];
+            let a = TAU * rng.unit();
+            let (r0, r1) = (r - 1e-3 * rng.unit(), r - 1e-3 * rng.unit());
+            let p0 = [c[0] + r0 * a.cos(), c[1] + r0 * a.sin()];
+            let b = a + g * delta;
+            let p1 = [c[0] + r1 * b.cos(), c[1] + r1 * b.sin()];
+            let w = [p1[0] - p0[0], p1[1] - p0[1]];
+            let cross = p0[0] * p1[1] - p0[1] * p1[0];
+            let dot = p0[0] * w[0] + p0[1] * w[1];
+            least_margin = least_margin.min(cross / (kappa * dot.abs()));
+            let mut last = p0[1].atan2(p0[0]);
+            for i in 1..=64 {
+                let u = i as f64 / 64.0;
+                let q = trajectory_at(p0, p1, kappa, u);
+                let t = q[1].atan2(q[0]);
+                let step = (t - last + 3.0 * std::f64::consts::PI) % TAU - std::f64::consts::PI;
+                assert!(
+                    step > 0.0,
+                    "round {round}: the polar angle turns back at u = {u}"
+                );
+                last = t;
+            }
+        }
+        assert!(
+            least_margin > 10.0,
+            "p0 x p1 / (kappa |p0 . w|) down to {least_margin}"
+        );
+    }
+
+    /// The deposit where the ray meets the trajectory: at a tip on the ray (s = 0) the tip
+    /// itself, counted on one of its two segments; near the tips (the ray within 1e-13 to
+    /// 1e-3 of a bin from either tip) and between them, the point where `v x p(u)`
+    /// vanishes (bisection) to round-off, u within [0, 1].
+    #[test]
+    fn a_deposit_lies_where_the_ray_meets_the_trajectory_even_at_its_tips() {
+        let mut rng = XorShift(0x94d0_49bb_1331_11eb);
+        let (r, delta, g) = (0.108, TAU / 7200.0, 8.0f64);
+        let kappa = 2.0 * (0.25 * g * delta).tan();
+        for round in 0..20_000 {
+            let (rad, dir) = (0.05 * rng.unit(), TAU * rng.unit());
+            let c = [rad * dir.cos(), rad * dir.sin()];
+            let a = TAU * rng.unit();
+            let (r0, r1) = (r - 1e-3 * rng.unit(), r - 1e-3 * rng.unit());
+            let p0 = [c[0] + r0 * a.cos(), c[1] + r0 * a.sin()];
+            let b = a + g * delta;
+            let p1 = [c[0] + r1 * b.cos(), c[1] + r1 * b.sin()];
+            let (t0, t1) = (p0[1].atan2(p0[0]), p1[1].atan2(p1[0]));
+            let span = (t1 - t0).rem_euclid(TAU);
+            let near = [1e-13, 1e-9, 1e-6, 1e-3][round % 4] * span;
+            let phi = match round % 5 {
+                0 => t0 + near,
+                1 => t1 - near,
+                2 => t0 - near,
+                3 => t1 + near,
+                _ => t0 + span * rng.unit(),
+            };
+            let v = [phi.cos(), phi.sin()];
+            let side = |u: f64| {
+                let q = trajectory_at(p0, p1, kappa, u);
+                v[0] * q[1] - v[1] * q[0]
+            };
+            let inside = round % 5 < 2 || round % 5 == 4;
+            let got = ray_crossing(v, p0, p1, kappa);
+            if side(0.0) > 0.0 || side(1.0) <= 0.0 {
+                assert!(got.is_none(), "round {round}: a deposit outside the tips");
+                assert!(!inside || near < 1e-12, "round {round}: the ray misses");
+                continue;
+            }
+            let Some(t) = got else {
+                panic!("round {round}: no deposit between the tips");
+            };
+            let (mut lo, mut hi) = (0.0f64, 1.0f64);
+            loop {
+                let mid = 0.5 * (lo + hi);
+                if mid <= lo || mid >= hi {
+                    break;
+                }
+                if side(mid) > 0.0 { hi = mid } else { lo = mid }
+            }
+            let q = trajectory_at(p0, p1, kappa, lo);
+            let want = q[0] * v[0] + q[1] * v[1];
+            assert!(
+                (t - want).abs() < 1e-16,
+                "round {round}: {t} against {want} m"
+            );
+        }
+        // A tip on the ray: its own distance, from the segment that ends there not.
+        let p0 = [0.1, 0.0];
+        let p1 = [0.1 * (g * delta).cos(), 0.1 * (g * delta).sin()];
+        assert_eq!(ray_crossing([1.0, 0.0], p0, p1, kappa), Some(0.1));
+        assert_eq!(ray_crossing([1.0, 0.0], [p1[0], -p1[1]], p0, kappa), None);
     }
 
     #[test]
@@ -2375,7 +2585,9 @@ mod tests {
             let filed = |(b_lo, b_hi): (i64, i64)| {
                 (b_lo..=b_hi)
                     .map(|b| wrap_bin(b, m))
-                    .filter_map(|b| ray_crossing(rays[b], p0, p1).map(|t| (b, t.to_bits())))
+                    .filter_map(|b| {
+                        ray_crossing(rays[b], p0, p1, h.wall.kappa).map(|t| (b, t.to_bits()))
+                    })
                     .collect::<Vec<_>>()
             };
             let got = filed(bins_between(r0, r1, m));
@@ -2443,8 +2655,9 @@ mod tests {
                 }
             }
         }
+        // (lateral nodes crossed backwards: about 300 nodes back over G)
         assert!(
-            checked > 40_000 && back > 30,
+            checked >= 48 * h.wall.m && back * h.g() as u32 > 240,
             "{checked} checked, {back} nodes back"
         );
     }
@@ -2711,7 +2924,7 @@ mod memo_tests {
             assert!(kept(&h) >= n, "round {round}: {}", kept(&h));
             // A commit that crosses a lateral node keeps them, unless a bin dropped one.
             h.wall.dropped = round == 1;
-            let next = theta + 4.0 * grid.delta;
+            let next = grid.angle((grid.floor(theta) / h.g() + 1) * h.g()) + 0.3 * grid.delta;
             h.commit(theta, next, [1e-3, 0.0], [1e-3, 0.0], &pull);
             theta = next;
             assert_eq!(kept(&h) == 0, round == 1, "round {round}");
