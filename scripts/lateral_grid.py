@@ -6,7 +6,7 @@ Usage: python3 scripts/lateral_grid.py [--duration 100] [--jobs 2] [--starts 15]
            [--tool target/release/dbtd] [--before OLD/target/release/dbtd --before-name NAME]
 
 Runs `dbtd simulate` at 40, 70, 120 and 270 r/min with the default grid (angular_nodes =
-7200: 900 wall bins) and with one twice as fine (14400: 1800 bins), each from `--starts`
+7200: 450 wall bins) and with one twice as fine (14400: 900 bins), each from `--starts`
 initial lateral offsets x0 evenly from 0.06 to 0.14 mm, and prints for SSI, stick
 fraction, LVII and the whirl rate the mean, its standard error and the range over the
 runs that did not stop: the indices of a chaotic motion move with its start, so a grid is
