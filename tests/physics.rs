@@ -193,10 +193,16 @@ fn centred_start_stays_centred() {
 
 #[test]
 fn rotating_the_offset_by_a_blade_spacing_rotates_the_trajectory() {
+    // On a grid whose lateral bins turn into each other by a blade spacing: 7168 nodes,
+    // 1792 per blade, a multiple of the stride 16. (On the default 7200 nodes the 1800 per
+    // blade are not: blades 1 and 3 have their tips half a bin off the rays, their deposits
+    // at the middle of their curves, and the blades are alike only to the curves' error,
+    // about 3e-11 m, which the chaotic whirl grows beyond 1e-6 rad/s within 0.4 s.)
     for rpm in [40.0, 120.0] {
         let a = Params {
             x0: 1e-4,
             y0: 0.0,
+            angular_nodes: 7168,
             ..base(rpm)
         };
         let b = Params {
@@ -287,10 +293,11 @@ fn rgd_and_dbtd_differ_as_documented() {
     // and has no lateral motion: 0.0503 stuck, SSI 0.85, to a few per cent. DBTD whirls,
     // a chaotic motion whose indices move with any change of its start or of round-off,
     // so one run is held to the spread of fifteen starts on the default grid and the one
-    // twice as fine (docs/model.md, the convergence study at 40 r/min), widened by 5 %:
-    // SSI 0.833-1.04, stick fraction 0.0102-0.0783, LVII 10.1-17.7, whirl rate -0.456 to
-    // +0.034 turns/s (this run, at 3c93b4c and after the table sine of the blade
-    // directions: SSI 0.98 / 0.92, stuck 0.035 / 0.019, LVII 14.9 / 13.1, 16.8 / 16.1 mm).
+    // twice as fine (docs/model.md, the convergence study at 40 r/min, 450 and 900 bins),
+    // widened by 5 %: SSI 0.392-1.04, stick fraction 0-0.0759, LVII 11.1-24.8, whirl rate
+    // -0.431 to +0.088 turns/s. (This run: at 3c93b4c SSI 0.98, stuck 0.035, LVII 14.9,
+    // 16.8 mm; with the table sine 0.92, 0.019, 13.1, 16.1 mm; with curved trajectories at
+    // stride 16 0.98, 0.051, 13.7, 13.9 mm.)
     let run = |model| {
         // The conditions of the documented tables (docs/reproduction.md, before issue 10):
         // unperturbed start, indices over 10-100 s.
@@ -328,15 +335,15 @@ fn rgd_and_dbtd_differ_as_documented() {
     assert_eq!(r.whirl, dbtd::model::indices::Whirl::None);
     within(r.ssi, 0.85, 0.02, "RGD SSI");
     within(r.stick_fraction, 0.0503, 0.005, "RGD stick fraction");
-    // DBTD whirls, in contact with the wall 10-18 times per torsional cycle, centimetres
+    // DBTD whirls, in contact with the wall 11-25 times per torsional cycle, centimetres
     // off the axis, and slips and sticks within the study's spread.
     assert!(d.contact_events > 0 && d.max_lateral_mm > 5.0, "{d:?}");
-    spread(d.lvii, [10.1, 17.7], "DBTD LVII");
-    spread(d.ssi, [0.833, 1.04], "DBTD SSI");
-    spread(d.stick_fraction, [0.0102, 0.0783], "DBTD stick fraction");
+    spread(d.lvii, [11.1, 24.8], "DBTD LVII");
+    spread(d.ssi, [0.392, 1.04], "DBTD SSI");
+    spread(d.stick_fraction, [0.0, 0.0759], "DBTD stick fraction");
     spread(
         d.whirl_turns / 90.0,
-        [-0.456, 0.0335],
+        [-0.431, 0.0883],
         "DBTD whirl rate, turns/s",
     );
 }
@@ -553,10 +560,16 @@ fn memory_stays_bounded_when_stuck_or_stopped() {
     let mut m = Model::new(p).unwrap();
     m.advance(5.0).unwrap();
     let bytes = m.memory_bytes();
-    // Stop the top drive and the hook: the bit winds down and stays stuck.
+    // Stop the top drive and the hook: the bit winds down. It sticks, or (from some
+    // states: this one since session 11's table sine) creeps backward at about 1e-3 rad/s
+    // while the hook's stretch lowers it: turning backward drops the cutting reaction
+    // (H(theta_dot) = 0), so the axial force is not held. Either way it has stopped turning
+    // in the drilling sense and its lateral motion has died out.
     m.set_inputs(0.0, 0.0, p.w0).unwrap();
     m.advance(200.0).unwrap();
-    assert!(m.outputs().stuck);
+    let o = m.outputs();
+    assert!(o.kin.omega <= 0.0 && o.kin.omega > -1e-2, "{}", o.kin.omega);
+    assert!(o.kin.x.hypot(o.kin.y) < 1e-5, "{} {}", o.kin.x, o.kin.y);
     assert!(
         m.memory_bytes() <= bytes + bytes / 10,
         "{} -> {}",
@@ -682,9 +695,9 @@ fn literal_equations_run_away_at_low_speed() {
         "{}",
         run.summary.max_lateral_mm
     );
-    // Net winding against the rotation; over 15-30 s neither sense dominates enough for
-    // the dead band, so it may classify as mixed, never forward.
-    assert!(run.summary.whirl_turns < 0.0, "{}", run.summary.whirl_turns);
+    // Over 15-30 s neither sense dominates enough for the dead band: the net winding takes
+    // either sign with the start (-6.5 to +3.1 turns for x0 = 0.06 to 0.14 mm, session 11),
+    // so it classifies as mixed, never forward (over 100 s it winds backward, docs/model.md).
     assert_ne!(run.summary.whirl, dbtd::model::indices::Whirl::Forward);
     let _ = M_PER_H;
 }
