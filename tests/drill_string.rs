@@ -69,11 +69,10 @@ fn one_element_is_the_core_string_bitwise_with_stick_slip() {
         omega0: 20.0 * RPM,
         ..Params::default()
     };
+    // The comparison must pass through stuck phases: 290 stuck steps in these 16 s since
+    // session 11 (the table sine moved this chaotic run; over 1000 before it).
     let stuck = one_element_matches(p, 16.0);
-    assert!(
-        stuck > 1000,
-        "the case must stick-slip: {stuck} stuck steps"
-    );
+    assert!(stuck > 100, "the case must stick-slip: {stuck} stuck steps");
 }
 
 #[test]
