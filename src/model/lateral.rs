@@ -68,7 +68,7 @@
 //! the two agree to round-off (tested to 1e-12 m on every query of recorded runs).
 
 use super::blades::BladeLayout;
-use super::nodes::{AngleGrid, RingSpan, floor_i64};
+use super::nodes::{AngleGrid, RingSpan, floor_i64, nearest_small};
 use super::params::MAX_BLADES;
 use serde::{Deserialize, Serialize};
 use std::cell::Cell;
@@ -337,14 +337,12 @@ fn bin_below(p: [f64; 2], b: i64, w: usize, rays: &[[f64; 2]]) -> Option<i64> {
     None
 }
 
-/// floor(x) for |x| < 2^51, without the range checks of a float-to-integer conversion:
-/// adding 1.5 * 2^52 rounds x to the nearest integer, which the sum's low bits then hold.
+/// floor(x) for |x| < 2^51, without the range checks of a float-to-integer conversion
+/// ([`nearest_small`], one less when the nearest integer lies above x).
 #[inline(always)]
 fn floor_small(x: f64) -> i64 {
-    const SHIFT: f64 = 6_755_399_441_055_744.0;
-    let sum = x + SHIFT;
-    let nearest = sum.to_bits() as i64 - SHIFT.to_bits() as i64;
-    nearest - ((sum - SHIFT) > x) as i64
+    let (near, nearest) = nearest_small(x);
+    nearest - (near > x) as i64
 }
 
 /// Bin `b` (unwrapped) wrapped into `0..m`, without a division when it lies within one
@@ -1979,7 +1977,6 @@ fn ray_meets_curve(
         })
 }
 
-/// The query's walk over several wall segments, against the brute-force scan.
 /// The tests' common set-up: the angle grid, the blade layout and a history of the blades
 /// of `p` at its regeneration order, nodes up to `k_hi` written.
 #[cfg(test)]
@@ -2311,6 +2308,20 @@ mod tests {
         assert!(chord_worst > 1e-6, "the chord's sag {chord_worst:e} m");
     }
 
+    /// Two tips of a blade, 0.108 m less up to 1 mm each from a centre `rad` (m) off the
+    /// axis in a random direction, `g` nodes of 7200 apart from a random angle.
+    fn random_tips(rng: &mut XorShift, rad: f64, g: f64) -> ([f64; 2], [f64; 2]) {
+        let (r, delta) = (0.108, TAU / 7200.0);
+        let dir = TAU * rng.unit();
+        let c = [rad * dir.cos(), rad * dir.sin()];
+        let a = TAU * rng.unit();
+        let (r0, r1) = (r - 1e-3 * rng.unit(), r - 1e-3 * rng.unit());
+        let p0 = [c[0] + r0 * a.cos(), c[1] + r0 * a.sin()];
+        let b = a + g * delta;
+        let p1 = [c[0] + r1 * b.cos(), c[1] + r1 * b.sin()];
+        (p0, p1)
+    }
+
     /// Between its tips the trajectory's polar angle about the axis only grows (`p x p' > 0`
     /// along it: one crossing per ray, at the bins between the tips' bins) for centres up
     /// to r / 2 off the axis and pull-backs up to 1 mm apart at G = 8 and 16. Along the
@@ -2325,13 +2336,8 @@ mod tests {
         for round in 0..20_000 {
             let g: f64 = [8.0, 16.0][round % 2];
             let kappa = 2.0 * (0.25 * g * delta).tan();
-            let (rad, dir) = (0.5 * r * rng.unit().sqrt(), TAU * rng.unit());
-            let c = [rad * dir.cos(), rad * dir.sin()];
-            let a = TAU * rng.unit();
-            let (r0, r1) = (r - 1e-3 * rng.unit(), r - 1e-3 * rng.unit());
-            let p0 = [c[0] + r0 * a.cos(), c[1] + r0 * a.sin()];
-            let b = a + g * delta;
-            let p1 = [c[0] + r1 * b.cos(), c[1] + r1 * b.sin()];
+            let rad = 0.5 * r * rng.unit().sqrt();
+            let (p0, p1) = random_tips(&mut rng, rad, g);
             let w = [p1[0] - p0[0], p1[1] - p0[1]];
             let cross = p0[0] * p1[1] - p0[1] * p1[0];
             let dot = p0[0] * w[0] + p0[1] * w[1];
@@ -2362,16 +2368,11 @@ mod tests {
     #[test]
     fn a_deposit_lies_where_the_ray_meets_the_trajectory_even_at_its_tips() {
         let mut rng = XorShift(0x94d0_49bb_1331_11eb);
-        let (r, delta, g) = (0.108, TAU / 7200.0, 8.0f64);
+        let (delta, g) = (TAU / 7200.0, 8.0f64);
         let kappa = 2.0 * (0.25 * g * delta).tan();
         for round in 0..20_000 {
-            let (rad, dir) = (0.05 * rng.unit(), TAU * rng.unit());
-            let c = [rad * dir.cos(), rad * dir.sin()];
-            let a = TAU * rng.unit();
-            let (r0, r1) = (r - 1e-3 * rng.unit(), r - 1e-3 * rng.unit());
-            let p0 = [c[0] + r0 * a.cos(), c[1] + r0 * a.sin()];
-            let b = a + g * delta;
-            let p1 = [c[0] + r1 * b.cos(), c[1] + r1 * b.sin()];
+            let rad = 0.05 * rng.unit();
+            let (p0, p1) = random_tips(&mut rng, rad, g);
             let (t0, t1) = (p0[1].atan2(p0[0]), p1[1].atan2(p1[0]));
             let span = (t1 - t0).rem_euclid(TAU);
             let near = [1e-13, 1e-9, 1e-6, 1e-3][round % 4] * span;

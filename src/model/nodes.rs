@@ -20,6 +20,16 @@ pub fn floor_i64(x: f64) -> i64 {
     }
 }
 
+/// The integer nearest to x (ties to even), for |x| < 2^51, as a float and as an integer,
+/// without the range checks of a float-to-integer conversion: adding 1.5 * 2^52 rounds x
+/// to an integer, which the sum's low bits then hold.
+#[inline(always)]
+pub(crate) fn nearest_small(x: f64) -> (f64, i64) {
+    const SHIFT: f64 = 6_755_399_441_055_744.0;
+    let sum = x + SHIFT;
+    (sum - SHIFT, sum.to_bits() as i64 - SHIFT.to_bits() as i64)
+}
+
 /// Largest node index (in magnitude) a saved history may hold: far beyond any run
 /// (2^50 nodes of 7200 per revolution is 1.6e11 revolutions) and far from overflowing i64
 /// arithmetic on node indices.

@@ -15,6 +15,7 @@
 //! Why: libm's general reduction cost about 130 instructions a step, a twentieth of a DBTD
 //! step; this costs about 40.
 
+use super::nodes::nearest_small;
 use std::sync::LazyLock;
 
 /// Table nodes a revolution.
@@ -45,10 +46,6 @@ const STEP_3: f64 = PI_3 / (NODES / 2) as f64;
 /// NODES / (2 pi), 1/rad.
 const INV_STEP: f64 = (NODES / 2) as f64 / std::f64::consts::PI;
 
-/// 1.5 * 2^52: adding and subtracting it rounds a double below 2^51 in magnitude to the
-/// nearest integer.
-const ROUND: f64 = 6_755_399_441_055_744.0;
-
 /// `(sin, cos)` of node j's angle `j STEP`, j in 0..NODES.
 static TABLE: LazyLock<[[f64; 2]; NODES]> = LazyLock::new(|| {
     let mut t = [[0.0; 2]; NODES];
@@ -72,9 +69,9 @@ pub fn sin_cos(theta: f64) -> (f64, f64) {
     if theta.abs() >= REDUCED_MAX || theta.is_nan() {
         return far(theta);
     }
-    let jf = (theta * INV_STEP + ROUND) - ROUND;
+    let (jf, j) = nearest_small(theta * INV_STEP);
     let f = ((theta - jf * STEP_1) - jf * STEP_2) - jf * STEP_3;
-    let [s, c] = TABLE[(jf as i64 as usize) & (NODES - 1)];
+    let [s, c] = TABLE[(j as usize) & (NODES - 1)];
     let f2 = f * f;
     let sin_f = f + f * f2 * (-1.0 / 6.0 + f2 * (1.0 / 120.0 - f2 * (1.0 / 5040.0)));
     let cos_f_1 = f2 * (-0.5 + f2 * (1.0 / 24.0 - f2 * (1.0 / 720.0)));
