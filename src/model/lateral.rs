@@ -1033,6 +1033,14 @@ struct QueryFrame {
     fast: bool,
 }
 
+/// A blade query's answer, or the one wall segment (its ends, m) its ray can meet, whose
+/// hit is left to the caller.
+#[derive(Clone, Copy, Debug)]
+enum Query {
+    Depth(f64),
+    Segment([f64; 2], [f64; 2]),
+}
+
 /// Derived constants and tables (rebuilt, not serialized).
 #[derive(Clone, Debug, Default)]
 struct Derived {
@@ -1586,15 +1594,50 @@ impl LateralHistory {
         phis: &[f64],
         out: &mut [f64],
     ) {
+        match out.len() {
+            // (the default count: room for the segments of four blades only)
+            4 => self.depths_upto::<4>(c, theta, dirs, phis, out),
+            _ => self.depths_upto::<MAX_BLADES>(c, theta, dirs, phis, out),
+        }
+    }
+
+    /// [`Self::depths`] of at most N blades: the blades' walls first, then the hits of
+    /// the rays that meet one wall segment each, side by side. The hit's square root and
+    /// division are the longest chain of a query; the blades' chains overlap only when
+    /// they are issued together.
+    #[inline(always)]
+    fn depths_upto<const N: usize>(
+        &self,
+        c: [f64; 2],
+        theta: f64,
+        dirs: &[[f64; 2]],
+        phis: &[f64],
+        out: &mut [f64],
+    ) {
         let f = self.frame(c, theta);
-        let rows = out.iter_mut().zip(dirs).zip(phis).enumerate();
+        let mut segs = [None; N];
+        let rows = out
+            .iter_mut()
+            .zip(dirs)
+            .zip(phis)
+            .zip(&mut segs)
+            .enumerate();
+        let keep = |d: &mut f64, seg: &mut Option<_>, q| match q {
+            Query::Depth(v) => *d = v,
+            Query::Segment(p0, p1) => *seg = Some((p0, p1)),
+        };
         if self.memo_on() {
-            for (i, ((d, e), dphi)) in rows {
-                *d = self.depth_at::<true>(&f, *e, theta + dphi, i);
+            for (i, (((d, e), dphi), seg)) in rows {
+                keep(d, seg, self.query_at::<true>(&f, *e, theta + dphi, i));
             }
         } else {
-            for (i, ((d, e), dphi)) in rows {
-                *d = self.depth_at::<false>(&f, *e, theta + dphi, i);
+            for (i, (((d, e), dphi), seg)) in rows {
+                keep(d, seg, self.query_at::<false>(&f, *e, theta + dphi, i));
+            }
+        }
+        for ((d, e), seg) in out.iter_mut().zip(dirs).zip(&segs) {
+            if let Some((p0, p1)) = *seg {
+                *d = self.segment_depth(c, *e, p0, p1);
             }
         }
     }
@@ -1645,6 +1688,30 @@ impl LateralHistory {
         phi: f64,
         blade: usize,
     ) -> f64 {
+        match self.query_at::<MEMO>(f, e, phi, blade) {
+            Query::Depth(d) => d,
+            Query::Segment(p0, p1) => self.segment_depth(f.c, e, p0, p1),
+        }
+    }
+
+    /// The depth from the one wall segment, between the points p0 and p1 (m), that a
+    /// query's ray can meet ([`Query::Segment`]).
+    #[inline(always)]
+    fn segment_depth(&self, c: [f64; 2], e: [f64; 2], p0: [f64; 2], p1: [f64; 2]) -> f64 {
+        let best = ray_hit(c, e, p0, p1, self.wall.kappa).map_or(f64::NEG_INFINITY, |h| h.rho);
+        depth_from_hit(self.r, best)
+    }
+
+    /// [`Self::depth_at`] but for the hit of a ray that can meet one wall segment only,
+    /// which is left to the caller ([`Query::Segment`]).
+    #[inline(always)]
+    fn query_at<const MEMO: bool>(
+        &self,
+        f: &QueryFrame,
+        e: [f64; 2],
+        phi: f64,
+        blade: usize,
+    ) -> Query {
         // Blade `blade`'s window for the bit at node k_now: the segments (k, k + G) with k
         // a lateral node in lo..=hi, both nodes held (the ring's length has 3 nodes to
         // spare below the lowest node a window may reach).
@@ -1652,10 +1719,10 @@ impl LateralHistory {
         let lo = (f.k_now - lag_max).max(f.lo_floor);
         let hi = (f.k_now - lag_min - self.g()).min(f.hi_cap);
         if hi < lo {
-            return f64::NEG_INFINITY;
+            return Query::Depth(f64::NEG_INFINITY);
         }
         if !f.fast {
-            return self.depth_brute(f.c, f.theta, e, blade);
+            return Query::Depth(self.depth_brute(f.c, f.theta, e, blade));
         }
         let (c, cc) = (f.c, f.cc);
         let w = &self.wall;
@@ -1691,14 +1758,15 @@ impl LateralHistory {
             let u0 = b_lo as usize;
             let u1 = if u0 + 1 == w.m { 0 } else { u0 + 1 };
             let w0 = self.wall_memo::<MEMO>(memo, u0, lo, hi, f.hi_cap);
-            let best = if w0 == f64::NEG_INFINITY {
-                f64::NEG_INFINITY
-            } else {
-                let w1 = self.wall_memo::<MEMO>(memo, u1, lo, hi, f.hi_cap);
-                self.segment_hit(c, e, (u0, w0), (u1, w1))
-                    .map_or(f64::NEG_INFINITY, |h| h.rho)
-            };
-            return depth_from_hit(self.r, best);
+            if w0 == f64::NEG_INFINITY {
+                return Query::Depth(f64::NEG_INFINITY);
+            }
+            let w1 = self.wall_memo::<MEMO>(memo, u1, lo, hi, f.hi_cap);
+            if w1 == f64::NEG_INFINITY {
+                return Query::Depth(f64::NEG_INFINITY);
+            }
+            let (v0, v1) = (w.unit[u0], w.unit[u1]);
+            return Query::Segment([w0 * v0[0], w0 * v0[1]], [w1 * v1[0], w1 * v1[1]]);
         }
         let ce = c[0] * e[0] + c[1] * e[1];
         let count = (b_hi - b_lo + 1).min(m);
@@ -1755,7 +1823,7 @@ impl LateralHistory {
             }
             b += step;
         }
-        depth_from_hit(self.r, best)
+        Query::Depth(depth_from_hit(self.r, best))
     }
 
     /// Where the ray `c + rho e` meets the wall segment between bins u0 and u1 (wrapped),
