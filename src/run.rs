@@ -1,14 +1,16 @@
 //! Simulation runs: step a [`Model`], sample its outputs, and summarise a run the way the
 //! command-line tool, the sweeps and the tests report it.
 
-use crate::model::indices::{self, Cycles, Whirl};
+use crate::model::indices::{self, Cycles, Transforms, Whirl};
 use crate::model::spectrum::StreamingSpectrum;
 use crate::model::{
     AxialDrive, Contact, Kinematics, M_PER_H, MAX_BLADES, Model, ModelError, ModelKind, Outputs,
     Params,
 };
 use serde::Serialize;
+use std::cell::RefCell;
 use std::io::Write;
+use std::rc::Rc;
 
 /// How a run is carried out.
 #[derive(Clone, Copy, Debug)]
@@ -399,7 +401,7 @@ struct WindowStats {
 }
 
 impl WindowStats {
-    fn new(window_points: u64, dt: f64) -> WindowStats {
+    fn new(window_points: u64, dt: f64, work: &Rc<RefCell<Transforms>>) -> WindowStats {
         let cap = |steps: u64| (window_points / steps + 2).min(MAX_EXTREME_BLOCKS + 2) as usize;
         let extreme_steps = window_points.div_ceil(MAX_EXTREME_BLOCKS).max(1);
         let spectrum_steps = ((SPECTRUM_BLOCK / dt).round() as u64).max(1);
@@ -417,7 +419,8 @@ impl WindowStats {
             mean: StreamingSpectrum::new(
                 spectrum_steps as f64 * dt,
                 window_points / spectrum_steps + 2,
-            ),
+            )
+            .sharing(work),
             block: (f64::NEG_INFINITY, f64::INFINITY, 0),
             spectrum: (0.0, 0),
             points: 0,
@@ -626,15 +629,19 @@ fn step_and_sample(
     recorder.start(&params)?;
     let tol = 1e-6 * dt;
     let window_points = ((w_end - w_start) / dt).round() as u64 + 1;
-    let mut stats = WindowStats::new(window_points, dt);
+    // The three spectra's transforms (as their segments complete and at the end): one
+    // planner (plans and twiddles made once a length), one buffer and scratch space.
+    let work = Rc::new(RefCell::new(Transforms::new()));
+    let mut stats = WindowStats::new(window_points, dt, &work);
     // Room for the window's samples at once, up to the estimators' cap (no regrowth,
     // which would hold two copies).
     let room = window_points / every + 2;
     let sample_dt = every as f64 * dt;
     let mut samples = WindowSamples {
-        vz: StreamingSpectrum::new(sample_dt, room),
-        vx: StreamingSpectrum::new(sample_dt, room),
+        vz: StreamingSpectrum::new(sample_dt, room).sharing(&work),
+        vx: StreamingSpectrum::new(sample_dt, room).sharing(&work),
     };
+    drop(work);
     // The steps before the window, in it and after it (each possibly empty).
     let (w_first, w_last) =
         window_steps(&model, total, (w_start, w_end), tol).unwrap_or((total + 1, total));
@@ -791,10 +798,8 @@ fn summarise(
     let (t1, z1, theta1, events1) = st.last.unwrap_or(at_end);
     let window = t1 - t0;
     let mean = |v: f64| if window > 0.0 { v / window } else { 0.0 };
-    // One FFT planner for the three spectra (its plans and twiddles are reused).
-    let mut planner = rustfft::FftPlanner::new();
     let torsional = std::mem::replace(&mut st.mean, StreamingSpectrum::new(1.0, 0));
-    let f_t = torsional.dominant_frequency(&mut planner);
+    let f_t = torsional.dominant_frequency();
     let (max, min) = st.extremes();
     let cycles = Cycles::from_extremes(max, min, st.extreme_steps as f64 * dt, f_t);
     let events = events1 - events0;
@@ -868,8 +873,8 @@ fn summarise(
         lvii: indices::lvii(events, window, f_t),
         contact_events: events,
         f_torsional_hz: f_t,
-        f_axial_hz: samples.vz.dominant_frequency(&mut planner),
-        f_lateral_hz: samples.vx.dominant_frequency(&mut planner),
+        f_axial_hz: samples.vz.dominant_frequency(),
+        f_lateral_hz: samples.vx.dominant_frequency(),
         whirl: st.winding.classify(omega0),
         whirl_rate_turns_per_s: mean(st.winding.turns()),
         whirl_turns: st.winding.turns(),

@@ -6,7 +6,6 @@ use dbtd::model::indices::dominant_frequency;
 use dbtd::model::spectrum::{SPECTRUM_CAP, StreamingSpectrum};
 use dbtd::model::{Model, ModelKind, Params, RPM};
 use dbtd::run::{MAX_EXTREME_BLOCKS, Recorder, RunConfig, simulate, simulate_into};
-use rustfft::FftPlanner;
 
 fn rgd(rpm: f64) -> Params {
     Params {
@@ -97,7 +96,7 @@ fn a_sine_streamed_over_several_default_segments_is_found_within_one_bin() {
             s.push(-1.5 + 0.02 * (std::f64::consts::TAU * f * i as f64 * dt).sin());
         }
         let before = s.memory_bytes();
-        let got = s.dominant_frequency(&mut FftPlanner::new());
+        let got = s.dominant_frequency();
         assert!((got - f).abs() <= bin, "{f} Hz: found {got}, bin {bin}");
         assert!(before <= (SPECTRUM_CAP + SPECTRUM_CAP / 2 + 1) * 8);
     }

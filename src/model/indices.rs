@@ -24,6 +24,64 @@ pub fn dominant_frequency(signal: &[f64], dt: f64) -> f64 {
 
 /// [`dominant_frequency`] with a planner shared between calls (its plans are reused).
 pub fn dominant_frequency_with(planner: &mut FftPlanner<f64>, signal: &[f64], dt: f64) -> f64 {
+    dominant_frequency_in(planner, &mut Vec::new(), &mut Vec::new(), signal, dt)
+}
+
+/// Transforms of several series in a row: one planner (plans and twiddles made once a
+/// length) and one buffer and scratch space, reused (their pages are touched once).
+pub struct Transforms {
+    planner: FftPlanner<f64>,
+    buf: Vec<Complex<f64>>,
+    scratch: Vec<Complex<f64>>,
+}
+
+impl Default for Transforms {
+    fn default() -> Transforms {
+        Transforms::new()
+    }
+}
+
+impl Transforms {
+    /// No plan and no buffer yet.
+    pub fn new() -> Transforms {
+        Transforms {
+            planner: FftPlanner::new(),
+            buf: Vec::new(),
+            scratch: Vec::new(),
+        }
+    }
+
+    /// [`dominant_frequency`] of `signal` sampled every `dt` s, Hz, bitwise.
+    pub fn dominant_frequency(&mut self, signal: &[f64], dt: f64) -> f64 {
+        dominant_frequency_in(
+            &mut self.planner,
+            &mut self.buf,
+            &mut self.scratch,
+            signal,
+            dt,
+        )
+    }
+}
+
+impl Transforms {
+    /// The forward transform of the values of `signal`, made in the buffer.
+    pub(crate) fn transform(&mut self, signal: impl Iterator<Item = f64>) -> &[Complex<f64>] {
+        self.buf.clear();
+        self.buf.extend(signal.map(|v| Complex::new(v, 0.0)));
+        transform(&mut self.planner, &mut self.buf, &mut self.scratch);
+        &self.buf
+    }
+}
+
+/// [`dominant_frequency`] transforming in `buf` with the scratch space `scratch` (both
+/// grown as needed): the transform `Fft::process` makes, with its scratch given.
+fn dominant_frequency_in(
+    planner: &mut FftPlanner<f64>,
+    buf: &mut Vec<Complex<f64>>,
+    scratch: &mut Vec<Complex<f64>>,
+    signal: &[f64],
+    dt: f64,
+) -> f64 {
     let n = signal.len();
     if n < 4 || dt.is_nan() || dt <= 0.0 {
         return 0.0;
@@ -31,12 +89,26 @@ pub fn dominant_frequency_with(planner: &mut FftPlanner<f64>, signal: &[f64], dt
     let Some(mean) = signal_mean(signal) else {
         return 0.0;
     };
-    let mut buf: Vec<Complex<f64>> = signal
-        .iter()
-        .map(|&v| Complex::new(v - mean, 0.0))
-        .collect();
-    planner.plan_fft_forward(n).process(&mut buf);
+    buf.clear();
+    buf.extend(signal.iter().map(|&v| Complex::new(v - mean, 0.0)));
+    transform(planner, buf, scratch);
     peak_of_bins(&buf[..=n / 2], n, mean, dt)
+}
+
+/// The forward transform of `buf` in place, with `scratch` grown to the plan's need.
+fn transform(
+    planner: &mut FftPlanner<f64>,
+    buf: &mut [Complex<f64>],
+    scratch: &mut Vec<Complex<f64>>,
+) {
+    let fft = planner.plan_fft_forward(buf.len());
+    let need = fft.get_inplace_scratch_len();
+    if scratch.len() < need {
+        // Made anew, zeroed (as `Fft::process` makes it: pages the transform does not
+        // use are not touched), rather than grown.
+        *scratch = vec![Complex::new(0.0, 0.0); need];
+    }
+    fft.process_with_scratch(buf, &mut scratch[..need]);
 }
 
 /// Squared norms below which [`peak_of_bins`] takes every bin's norm: their relative
@@ -550,6 +622,23 @@ mod tests {
             );
         }
         assert!(checked > 9000, "{checked}");
+    }
+
+    /// One workspace for transforms of lengths in any order (longer and shorter, the same
+    /// one again) finds what a fresh planner and buffers find, bitwise.
+    #[test]
+    fn transforms_in_a_row_are_each_one_alone_bitwise() {
+        let mut rng = crate::model::test_rng::XorShift(0xbb67_ae85_84ca_a73b);
+        let mut work = Transforms::new();
+        for n in [5001, 50_001, 1000, 4, 3, 2381, 50_001, 65_536, 777] {
+            let f = 0.01 + 0.2 * rng.unit();
+            let s: Vec<f64> = (0..n)
+                .map(|i| 2.0 + (f * i as f64).sin() + 0.1 * rng.unit())
+                .collect();
+            let alone = dominant_frequency(&s, 1e-3);
+            assert!(n < 4 || alone > 0.0);
+            assert_eq!(work.dominant_frequency(&s, 1e-3).to_bits(), alone.to_bits());
+        }
     }
 
     #[test]

@@ -12,9 +12,9 @@
 //! amplitude spectrum. The resolution is then one bin of a segment, 1 / (cap dt) Hz,
 //! whatever the length; a segment that only carries round-off adds nothing.
 
-use super::indices;
-use rustfft::{Fft, FftPlanner, num_complex::Complex};
-use std::sync::Arc;
+use super::indices::{self, Transforms};
+use std::cell::RefCell;
+use std::rc::Rc;
 
 /// Samples held per series by default: 2^16 (65.5 s at 1 kHz; 655 s of 10 ms blocks).
 pub const SPECTRUM_CAP: usize = 1 << 16;
@@ -45,8 +45,9 @@ pub struct StreamingSpectrum {
     /// Segments in `power`, and of them those that carried signal.
     segments: u64,
     signal_segments: u64,
-    /// The cap-point transform, made at the first completed segment.
-    plan: Option<Arc<dyn Fft<f64>>>,
+    /// The transforms (planner, buffer, scratch space), possibly shared with other
+    /// estimators ([`StreamingSpectrum::sharing`]).
+    work: Rc<RefCell<Transforms>>,
 }
 
 impl StreamingSpectrum {
@@ -71,8 +72,16 @@ impl StreamingSpectrum {
             power: Vec::new(),
             segments: 0,
             signal_segments: 0,
-            plan: None,
+            work: Rc::default(),
         }
+    }
+
+    /// The same transforming with `work`, which other estimators may share: one planner
+    /// (a plan and its twiddles made once a length) and one buffer and scratch space for
+    /// them all, whose pages are touched once.
+    pub fn sharing(mut self, work: &Rc<RefCell<Transforms>>) -> StreamingSpectrum {
+        self.work = Rc::clone(work);
+        self
     }
 
     /// Adds the next sample.
@@ -131,15 +140,15 @@ impl StreamingSpectrum {
     }
 
     /// Bytes held for the samples and the summed periodogram (allocated capacity; the
-    /// transform's plan, made once for the cap length, is not counted).
+    /// transforms' plans and buffers, which estimators may share, are not counted).
     pub fn memory_bytes(&self) -> usize {
         (self.ring.capacity() + self.power.capacity()) * std::mem::size_of::<f64>()
     }
 
     /// The dominant frequency of the series, Hz (0 if it is constant, only round-off or
-    /// shorter than 4 samples). `planner` serves the whole-series transform of a series
-    /// that fits the cap.
-    pub fn dominant_frequency(mut self, planner: &mut FftPlanner<f64>) -> f64 {
+    /// shorter than 4 samples); a series that fits the cap is transformed as a whole
+    /// ([`Transforms::dominant_frequency`]).
+    pub fn dominant_frequency(mut self) -> f64 {
         if let Some(c) = self.constant {
             // A constant series that fits the cap: what the whole-series rule finds of
             // it, without storing it, unless it carries more than round-off.
@@ -155,7 +164,10 @@ impl StreamingSpectrum {
             self.store_constant();
         }
         if self.count <= self.cap as u64 {
-            return indices::dominant_frequency_with(planner, &self.ring, self.dt);
+            return self
+                .work
+                .borrow_mut()
+                .dominant_frequency(&self.ring, self.dt);
         }
         if self.dt.is_nan() || self.dt <= 0.0 {
             return 0.0;
@@ -176,23 +188,16 @@ impl StreamingSpectrum {
     fn add_segment(&mut self) {
         self.segments += 1;
         let (newer, older) = self.ring.split_at(self.pos);
-        let mut seg: Vec<f64> = Vec::with_capacity(self.cap);
-        seg.extend_from_slice(older);
-        seg.extend_from_slice(newer);
-        let Some(mean) = indices::signal_mean(&seg) else {
+        let seg = older.iter().chain(newer).copied();
+        let Some(mean) = indices::signal_mean_of(seg.clone(), self.cap) else {
             return;
         };
-        let cap = self.cap;
-        let plan = self
-            .plan
-            .get_or_insert_with(|| FftPlanner::new().plan_fft_forward(cap));
-        let mut buf: Vec<Complex<f64>> = seg.iter().map(|&v| Complex::new(v - mean, 0.0)).collect();
-        drop(seg);
-        plan.process(&mut buf);
+        let mut work = self.work.borrow_mut();
+        let bins = work.transform(seg.map(|v| v - mean));
         if self.power.is_empty() {
-            self.power = vec![0.0; cap / 2 + 1];
+            self.power = vec![0.0; self.cap / 2 + 1];
         }
-        for (p, c) in self.power.iter_mut().zip(&buf) {
+        for (p, c) in self.power.iter_mut().zip(bins) {
             *p += c.norm_sqr();
         }
         self.signal_segments += 1;
@@ -210,7 +215,7 @@ mod tests {
     fn streamed(cap: usize, dt: f64, samples: impl Iterator<Item = f64>) -> f64 {
         let mut s = StreamingSpectrum::with_cap(dt, cap, 0);
         samples.for_each(|v| s.push(v));
-        s.dominant_frequency(&mut FftPlanner::new())
+        s.dominant_frequency()
     }
 
     #[test]
@@ -226,6 +231,37 @@ mod tests {
             assert_eq!(
                 streamed(1024, dt, v.iter().copied()).to_bits(),
                 whole.to_bits()
+            );
+        }
+    }
+
+    /// Estimators sharing one workspace, their samples interleaved, their segments
+    /// completing in turn, find what each finds alone, bitwise.
+    #[test]
+    fn estimators_sharing_transforms_are_each_one_alone_bitwise() {
+        let (dt, caps, n) = (1e-3, [1024, 1000, 4096], 5000);
+        let series = |k: usize| {
+            sine(n, 37.3 + 11.0 * k as f64, dt).map(move |v| v + 0.01 * (k as f64 + v).cos())
+        };
+        let work = Rc::new(RefCell::new(Transforms::new()));
+        let mut shared: Vec<StreamingSpectrum> = caps
+            .iter()
+            .map(|&cap| StreamingSpectrum::with_cap(dt, cap, n as u64).sharing(&work))
+            .collect();
+        let mut samples: Vec<_> = (0..caps.len()).map(series).collect();
+        for _ in 0..n {
+            for (s, it) in shared.iter_mut().zip(samples.iter_mut()) {
+                s.push(it.next().unwrap());
+            }
+        }
+        for (k, s) in shared.into_iter().enumerate() {
+            let alone = streamed(caps[k], dt, series(k));
+            assert!(alone > 0.0);
+            assert_eq!(
+                s.dominant_frequency().to_bits(),
+                alone.to_bits(),
+                "cap {}",
+                caps[k]
             );
         }
     }
@@ -254,7 +290,7 @@ mod tests {
             s.hold_constant = hold;
             series.iter().for_each(|&v| s.push(v));
             let count = s.len();
-            (count, s.dominant_frequency(&mut FftPlanner::new()))
+            (count, s.dominant_frequency())
         };
         let mut cases = 0;
         for c in [0.0, -0.0, 2.5, 1e-300, f64::NAN] {
