@@ -66,7 +66,7 @@ impl Transforms {
 impl Transforms {
     /// The forward transform of the values of `signal`, made in the buffer.
     pub(crate) fn transform(&mut self, signal: impl Iterator<Item = f64>) -> &[Complex<f64>] {
-        self.buf.clear();
+        fresh(&mut self.buf, signal.size_hint().0);
         self.buf.extend(signal.map(|v| Complex::new(v, 0.0)));
         transform(&mut self.planner, &mut self.buf, &mut self.scratch);
         &self.buf
@@ -89,10 +89,20 @@ fn dominant_frequency_in(
     let Some(mean) = signal_mean(signal) else {
         return 0.0;
     };
-    buf.clear();
+    fresh(buf, n);
     buf.extend(signal.iter().map(|&v| Complex::new(v - mean, 0.0)));
     transform(planner, buf, scratch);
     peak_of_bins(&buf[..=n / 2], n, mean, dt)
+}
+
+/// Empties `buf` with room for `n` values (a shorter one is made anew, not grown: its
+/// old values are not copied).
+fn fresh(buf: &mut Vec<Complex<f64>>, n: usize) {
+    if buf.capacity() < n {
+        *buf = Vec::with_capacity(n);
+    } else {
+        buf.clear();
+    }
 }
 
 /// The forward transform of `buf` in place, with `scratch` grown to the plan's need.
@@ -208,6 +218,55 @@ fn refine_peak(
     (k as f64 + shift) / (n as f64 * dt)
 }
 
+/// `v.iter().fold(-inf, f64::max)`, bitwise, by eight running maxima (compared with `>`,
+/// which skips NaN as `f64::max` does). Any order finds the same largest value, and a
+/// nonzero value has one bit pattern; for a zero (of either sign, which `f64::max` picks
+/// by order) the fold itself is taken.
+fn largest(v: &[f64]) -> f64 {
+    let mut acc = [f64::NEG_INFINITY; 8];
+    let chunks = v.chunks_exact(8);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for (a, &x) in acc.iter_mut().zip(c) {
+            *a = if x > *a { x } else { *a };
+        }
+    }
+    let mut m = f64::NEG_INFINITY;
+    for &x in acc.iter().chain(rest) {
+        if x > m {
+            m = x;
+        }
+    }
+    if m == 0.0 {
+        v.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+    } else {
+        m
+    }
+}
+
+/// `v.iter().fold(inf, f64::min)`, bitwise, as [`largest`].
+fn smallest(v: &[f64]) -> f64 {
+    let mut acc = [f64::INFINITY; 8];
+    let chunks = v.chunks_exact(8);
+    let rest = chunks.remainder();
+    for c in chunks {
+        for (a, &x) in acc.iter_mut().zip(c) {
+            *a = if x < *a { x } else { *a };
+        }
+    }
+    let mut m = f64::INFINITY;
+    for &x in acc.iter().chain(rest) {
+        if x < m {
+            m = x;
+        }
+    }
+    if m == 0.0 {
+        v.iter().copied().fold(f64::INFINITY, f64::min)
+    } else {
+        m
+    }
+}
+
 /// Per-cycle extremes of the angular speed over a window.
 #[derive(Clone, Debug, Default, Serialize)]
 pub struct Cycles {
@@ -249,14 +308,8 @@ impl Cycles {
             let a = ((i as f64 * per).round() as usize).min(len - 1);
             let b = (((i + 1) as f64 * per).round() as usize).min(len);
             let range = a..b.max(a + 1).min(len);
-            c.max.push(
-                max[range.clone()]
-                    .iter()
-                    .copied()
-                    .fold(f64::NEG_INFINITY, f64::max),
-            );
-            c.min
-                .push(min[range].iter().copied().fold(f64::INFINITY, f64::min));
+            c.max.push(largest(&max[range.clone()]));
+            c.min.push(smallest(&min[range]));
         }
         c
     }
@@ -639,6 +692,42 @@ mod tests {
             assert!(n < 4 || alone > 0.0);
             assert_eq!(work.dominant_frequency(&s, 1e-3).to_bits(), alone.to_bits());
         }
+    }
+
+    /// The eight-way extremes are the folds of `f64::max` and `f64::min`, bitwise: random
+    /// slices of every length to 40 from values with repeats, zeros of both signs, NaN and
+    /// infinities among them.
+    #[test]
+    fn largest_and_smallest_are_the_folds_bitwise() {
+        let mut rng = crate::model::test_rng::XorShift(0x6a09_e667_f3bc_c908);
+        let pool = [
+            0.0,
+            -0.0,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            1.5,
+            -1.5,
+            2.0,
+            1e-300,
+        ];
+        let mut checked = 0;
+        for len in 0..=40 {
+            for _ in 0..300 {
+                let v: Vec<f64> = (0..len)
+                    .map(|_| match rng.below(4) {
+                        0 => pool[rng.below(pool.len() as u64) as usize],
+                        _ => rng.unit() * 4.0 - 2.0,
+                    })
+                    .collect();
+                let max = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                let min = v.iter().copied().fold(f64::INFINITY, f64::min);
+                assert_eq!(largest(&v).to_bits(), max.to_bits(), "{v:?}");
+                assert_eq!(smallest(&v).to_bits(), min.to_bits(), "{v:?}");
+                checked += 1;
+            }
+        }
+        assert_eq!(checked, 41 * 300);
     }
 
     #[test]
