@@ -651,8 +651,9 @@ fn step_and_sample(
         sampling: recorder.wants_samples(),
         recorder,
         every,
-        to_sample: 0,
-        to_report: 0,
+        next_sample: 0,
+        next_report: 0,
+        next_event: 0,
         total,
         first_stick: None,
         lateral,
@@ -692,9 +693,11 @@ struct Loop<'a> {
     last_sample: Option<u64>,
     /// Steps between samples.
     every: u64,
-    /// Countdowns to the next sample and progress report (no division per step).
-    to_sample: u64,
-    to_report: u64,
+    /// The points of the next sample instant and progress report, and the earlier of
+    /// the two (one comparison a step).
+    next_sample: u64,
+    next_report: u64,
+    next_event: u64,
     /// Steps of the whole run.
     total: u64,
     /// Time of the first stuck point, s.
@@ -752,23 +755,24 @@ impl Loop<'_> {
                 }
                 stats.push::<FIRST, SINGLE, MOVES>(self.model, k, c, self.lateral);
             }
-            if self.to_sample == 0 {
-                self.to_sample = self.every;
-                self.last_sample = Some(i);
-                if self.sampling {
-                    self.recorder.sample(self.model)?;
+            if i == self.next_event {
+                if i == self.next_sample {
+                    self.next_sample = i + self.every;
+                    self.last_sample = Some(i);
+                    if self.sampling {
+                        self.recorder.sample(self.model)?;
+                    }
+                    if IN {
+                        samples.vz.push(k.vz);
+                        samples.vx.push(k.vx);
+                    }
                 }
-                if IN {
-                    samples.vz.push(k.vz);
-                    samples.vx.push(k.vx);
+                if i == self.next_report {
+                    self.next_report = i + REPORT_STEPS;
+                    progress(i as f64 / self.total.max(1) as f64);
                 }
+                self.next_event = self.next_sample.min(self.next_report);
             }
-            self.to_sample -= 1;
-            if self.to_report == 0 {
-                self.to_report = REPORT_STEPS;
-                progress(i as f64 / self.total.max(1) as f64);
-            }
-            self.to_report -= 1;
         }
         Ok(())
     }
