@@ -95,13 +95,13 @@ fn dominant_frequency_in(
     peak_of_bins(&buf[..=n / 2], n, mean, dt)
 }
 
-/// Empties `buf` with room for `n` values (a shorter one is made anew, not grown: its
-/// old values are not copied).
+/// Empties `buf` with room for `n` values (a shorter one is freed and made anew, not
+/// grown: its old values are not copied, nor held beside the new ones).
 fn fresh(buf: &mut Vec<Complex<f64>>, n: usize) {
+    buf.clear();
     if buf.capacity() < n {
-        *buf = Vec::with_capacity(n);
-    } else {
-        buf.clear();
+        *buf = Vec::new();
+        buf.reserve_exact(n);
     }
 }
 
@@ -114,8 +114,8 @@ fn transform(
     let fft = planner.plan_fft_forward(buf.len());
     let need = fft.get_inplace_scratch_len();
     if scratch.len() < need {
-        // Made anew, zeroed (as `Fft::process` makes it: pages the transform does not
-        // use are not touched), rather than grown.
+        // Freed, then made anew, zeroed (as `Fft::process` makes it), rather than grown.
+        *scratch = Vec::new();
         *scratch = vec![Complex::new(0.0, 0.0); need];
     }
     fft.process_with_scratch(buf, &mut scratch[..need]);
