@@ -61,9 +61,7 @@ impl Transforms {
             dt,
         )
     }
-}
 
-impl Transforms {
     /// The forward transform of the values of `signal`, made in the buffer.
     pub(crate) fn transform(&mut self, signal: impl Iterator<Item = f64>) -> &[Complex<f64>] {
         fresh(&mut self.buf, signal.size_hint().0);
@@ -223,45 +221,39 @@ fn refine_peak(
 /// nonzero value has one bit pattern; for a zero (of either sign, which `f64::max` picks
 /// by order) the fold itself is taken.
 fn largest(v: &[f64]) -> f64 {
-    let mut acc = [f64::NEG_INFINITY; 8];
-    let chunks = v.chunks_exact(8);
-    let rest = chunks.remainder();
-    for c in chunks {
-        for (a, &x) in acc.iter_mut().zip(c) {
-            *a = if x > *a { x } else { *a };
-        }
-    }
-    let mut m = f64::NEG_INFINITY;
-    for &x in acc.iter().chain(rest) {
-        if x > m {
-            m = x;
-        }
-    }
-    if m == 0.0 {
-        v.iter().copied().fold(f64::NEG_INFINITY, f64::max)
-    } else {
-        m
-    }
+    running_extreme(v, f64::NEG_INFINITY, |x, m| x > m, f64::max)
 }
 
 /// `v.iter().fold(inf, f64::min)`, bitwise, as [`largest`].
 fn smallest(v: &[f64]) -> f64 {
-    let mut acc = [f64::INFINITY; 8];
+    running_extreme(v, f64::INFINITY, |x, m| x < m, f64::min)
+}
+
+/// The extreme of `v` from `init` by eight running extremes, x replacing m where
+/// `beyond(x, m)`; a zero extreme is taken by the fold of `pick` ([`largest`]).
+#[inline(always)]
+fn running_extreme(
+    v: &[f64],
+    init: f64,
+    beyond: impl Fn(f64, f64) -> bool,
+    pick: impl Fn(f64, f64) -> f64,
+) -> f64 {
+    let mut acc = [init; 8];
     let chunks = v.chunks_exact(8);
     let rest = chunks.remainder();
     for c in chunks {
         for (a, &x) in acc.iter_mut().zip(c) {
-            *a = if x < *a { x } else { *a };
+            *a = if beyond(x, *a) { x } else { *a };
         }
     }
-    let mut m = f64::INFINITY;
+    let mut m = init;
     for &x in acc.iter().chain(rest) {
-        if x < m {
+        if beyond(x, m) {
             m = x;
         }
     }
     if m == 0.0 {
-        v.iter().copied().fold(f64::INFINITY, f64::min)
+        v.iter().copied().fold(init, pick)
     } else {
         m
     }

@@ -1574,10 +1574,14 @@ impl LateralHistory {
     /// angle `theta` (rad). Minus infinity where the ray meets no wall.
     pub fn depth(&self, c: [f64; 2], theta: f64, e: [f64; 2], phi: f64, blade: usize) -> f64 {
         let f = self.frame(c, theta);
-        if self.memo_on() {
-            self.depth_at::<true>(&f, e, phi, blade)
+        let query = if self.memo_on() {
+            self.query_at::<true>(&f, e, phi, blade)
         } else {
-            self.depth_at::<false>(&f, e, phi, blade)
+            self.query_at::<false>(&f, e, phi, blade)
+        };
+        match query {
+            Query::Depth(d) => d,
+            Query::Segment(p0, p1) => self.segment_depth(c, e, p0, p1),
         }
     }
 
@@ -1679,21 +1683,6 @@ impl LateralHistory {
         self.d.last_span < self.d.memo_off
     }
 
-    /// [`Self::depth`] of blade `blade` within the frame `f`, through the memos if `MEMO`.
-    #[inline(always)]
-    fn depth_at<const MEMO: bool>(
-        &self,
-        f: &QueryFrame,
-        e: [f64; 2],
-        phi: f64,
-        blade: usize,
-    ) -> f64 {
-        match self.query_at::<MEMO>(f, e, phi, blade) {
-            Query::Depth(d) => d,
-            Query::Segment(p0, p1) => self.segment_depth(f.c, e, p0, p1),
-        }
-    }
-
     /// The depth from the one wall segment, between the points p0 and p1 (m), that a
     /// query's ray can meet ([`Query::Segment`]).
     #[inline(always)]
@@ -1702,8 +1691,9 @@ impl LateralHistory {
         depth_from_hit(self.r, best)
     }
 
-    /// [`Self::depth_at`] but for the hit of a ray that can meet one wall segment only,
-    /// which is left to the caller ([`Query::Segment`]).
+    /// [`Self::depth`] of blade `blade` within the frame `f`, through the memos if `MEMO`,
+    /// but for the hit of a ray that can meet one wall segment only, which is left to the
+    /// caller ([`Query::Segment`]).
     #[inline(always)]
     fn query_at<const MEMO: bool>(
         &self,
@@ -1762,11 +1752,10 @@ impl LateralHistory {
                 return Query::Depth(f64::NEG_INFINITY);
             }
             let w1 = self.wall_memo::<MEMO>(memo, u1, lo, hi, f.hi_cap);
-            if w1 == f64::NEG_INFINITY {
-                return Query::Depth(f64::NEG_INFINITY);
-            }
-            let (v0, v1) = (w.unit[u0], w.unit[u1]);
-            return Query::Segment([w0 * v0[0], w0 * v0[1]], [w1 * v1[0], w1 * v1[1]]);
+            return match self.segment_ends((u0, w0), (u1, w1)) {
+                Some((p0, p1)) => Query::Segment(p0, p1),
+                None => Query::Depth(f64::NEG_INFINITY),
+            };
         }
         let ce = c[0] * e[0] + c[1] * e[1];
         let count = (b_hi - b_lo + 1).min(m);
@@ -1836,12 +1825,23 @@ impl LateralHistory {
         (u0, w0): (usize, f64),
         (u1, w1): (usize, f64),
     ) -> Option<Hit> {
+        let (p0, p1) = self.segment_ends((u0, w0), (u1, w1))?;
+        ray_hit(c, e, p0, p1, self.wall.kappa)
+    }
+
+    /// The ends (m) of the wall segment between bins u0 and u1 (wrapped), whose walls are
+    /// w0 and w1 (m), if both bins hold one (minus infinity: none).
+    #[inline(always)]
+    fn segment_ends(
+        &self,
+        (u0, w0): (usize, f64),
+        (u1, w1): (usize, f64),
+    ) -> Option<([f64; 2], [f64; 2])> {
         if w0 == f64::NEG_INFINITY || w1 == f64::NEG_INFINITY {
             return None;
         }
         let (v0, v1) = (self.wall.unit[u0], self.wall.unit[u1]);
-        let (p0, p1) = ([w0 * v0[0], w0 * v0[1]], [w1 * v1[0], w1 * v1[1]]);
-        ray_hit(c, e, p0, p1, self.wall.kappa)
+        Some(([w0 * v0[0], w0 * v0[1]], [w1 * v1[0], w1 * v1[1]]))
     }
 
     /// The same depth from the definition alone (test oracle): the tips are computed
