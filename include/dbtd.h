@@ -132,7 +132,9 @@ typedef enum dbtd_status {
      */
     DBTD_STATUS_PARAM_NEGATIVE = 8,
     /**
-     * A parameter lies outside its range (core: `ParamError::OutOfRange`).
+     * A parameter lies outside its range (core: `ParamError::OutOfRange`; also a blade
+     * angle out of its rules, `BladeAngle` and `BladeAngleCount`, and a bit-rock law
+     * term too large to sum, `LawOverflow`).
      */
     DBTD_STATUS_PARAM_OUT_OF_RANGE = 9,
     /**

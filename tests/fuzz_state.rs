@@ -974,6 +974,53 @@ fn parameter_table_under_extreme_values() {
     });
 }
 
+/// Every parameter alone at each fixed extreme of [`extreme`], from a steady start and
+/// from rest, exhaustively: the random sets above found friction coefficient `mu = f64::MAX`
+/// from rest (`start = 1`) building a model whose friction torque was infinite, so that the
+/// law's torque range came out NaN and `f64::clamp` panicked inside `dbtd_model_create`.
+/// Validation now refuses it (`check_law`).
+#[test]
+fn every_parameter_alone_at_each_extreme_from_either_start() {
+    let values = [
+        0.0,
+        -0.0,
+        1e-300,
+        1e300,
+        -1e300,
+        f64::MAX,
+        f64::MIN,
+        f64::NAN,
+        f64::INFINITY,
+        5e-324,
+        4294967295.0,
+        1e6,
+        1.0,
+        2.0,
+    ];
+    for start in [0.0, 1.0] {
+        for info in PARAMETERS {
+            for v in values {
+                let mut p = Params {
+                    angular_nodes: 720,
+                    regen_order: 2,
+                    ..Params::default()
+                };
+                let _ = p.set("start", start);
+                let _ = p.set(info.name, v);
+                bounded(&format!("start {start}, {} = {v}", info.name), &[], || {
+                    check_params(&p)
+                });
+            }
+        }
+    }
+    // The case found, refused in the caller's terms.
+    let mut p = Params::default();
+    p.set("start", 1.0).unwrap();
+    p.set("mu", f64::MAX).unwrap();
+    let e = p.validate().unwrap_err().to_string();
+    assert!(e.contains("mu") && e.contains("friction torque"), "{e}");
+}
+
 #[test]
 fn index_functions_under_extreme_arguments() {
     proptest!(config(), |(n in 0usize..300, dt in extreme(), f in extreme(), w0 in extreme(), fill in extreme())| {

@@ -181,12 +181,19 @@ fn the_c_api_never_reports_a_non_finite_value_with_ok() {
         dbtd_model_free(h);
     }
     // Parameters whose steady start is not finite (a friction coefficient of 1.8e308)
-    // once gave a model with theta = -inf and OK outputs.
-    let mut c = c_defaults();
-    set(&mut c, "mu", f64::MAX);
-    let (s, h) = create(&c);
-    assert!(h.is_null());
-    assert_eq!(s, dbtd_status::OutputNotFinite, "{}", last_error());
+    // once gave a model with theta = -inf and OK outputs, then were refused at creation
+    // for their first state (OUTPUT_NOT_FINITE); from rest they made a panic reach the
+    // boundary. They are now refused by validation: the law's friction torque does not fit
+    // in a double.
+    for start in [0.0, 1.0] {
+        let mut c = c_defaults();
+        set(&mut c, "mu", f64::MAX);
+        set(&mut c, "start", start);
+        let (s, h) = create(&c);
+        assert!(h.is_null());
+        assert_eq!(s, dbtd_status::ParamOutOfRange, "{}", last_error());
+        assert!(last_error().contains("mu"), "{}", last_error());
+    }
 }
 
 /// A tiny dt made a short advance run for hours (dt = 1e-12 s: a 2 ms step is 2e9 internal

@@ -39,10 +39,12 @@ impl From<ParamError> for Failure {
             ParamError::NotFinite { .. } => dbtd_status::ParamNotFinite,
             ParamError::NotPositive { .. } => dbtd_status::ParamNotPositive,
             ParamError::Negative { .. } => dbtd_status::ParamNegative,
-            // A blade angle out of its order or range, or a count other than n_blades.
+            // A blade angle out of its order or range, a count other than n_blades, or the
+            // law's terms beyond what doubles can sum.
             ParamError::OutOfRange { .. }
             | ParamError::BladeAngle { .. }
-            | ParamError::BladeAngleCount { .. } => dbtd_status::ParamOutOfRange,
+            | ParamError::BladeAngleCount { .. }
+            | ParamError::LawOverflow { .. } => dbtd_status::ParamOutOfRange,
             ParamError::NotMultipleOfBlades { .. } => dbtd_status::ParamNotMultipleOfBlades,
             ParamError::NotInteger { .. } => dbtd_status::ParamNotInteger,
             ParamError::UnknownName(_) => dbtd_status::UnknownParameter,
@@ -543,6 +545,16 @@ mod tests {
         let seen: std::collections::HashSet<u32> =
             cases.iter().map(|(f, _)| f.status as u32).collect();
         assert_eq!(seen.len(), cases.len());
+        // Errors that are a parameter outside the range the model holds share its status
+        // (a blade angle out of order, the law's terms beyond what doubles can sum).
+        let law: Failure = ParamError::LawOverflow {
+            what: "the friction torque",
+            from: "gamma, mu, sigma, l_am, r",
+            value: f64::INFINITY,
+        }
+        .into();
+        assert_eq!(law.status, dbtd_status::ParamOutOfRange);
+        assert!(law.message.contains("mu"), "{}", law.message);
     }
 
     #[test]

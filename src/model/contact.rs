@@ -12,7 +12,7 @@
 //! sign(theta_dot) may take any value in [0, 1] and [-1, 1]; at zero axial speed the
 //! friction factor H(z_dot) any value in [0, 1] (see [`Contact::resolve`]).
 
-use super::params::{MAX_BLADES, Params};
+use super::params::{MAX_BLADES, ParamError, Params};
 
 /// Kinematics of the bit centre, SI units.
 #[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -242,6 +242,68 @@ impl Law {
             gamma_mu: p.gamma * p.mu,
         }
     }
+}
+
+/// Room (a factor) that each of [`law_extremes`] must leave below the largest double, per
+/// blade: the law adds the blades' forces and torques, the string's loads and the
+/// friction range about them (`t_lat + t_fric + t_cut`), and each sum must stay finite.
+pub const LAW_ROOM: f64 = 1e3;
+
+/// The largest force (N) or torque (N m) of each term of one blade's law at the law's
+/// own limits (the wear flats at `l_am` and `l_lm`, the cuts at `d_ac` and `d_lc`), with
+/// what it is and the parameters it is the product of. The penalty beyond the limits
+/// grows with the depth, which the stability rule bounds through `k_p`.
+pub fn law_extremes(p: &Params) -> [(&'static str, &'static str, f64); 8] {
+    let l = Law::of(p, 0.0);
+    let fric_lat = l.b * l.l_lm * l.sigma;
+    [
+        (
+            "the axial wear-flat force",
+            "r, l_am, sigma",
+            l.r * l.l_am * l.sigma,
+        ),
+        (
+            "the friction torque",
+            "gamma, mu, sigma, l_am, r",
+            l.half_gms * l.l_am * l.r2,
+        ),
+        (
+            "the tangential friction force",
+            "gamma, mu, sigma, l_am, r",
+            l.gms * l.l_am * l.r,
+        ),
+        (
+            "the axial cutting force",
+            "zeta, eps, r, d_ac",
+            l.zeta_eps_r * l.d_ac,
+        ),
+        ("the cutting torque", "eps, r, d_ac", l.half_eps_r2 * l.d_ac),
+        (
+            "the lateral cutting force",
+            "zeta, eps, b, d_lc",
+            l.zeta_eps_b * l.d_lc,
+        ),
+        ("the lateral wear-flat force", "b, l_lm, sigma", fric_lat),
+        (
+            "the lateral friction force",
+            "gamma, mu, b, l_lm, sigma",
+            l.gamma_mu * fric_lat,
+        ),
+    ]
+}
+
+/// Refuses parameters for which a term of the law ([`law_extremes`]) times the blade
+/// count and [`LAW_ROOM`] is not a finite number: the law's sums would overflow (an
+/// infinite friction torque times a zero share is NaN), however physical each value is
+/// on its own.
+pub fn check_law(p: &Params) -> Result<(), ParamError> {
+    let room = LAW_ROOM * p.n_blades.max(1) as f64;
+    for (what, from, value) in law_extremes(p) {
+        if !(value * room).is_finite() {
+            return Err(ParamError::LawOverflow { what, from, value });
+        }
+    }
+    Ok(())
 }
 
 impl Contact {
@@ -476,5 +538,56 @@ impl FaceLaw {
             force_range,
         };
         (loads, s_c, s_f * s_z)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn law_terms_beyond_what_doubles_can_sum_are_refused_by_name() {
+        assert_eq!(check_law(&Params::default()), Ok(()));
+        // One factor of a term at the largest double: refused by validation, naming the
+        // factor (by this check, or by the stability rule where the factor also sets a
+        // stiffness, as sigma and eps do); mu and gamma only by this check.
+        for name in [
+            "mu", "gamma", "sigma", "l_am", "l_lm", "eps", "d_ac", "d_lc", "b", "r",
+        ] {
+            let mut p = Params::default();
+            p.set(name, f64::MAX).unwrap();
+            let e = p.validate().expect_err(name).to_string();
+            let words: Vec<&str> = e
+                .split(|c: char| !(c.is_alphanumeric() || c == '_'))
+                .collect();
+            assert!(words.contains(&name), "{name}: {e}");
+        }
+        for name in ["mu", "gamma"] {
+            let mut p = Params::default();
+            p.set(name, f64::MAX).unwrap();
+            let e = check_law(&p).expect_err(name);
+            assert!(matches!(e, ParamError::LawOverflow { .. }), "{name}: {e}");
+        }
+        // The room scales with the blade count: the largest mu that passes (by bisection
+        // on its exponent) is smaller for sixteen blades than for one.
+        let largest_mu = |n_blades: u32| {
+            let (mut lo, mut hi) = (0.0f64, 308.0f64);
+            for _ in 0..60 {
+                let mid = 0.5 * (lo + hi);
+                let p = Params {
+                    mu: 10f64.powf(mid),
+                    n_blades,
+                    ..Params::default()
+                };
+                if check_law(&p).is_ok() {
+                    lo = mid
+                } else {
+                    hi = mid
+                }
+            }
+            lo
+        };
+        let (one, sixteen) = (largest_mu(1), largest_mu(16));
+        assert!(one > 250.0 && sixteen < one - 0.3, "{one} {sixteen}");
     }
 }

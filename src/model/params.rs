@@ -318,6 +318,14 @@ pub enum ParamError {
         mode: &'static str,
         from: &'static str,
     },
+    /// A term of the bit-rock law at the law's limits, `what` (a force in N or a torque
+    /// in N m, the product of the parameters `from`), is too large to add up in doubles
+    /// ([`crate::model::contact::check_law`]).
+    LawOverflow {
+        what: &'static str,
+        from: &'static str,
+        value: f64,
+    },
 }
 
 impl fmt::Display for ParamError {
@@ -396,6 +404,12 @@ impl fmt::Display for ParamError {
                 f,
                 "parameter dt = {dt} s is too large for the {mode} mode (set by {from}): the \
                  integration would be unstable; the largest stable dt is {max_dt:.3e} s"
+            ),
+            ParamError::LawOverflow { what, from, value } => write!(
+                f,
+                "parameters {from} make {what} of one blade at the law's limits {value:e}, \
+                 too large for the law's sums over the blades to stay finite numbers: make \
+                 them less extreme"
             ),
         }
     }
@@ -828,6 +842,7 @@ impl Params {
             info.bound.check(info.name, (info.get)(self))?;
         }
         self.validate_relations()?;
+        super::contact::check_law(self)?;
         super::budget::check(self)?;
         super::stability::check(self)
     }
