@@ -312,3 +312,41 @@ fn a_drill_string_clock_that_cannot_count_its_steps_is_refused() {
     s.advance_to(edge - 0.005, &BitLoads::default()).unwrap();
     assert!(s.time() > edge - 0.0051, "{}", s.time());
 }
+
+/// Messages once spelt huge values out digit by digit (Rust's `{}` never uses an
+/// exponent): `mu = 1e280` failed its first step with "rotation angle theta =
+/// -12171128609113042000...0 rad", 282 digits. Values beyond 1e16 (or below 1e-5) in
+/// magnitude now read in exponent form, and read back as the same double.
+#[test]
+fn messages_give_huge_and_tiny_values_in_exponent_form() {
+    let longest_digit_run = |s: &str| {
+        s.split(|c: char| !c.is_ascii_digit())
+            .map(str::len)
+            .max()
+            .unwrap_or(0)
+    };
+    let e = Params {
+        m: -1e300,
+        ..Params::default()
+    }
+    .validate()
+    .unwrap_err()
+    .to_string();
+    assert_eq!(e, "parameter m = -1e300 must be greater than zero");
+    let mut m = Model::new(Params {
+        mu: 1e280,
+        ..Params::default()
+    })
+    .unwrap();
+    let e = m.step().unwrap_err().to_string();
+    assert!(e.contains("theta = -1.2") && e.contains("e280 rad"), "{e}");
+    assert!(longest_digit_run(&e) <= 17, "{e}");
+    let e = Params {
+        dt: 1e-300,
+        ..Params::default()
+    }
+    .validate()
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("1e-300") && longest_digit_run(&e) <= 17, "{e}");
+}

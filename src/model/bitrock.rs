@@ -12,6 +12,7 @@ use super::contact::{AxialBlade, Contact, FaceLaw, Kinematics, Law, penalty_damp
 use super::delay::DelayLine;
 use super::lateral::LateralHistory;
 use super::nodes::{AngleGrid, MAX_NODE};
+use super::num::Num;
 use super::params::{AxialDrive, MAX_BLADES, ModelKind, Params, StartMode};
 use super::profile::AxialProfile;
 use serde::{Deserialize, Serialize};
@@ -97,20 +98,23 @@ impl std::fmt::Display for CommitError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match *self {
             CommitError::NotFinite { name, value } => {
-                write!(f, "{name} = {value} is not a finite number")
+                write!(f, "{name} = {} is not a finite number", Num(value))
             }
             CommitError::AngleOutOfRange { theta, max } => write!(
                 f,
-                "rotation angle theta = {theta} rad is beyond the {max:e} rad the history can index"
+                "rotation angle theta = {} rad is beyond the {max:e} rad the history can index",
+                Num(theta)
             ),
             CommitError::JumpTooLarge { rotation } => write!(
                 f,
-                "a rotation of {rotation} rad in one step is too large to commit: the largest \
-                 is one revolution ({MAX_COMMIT_ROTATION} rad); take smaller steps"
+                "a rotation of {} rad in one step is too large to commit: the largest \
+                 is one revolution ({MAX_COMMIT_ROTATION} rad); take smaller steps",
+                Num(rotation)
             ),
             CommitError::OffCentre { offset, max } => write!(
                 f,
-                "the bit centre is {offset} m off the hole axis, more than half the bit radius ({max} m)"
+                "the bit centre is {} m off the hole axis, more than half the bit radius ({max} m)",
+                Num(offset)
             ),
         }
     }

@@ -30,6 +30,7 @@
 
 use super::bit_node::{self, BitNode, LateralSupport, NodeLoads};
 use super::contact::{Kinematics, Loads};
+use super::num::Num;
 use super::params::{MIN_DT, Params, StartMode};
 use super::persist::{self, SnapshotError, SnapshotKind};
 use super::stepper::{
@@ -624,7 +625,7 @@ impl fmt::Display for DrillStringError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             DrillStringError::Param { name, value, rule } => {
-                write!(f, "drill-string parameter {name} = {value} {rule}")
+                write!(f, "drill-string parameter {name} = {} {rule}", Num(*value))
             }
             DrillStringError::TooStiff {
                 dt,
@@ -638,18 +639,23 @@ impl fmt::Display for DrillStringError {
             DrillStringError::BadInput { name, value } => {
                 write!(
                     f,
-                    "drill-string input {name} = {value} is not a finite number"
+                    "drill-string input {name} = {} is not a finite number",
+                    Num(*value)
                 )
             }
             DrillStringError::BadTime { value, now } => write!(
                 f,
-                "target time {value} s must be finite and not before the string's time {now} s"
+                "target time {} s must be finite and not before the string's time {} s",
+                Num(*value),
+                Num(*now)
             ),
             DrillStringError::AxialRunaway { time, stretch } => write!(
                 f,
-                "at t = {time} s the bit is {stretch:.3} m from the hook, more than a metre beyond the \
+                "at t = {} s the bit is {:.3} m from the hook, more than a metre beyond the \
                  static stretch: the bit bounce grows without bound (an unstable coupling? take smaller \
-                 communication steps); the state was kept"
+                 communication steps); the state was kept",
+                Num(*time),
+                Num(*stretch)
             ),
             DrillStringError::TooManySteps {
                 duration,

@@ -16,6 +16,7 @@ pub mod indices;
 pub mod lateral;
 pub mod lateral_stick;
 pub mod nodes;
+pub mod num;
 pub mod params;
 pub mod persist;
 pub mod profile;

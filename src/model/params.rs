@@ -3,6 +3,7 @@
 //! Every parameter has a name, a unit and a description in [`PARAMETERS`], the one table
 //! that the command-line tool, the FMU and the C API read, so that they cannot drift apart.
 
+use super::num::Num;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -332,13 +333,21 @@ impl fmt::Display for ParamError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             ParamError::NotFinite { name, value } => {
-                write!(f, "parameter {name} = {value} is not a finite number")
+                write!(
+                    f,
+                    "parameter {name} = {} is not a finite number",
+                    Num(*value)
+                )
             }
             ParamError::NotPositive { name, value } => {
-                write!(f, "parameter {name} = {value} must be greater than zero")
+                write!(
+                    f,
+                    "parameter {name} = {} must be greater than zero",
+                    Num(*value)
+                )
             }
             ParamError::Negative { name, value } => {
-                write!(f, "parameter {name} = {value} must not be negative")
+                write!(f, "parameter {name} = {} must not be negative", Num(*value))
             }
             ParamError::OutOfRange {
                 name,
@@ -346,7 +355,13 @@ impl fmt::Display for ParamError {
                 min,
                 max,
             } => {
-                write!(f, "parameter {name} = {value} is outside {min}..={max}")
+                write!(
+                    f,
+                    "parameter {name} = {} is outside {}..={}",
+                    Num(*value),
+                    Num(*min),
+                    Num(*max)
+                )
             }
             ParamError::NotMultipleOfBlades {
                 name,
@@ -354,10 +369,15 @@ impl fmt::Display for ParamError {
                 n_blades,
             } => write!(
                 f,
-                "parameter {name} = {value} must be a multiple of the blade count {n_blades}"
+                "parameter {name} = {} must be a multiple of the blade count {n_blades}",
+                Num(*value)
             ),
             ParamError::NotInteger { name, value } => {
-                write!(f, "parameter {name} = {value} must be a whole number")
+                write!(
+                    f,
+                    "parameter {name} = {} must be a whole number",
+                    Num(*value)
+                )
             }
             ParamError::UnknownName(name) => write!(f, "no parameter is named {name:?}"),
             ParamError::MemoryBudget {
@@ -377,7 +397,7 @@ impl fmt::Display for ParamError {
                 )
             }
             ParamError::BladeAngle { name, value, rule } => {
-                write!(f, "parameter {name} = {value} deg {rule}")
+                write!(f, "parameter {name} = {} deg {rule}", Num(*value))
             }
             ParamError::BladeAngleCount { given, n_blades } => write!(
                 f,
@@ -391,9 +411,10 @@ impl fmt::Display for ParamError {
                 from,
             } if *max_dt < MIN_DT => write!(
                 f,
-                "parameter dt = {dt} s is too large for the {mode} mode (set by {from}): the \
+                "parameter dt = {} s is too large for the {mode} mode (set by {from}): the \
                  integration would be unstable; the largest stable dt, {max_dt:.3e} s, is below \
-                 the smallest dt allowed ({MIN_DT:e} s): make {from} less extreme"
+                 the smallest dt allowed ({MIN_DT:e} s): make {from} less extreme",
+                Num(*dt)
             ),
             ParamError::UnstableStep {
                 dt,
@@ -402,8 +423,9 @@ impl fmt::Display for ParamError {
                 from,
             } => write!(
                 f,
-                "parameter dt = {dt} s is too large for the {mode} mode (set by {from}): the \
-                 integration would be unstable; the largest stable dt is {max_dt:.3e} s"
+                "parameter dt = {} s is too large for the {mode} mode (set by {from}): the \
+                 integration would be unstable; the largest stable dt is {max_dt:.3e} s",
+                Num(*dt)
             ),
             ParamError::LawOverflow { what, from, value } => write!(
                 f,

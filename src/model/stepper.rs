@@ -18,6 +18,7 @@ use super::bitrock::{BitRock, steady_drilling, steady_rop};
 pub use super::bitrock::{CONTACT_THRESHOLD, lateral_contacts};
 use super::contact::{Contact, Kinematics, Loads, penalty_damping};
 use super::lateral_stick;
+use super::num::Num;
 use super::params::{AxialDrive, MAX_BLADES, ModelKind, ParamError, Params, StartMode};
 use super::rgd_kernel::RgdKernel;
 use serde::{Deserialize, Serialize};
@@ -263,45 +264,55 @@ impl fmt::Display for ModelError {
         match self {
             ModelError::Param(e) => e.fmt(f),
             ModelError::BadInput { name, value } => {
-                write!(f, "input {name} = {value} is not a finite number")
+                write!(f, "input {name} = {} is not a finite number", Num(*value))
             }
             ModelError::BadDuration { value } => {
-                write!(f, "duration {value} s must be finite and positive")
+                write!(f, "duration {} s must be finite and positive", Num(*value))
             }
             ModelError::NonFinite { time, variable } => {
                 write!(
                     f,
-                    "the step from t = {time} s made {variable} non-finite; the state was kept"
+                    "the step from t = {} s made {variable} non-finite; the state was kept",
+                    Num(*time)
                 )
             }
             ModelError::Commit { time, error } => {
-                write!(f, "the step from t = {time} s was refused: {error}")
+                write!(f, "the step from t = {} s was refused: {error}", Num(*time))
             }
             ModelError::TooManySteps { duration, dt } => write!(
                 f,
-                "advancing {duration} s at dt = {dt} s needs {:e} internal steps, more than the {MAX_STEPS_PER_CALL:e} one call may take (split it into shorter calls)",
+                "advancing {} s at dt = {} s needs {:e} internal steps, more than the {MAX_STEPS_PER_CALL:e} one call may take (split it into shorter calls)",
+                Num(*duration),
+                Num(*dt),
                 duration / dt
             ),
             ModelError::StartTime { start, dt } => write!(
                 f,
-                "start time {start} s is too large for dt = {dt} s: doubles there are {} s apart, more than {START_TIME_RESOLUTION} dt (use a start time nearer zero)",
-                time_spacing(*start)
+                "start time {} s is too large for dt = {} s: doubles there are {} s apart, more than {START_TIME_RESOLUTION} dt (use a start time nearer zero)",
+                Num(*start),
+                Num(*dt),
+                Num(time_spacing(*start))
             ),
             ModelError::ClockResolution { time, dt } => write!(
                 f,
-                "time {time} s is too large for dt = {dt} s: doubles there are {} s apart, more than {START_TIME_RESOLUTION} dt, so the clock cannot count the steps (restart from a start time nearer zero)",
-                time_spacing(*time)
+                "time {} s is too large for dt = {} s: doubles there are {} s apart, more than {START_TIME_RESOLUTION} dt, so the clock cannot count the steps (restart from a start time nearer zero)",
+                Num(*time),
+                Num(*dt),
+                Num(time_spacing(*time))
             ),
             ModelError::LateralRunaway { time, offset, wall } => write!(
                 f,
-                "at t = {time} s the bit centre is {:.1} mm off the hole axis, more than half the bit radius: \
+                "at t = {} s the bit centre is {:.1} mm off the hole axis, more than half the bit radius: \
                  the lateral motion is unbounded ({})",
-                offset * 1e3,
+                Num(*time),
+                Num(offset * 1e3),
                 wall.explanation()
             ),
             ModelError::AxialRunaway { time, stretch } => write!(
                 f,
-                "at t = {time} s the axial spring is stretched {stretch:.3} m: the bit bounce grows without bound"
+                "at t = {} s the axial spring is stretched {:.3} m: the bit bounce grows without bound",
+                Num(*time),
+                Num(*stretch)
             ),
         }
     }
