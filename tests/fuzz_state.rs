@@ -900,21 +900,39 @@ fn crafted_fmu_states_are_refused() {
     }
 }
 
+/// The fixed values of [`extreme`].
+const EXTREMES: [f64; 13] = [
+    0.0,
+    -0.0,
+    1e-300,
+    1e300,
+    -1e300,
+    f64::MAX,
+    f64::NAN,
+    f64::INFINITY,
+    5e-324,
+    4294967295.0,
+    1e6,
+    1.0,
+    2.0,
+];
+
 fn extreme() -> impl Strategy<Value = f64> {
+    let e = EXTREMES;
     prop_oneof![
-        Just(0.0),
-        Just(-0.0),
-        Just(1e-300),
-        Just(1e300),
-        Just(-1e300),
-        Just(f64::MAX),
-        Just(f64::NAN),
-        Just(f64::INFINITY),
-        Just(5e-324),
-        Just(4294967295.0),
-        Just(1e6),
-        Just(1.0),
-        Just(2.0),
+        Just(e[0]),
+        Just(e[1]),
+        Just(e[2]),
+        Just(e[3]),
+        Just(e[4]),
+        Just(e[5]),
+        Just(e[6]),
+        Just(e[7]),
+        Just(e[8]),
+        Just(e[9]),
+        Just(e[10]),
+        Just(e[11]),
+        Just(e[12]),
         any::<f64>(),
     ]
 }
@@ -974,32 +992,16 @@ fn parameter_table_under_extreme_values() {
     });
 }
 
-/// Every parameter alone at each fixed extreme of [`extreme`], from a steady start and
-/// from rest, exhaustively: the random sets above found friction coefficient `mu = f64::MAX`
+/// Every parameter alone at each fixed extreme of [`extreme`] and at `f64::MIN`, from a
+/// steady start and from rest, exhaustively: the random sets above found `mu = f64::MAX`
 /// from rest (`start = 1`) building a model whose friction torque was infinite, so that the
 /// law's torque range came out NaN and `f64::clamp` panicked inside `dbtd_model_create`.
 /// Validation now refuses it (`check_law`).
 #[test]
 fn every_parameter_alone_at_each_extreme_from_either_start() {
-    let values = [
-        0.0,
-        -0.0,
-        1e-300,
-        1e300,
-        -1e300,
-        f64::MAX,
-        f64::MIN,
-        f64::NAN,
-        f64::INFINITY,
-        5e-324,
-        4294967295.0,
-        1e6,
-        1.0,
-        2.0,
-    ];
     for start in [0.0, 1.0] {
         for info in PARAMETERS {
-            for v in values {
+            for &v in EXTREMES.iter().chain(&[f64::MIN]) {
                 let mut p = Params {
                     angular_nodes: 720,
                     regen_order: 2,

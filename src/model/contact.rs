@@ -244,16 +244,16 @@ impl Law {
     }
 }
 
-/// Room (a factor) that each of [`law_extremes`] must leave below the largest double, per
+/// Room (a factor) that each of `law_extremes` must leave below the largest double, per
 /// blade: the law adds the blades' forces and torques, the string's loads and the
 /// friction range about them (`t_lat + t_fric + t_cut`), and each sum must stay finite.
-pub const LAW_ROOM: f64 = 1e3;
+const LAW_ROOM: f64 = 1e3;
 
 /// The largest force (N) or torque (N m) of each term of one blade's law at the law's
 /// own limits (the wear flats at `l_am` and `l_lm`, the cuts at `d_ac` and `d_lc`), with
 /// what it is and the parameters it is the product of. The penalty beyond the limits
 /// grows with the depth, which the stability rule bounds through `k_p`.
-pub fn law_extremes(p: &Params) -> [(&'static str, &'static str, f64); 8] {
+fn law_extremes(p: &Params) -> [(&'static str, &'static str, f64); 8] {
     let l = Law::of(p, 0.0);
     let fric_lat = l.b * l.l_lm * l.sigma;
     [
@@ -292,8 +292,8 @@ pub fn law_extremes(p: &Params) -> [(&'static str, &'static str, f64); 8] {
     ]
 }
 
-/// Refuses parameters for which a term of the law ([`law_extremes`]) times the blade
-/// count and [`LAW_ROOM`] is not a finite number: the law's sums would overflow (an
+/// Refuses parameters for which a term of the law at its limits (`law_extremes`) times
+/// the blade count and `LAW_ROOM` (1000) is not a finite number: the law's sums would overflow (an
 /// infinite friction torque times a zero share is NaN), however physical each value is
 /// on its own.
 pub fn check_law(p: &Params) -> Result<(), ParamError> {
