@@ -133,8 +133,9 @@ typedef enum dbtd_status {
     DBTD_STATUS_PARAM_NEGATIVE = 8,
     /**
      * A parameter lies outside its range (core: `ParamError::OutOfRange`; also a blade
-     * angle out of its rules, `BladeAngle` and `BladeAngleCount`, and a bit-rock law
-     * term too large to sum, `LawOverflow`).
+     * angle out of its rules, `BladeAngle` and `BladeAngleCount`, a bit-rock law term
+     * too large to sum, `LawOverflow`, and a steady start whose spring stretch is beyond
+     * the axial runaway limit, `SteadyStartOutOfReach`).
      */
     DBTD_STATUS_PARAM_OUT_OF_RANGE = 9,
     /**

@@ -1061,8 +1061,9 @@ fn distinct(v: &[f64]) -> Vec<f64> {
 fn axis_label(name: &str) -> (String, f64) {
     match name {
         "rpm" => ("rotary speed [r/min]".into(), 1.0),
-        "rop" => ("hook speed [m/h]".into(), 1.0),
-        "wob" => ("weight on bit [kN]".into(), 1e-3),
+        "rop" | "rop_m_per_h" => ("hook speed [m/h]".into(), 1.0),
+        "wob" | "wob_n" => ("weight on bit [kN]".into(), 1e-3),
+        "wob_kn" => ("weight on bit [kN]".into(), 1.0),
         other => {
             let unit = PARAMETERS
                 .iter()

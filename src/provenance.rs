@@ -158,46 +158,12 @@ impl Provenance {
     }
 }
 
-/// A number as people read it: at most 5 significant digits, no trailing zeros, no
-/// exponent between 1e-4 and 1e9.
-pub fn short(v: f64) -> String {
-    if !v.is_finite() {
-        return format!("{v}");
-    }
-    if v == 0.0 {
-        return "0".into();
-    }
-    let a = v.abs();
-    if !(1e-4..1e9).contains(&a) {
-        let s = format!("{v:.4e}");
-        let (m, e) = s.split_once('e').expect("exponent form");
-        let m = m.trim_end_matches('0').trim_end_matches('.');
-        return format!("{m}e{e}");
-    }
-    let digits = (4 - a.log10().floor() as i32).max(0) as usize;
-    let s = format!("{v:.digits$}");
-    if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        s
-    }
-}
+/// Numbers as people read them (the same rule as the model's messages).
+pub use crate::model::num::short;
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn short_numbers() {
-        assert_eq!(short(119.99646089356543), "120");
-        assert_eq!(short(12.566370614359172), "12.566");
-        assert_eq!(short(120.0), "120");
-        assert_eq!(short(0.6000000000000001), "0.6");
-        assert_eq!(short(50000.0), "50000");
-        assert_eq!(short(2e-4), "0.0002");
-        assert_eq!(short(1e9), "1e9");
-        assert_eq!(short(-5.0), "-5");
-    }
 
     #[test]
     fn differences_are_named() {

@@ -2,7 +2,9 @@
 //! command-line tool, the sweeps and the tests report it.
 
 use crate::model::indices::{self, Cycles, Transforms, Whirl};
+use crate::model::num::{Num, short};
 use crate::model::spectrum::StreamingSpectrum;
+use crate::model::stepper::MAX_STEPS_PER_RUN;
 use crate::model::{
     AxialDrive, Contact, Kinematics, M_PER_H, MAX_BLADES, Model, ModelError, ModelKind, Outputs,
     Params,
@@ -582,13 +584,31 @@ pub fn simulate_into(
             duration: cfg.duration,
         });
     }
-    if cfg.duration / params.dt > crate::model::stepper::MAX_STEPS_PER_RUN {
-        return Err(RunError::Model(ModelError::TooManySteps {
+    if cfg.duration / params.dt > MAX_STEPS_PER_RUN {
+        return Err(RunError::TooLong {
             duration: cfg.duration,
             dt: params.dt,
-        }));
+        });
     }
-    let stepped = step_and_sample(model, &cfg, (w_start, w_end), recorder, progress);
+    let total = (cfg.duration / params.dt).round() as u64;
+    if total == 0 {
+        return Err(RunError::NoStep {
+            duration: cfg.duration,
+            dt: params.dt,
+        });
+    }
+    // The window's first and last points; the means and indices need one step inside it.
+    let tol = 1e-6 * params.dt;
+    let points = window_steps(&model, total, (w_start, w_end), tol);
+    let Some(points) = points.filter(|(first, last)| last > first) else {
+        return Err(RunError::WindowTooShort {
+            start: w_start,
+            end: w_end,
+            dt: params.dt,
+            given: cfg.window_given,
+        });
+    };
+    let stepped = step_and_sample(model, &cfg, (w_start, w_end), points, recorder, progress);
     let flushed = recorder.finish();
     let (model, stats, samples, first_stick, total) = stepped?;
     flushed?;
@@ -619,6 +639,7 @@ fn step_and_sample(
     mut model: Model,
     cfg: &RunConfig,
     (w_start, w_end): (f64, f64),
+    (w_first, w_last): (u64, u64),
     recorder: &mut dyn Recorder,
     mut progress: impl FnMut(f64),
 ) -> Result<Stepped, RunError> {
@@ -627,7 +648,6 @@ fn step_and_sample(
     let every = ((cfg.sample_interval / dt).round() as u64).max(1);
     let total = (cfg.duration / dt).round() as u64;
     recorder.start(&params)?;
-    let tol = 1e-6 * dt;
     let window_points = ((w_end - w_start) / dt).round() as u64 + 1;
     // The three spectra's transforms (as their segments complete and at the end): one
     // planner (plans and twiddles made once a length), one buffer and scratch space.
@@ -642,9 +662,7 @@ fn step_and_sample(
         vx: StreamingSpectrum::new(sample_dt, room).sharing(&work),
     };
     drop(work);
-    // The steps before the window, in it and after it (each possibly empty).
-    let (w_first, w_last) =
-        window_steps(&model, total, (w_start, w_end), tol).unwrap_or((total + 1, total));
+    // The steps before the window, in it and after it (the first and last possibly empty).
     let (lateral, moves) = (model.can_stick_laterally(), model.moves_laterally());
     let mut run = Loop {
         model: &mut model,
@@ -662,16 +680,14 @@ fn step_and_sample(
     let (st, sa, pr) = (&mut stats, &mut samples, &mut progress);
     let stepped = (|| {
         run.steps::<false, false, false, false>(0, w_first, st, sa, pr)?;
-        if w_first <= w_last {
-            let range = (w_first, w_last + 1);
-            match (st.extreme_steps == 1, moves) {
-                (true, true) => run.window::<true, true>(range, st, sa, pr),
-                (true, false) => run.window::<true, false>(range, st, sa, pr),
-                (false, true) => run.window::<false, true>(range, st, sa, pr),
-                (false, false) => run.window::<false, false>(range, st, sa, pr),
-            }?;
-            st.last = Some(WindowStats::point(run.model, run.model.time()));
-        }
+        let range = (w_first, w_last + 1);
+        match (st.extreme_steps == 1, moves) {
+            (true, true) => run.window::<true, true>(range, st, sa, pr),
+            (true, false) => run.window::<true, false>(range, st, sa, pr),
+            (false, true) => run.window::<false, true>(range, st, sa, pr),
+            (false, false) => run.window::<false, false>(range, st, sa, pr),
+        }?;
+        st.last = Some(WindowStats::point(run.model, run.model.time()));
         run.steps::<false, false, false, false>(w_last + 1, total + 1, st, sa, pr)
     })();
     if let Some(i) = run.last_sample {
@@ -803,6 +819,8 @@ fn summarise(
     let window = t1 - t0;
     let mean = |v: f64| if window > 0.0 { v / window } else { 0.0 };
     let torsional = std::mem::replace(&mut st.mean, StreamingSpectrum::new(1.0, 0));
+    // Too few blocks to find a frequency: the indices are 0 for want of cycles.
+    let unresolved = torsional.samples() < indices::MIN_SPECTRUM_SAMPLES as u64;
     let f_t = torsional.dominant_frequency();
     let (max, min) = st.extremes();
     let cycles = Cycles::from_extremes(max, min, st.extreme_steps as f64 * dt, f_t);
@@ -817,12 +835,26 @@ fn summarise(
         (theta1 > theta0).then(|| (z1 - z0) / ((theta1 - theta0) / std::f64::consts::TAU) * 1e3);
     let omega0 = params.omega0;
     let (settled, mut warnings) = (true, Vec::new());
-    let settled = if f_t <= 0.0 {
+    let settled = if unresolved {
+        warnings.push(format!(
+            "the summary window {}..{} s is shorter than {} blocks of {} s, too short to find a \
+             torsional frequency: SSI, SSFI and LVII read 0 for want of cycles, not of \
+             vibration; give a longer window",
+            short(t0),
+            short(t1),
+            indices::MIN_SPECTRUM_SAMPLES,
+            short(st.spectrum_steps as f64 * dt)
+        ));
+        false
+    } else if f_t <= 0.0 {
         settled
     } else if cycles.n < 6 {
         warnings.push(format!(
-            "the summary window {t0:.1}..{t1:.1} s holds only {} torsional cycles: too short for settled indices; run longer",
-            cycles.n
+            "the summary window {}..{} s holds only {} torsional cycle{}: too short for settled indices; run longer",
+            short(t0),
+            short(t1),
+            cycles.n,
+            if cycles.n == 1 { "" } else { "s" }
         ));
         false
     } else {
@@ -834,7 +866,9 @@ fn summarise(
         let ok = (a - b).abs() <= 0.1 * a.max(b) + 0.01;
         if !ok {
             warnings.push(format!(
-                "the stick-slip has not settled in the summary window {t0:.1}..{t1:.1} s (SSI {a:.3} in its first half, {b:.3} in its second): run longer or choose a later --window"
+                "the stick-slip has not settled in the summary window {}..{} s (SSI {a:.3} in its first half, {b:.3} in its second): run longer or choose a later --window",
+                short(t0),
+                short(t1)
             ));
         }
         ok
@@ -898,6 +932,19 @@ pub enum RunError {
     Io(std::io::Error),
     /// The summary window is empty or lies outside the run.
     Window { start: f64, end: f64, duration: f64 },
+    /// The run would take more internal steps than a run may
+    /// ([`crate::model::stepper::MAX_STEPS_PER_RUN`]).
+    TooLong { duration: f64, dt: f64 },
+    /// The run is too short to take an internal step.
+    NoStep { duration: f64, dt: f64 },
+    /// The summary window (within the run; `given`, or the run's second half) holds no
+    /// internal step, so no mean over it.
+    WindowTooShort {
+        start: f64,
+        end: f64,
+        dt: f64,
+        given: bool,
+    },
 }
 
 impl std::fmt::Display for RunError {
@@ -911,7 +958,48 @@ impl std::fmt::Display for RunError {
                 duration,
             } => write!(
                 f,
-                "the summary window {start}..{end} s must be a non-empty part of the run 0..{duration} s"
+                "the summary window {}..{} s must be a non-empty part of the run 0..{} s",
+                Num(*start),
+                Num(*end),
+                Num(*duration)
+            ),
+            RunError::TooLong { duration, dt } => write!(
+                f,
+                "a run of {} s at dt = {} s takes {} internal steps, more than the {} (2^40) a \
+                 run may take: shorten the run or raise dt",
+                Num(*duration),
+                Num(*dt),
+                short(duration / dt),
+                Num(MAX_STEPS_PER_RUN)
+            ),
+            RunError::NoStep { duration, dt } => write!(
+                f,
+                "a run of {} s takes no internal step of dt = {} s: run for at least dt",
+                Num(*duration),
+                Num(*dt)
+            ),
+            RunError::WindowTooShort {
+                start,
+                end,
+                dt,
+                given,
+            } => write!(
+                f,
+                "the summary window {}..{} s{} holds no internal step of dt = {} s, so nothing \
+                 to average over: {}",
+                Num(*start),
+                Num(*end),
+                if *given {
+                    ""
+                } else {
+                    " (the second half of the run)"
+                },
+                Num(*dt),
+                if *given {
+                    "give a window at least dt long"
+                } else {
+                    "run for at least 4 dt"
+                }
             ),
         }
     }

@@ -4,7 +4,7 @@
 //! and sorted by the inputs when the sweep ends. The settings are recorded beside the
 //! table ([`Provenance`]); a resume with other settings is refused.
 
-use crate::model::{M_PER_H, Params, RPM};
+use crate::model::{ALIASES, M_PER_H, Params, RPM};
 use crate::provenance::Provenance;
 use crate::run::{RunConfig, simulate};
 use std::collections::HashSet;
@@ -102,13 +102,31 @@ fn decimals(v: f64) -> usize {
         .unwrap_or(15)
 }
 
+/// An axis in other units than the SI parameter's: `rop` (m/h) and `wob` (N), the axes of
+/// `--rop` and `--wob`, and the [`ALIASES`] (`rpm`, `rop_m_per_h`, `wob_kn`, `wob_n`), as
+/// (SI parameter, SI value per unit, unit).
+pub fn unit_axis(name: &str) -> Option<(&'static str, f64, &'static str)> {
+    match name {
+        "rop" => Some(("v0", M_PER_H, "m/h")),
+        "wob" => Some(("w0", 1.0, "N")),
+        _ => ALIASES
+            .iter()
+            .find(|a| a.0 == name)
+            .map(|&(_, param, scale, unit)| (param, scale, unit)),
+    }
+}
+
 /// Applies one axis value to the parameters.
 fn apply(p: &mut Params, name: &str, value: f64) -> Result<(), String> {
     match name {
         "rpm" => p.omega0 = value * RPM,
         "rop" => p.v0 = value * M_PER_H,
         "wob" => p.w0 = value,
-        other => p.set(other, value).map_err(|e| e.to_string())?,
+        other => match unit_axis(other) {
+            Some((param, scale, _)) => p.set(param, value * scale),
+            None => p.set(other, value),
+        }
+        .map_err(|e| e.to_string())?,
     }
     Ok(())
 }
@@ -409,9 +427,9 @@ fn write_json(csv_path: &Path, json_path: &Path) -> Result<(), String> {
 }
 
 impl Axis {
-    /// The axis for `model`, `rpm`, `rop`, `wob` or any parameter name, from its text.
+    /// The axis for `model`, a [`unit_axis`] or any parameter name, from its text.
     pub fn parse(name: &str, text: &str) -> Result<Axis, String> {
-        if !matches!(name, "model" | "rpm" | "rop" | "wob") {
+        if name != "model" && unit_axis(name).is_none() {
             Params::info(name).map_err(|e| e.to_string())?;
         }
         Ok(Axis {

@@ -816,3 +816,212 @@ fn the_readme_examples_run() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Found from outside (session 14): windows and runs too short to hold a step reported
+/// means of 0 (a bit at 40 r/min with mean_rpm 0) as a settled summary; a window too short
+/// to find a torsional frequency reported SSI 0, settled, without a word.
+#[test]
+fn windows_too_short_for_their_figures_are_refused_or_flagged() {
+    let dir = scratch("short");
+    let json = dir.join("s.json");
+    let run = |args: &[&str]| {
+        let mut all = vec!["simulate", "-q", "--summary", json.to_str().unwrap()];
+        all.extend_from_slice(args);
+        dbtd(&all)
+    };
+    for (args, want) in [
+        (
+            &["--duration", "5", "--window", "1e-300:2e-300"][..],
+            "the summary window 1e-300..2e-300 s holds no internal step of dt = 0.0002 s",
+        ),
+        (
+            &["--duration", "5", "--window", "4.99999:5"][..],
+            "give a window at least dt long",
+        ),
+        (
+            &["--duration", "0.0005"][..],
+            "(the second half of the run) holds no internal step of dt = 0.0002 s, so nothing to average over: run for at least 4 dt",
+        ),
+        (
+            &["--duration", "1e-300"][..],
+            "a run of 1e-300 s takes no internal step of dt = 0.0002 s",
+        ),
+    ] {
+        let (ok, _, stderr) = run(args);
+        assert!(!ok, "{args:?} ran");
+        assert!(stderr.contains(want), "{args:?}: {stderr}");
+        assert!(!stderr.contains("panicked"), "{stderr}");
+    }
+    // Four steps make a run, its second half a window (a step in it).
+    let (ok, _, stderr) = run(&["--duration", "0.0008"]);
+    assert!(ok, "{stderr}");
+    // Under four 10 ms blocks no torsional frequency: the indices are flagged, not settled.
+    let (ok, _, stderr) = run(&["--duration", "5", "--window", "4.99:5"]);
+    assert!(ok, "{stderr}");
+    assert!(
+        stderr.contains("too short to find a torsional frequency"),
+        "{stderr}"
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(v["window_settled"], false);
+    assert_eq!(v["warnings"].as_array().unwrap().len(), 1);
+    assert!(v["mean_rpm"].as_f64().unwrap() > 10.0, "{v}");
+    // One cycle is one cycle; the window's ends as people read them.
+    let (ok, _, stderr) = run(&["--duration", "5", "--window", "4.9:5"]);
+    assert!(ok, "{stderr}");
+    assert!(
+        stderr.contains("window 4.9..5 s holds only 1 torsional cycle: too short"),
+        "{stderr}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Found from outside (session 14): `--sample 1e-300` answered with a 300-digit number, and
+/// `--duration 1e300` with the limit of one C API call (2^27 steps) rather than a run's.
+#[test]
+fn messages_give_extreme_values_as_typed_and_the_runs_own_limit() {
+    let (ok, _, stderr) = dbtd(&["simulate", "-q", "--duration", "5", "--sample", "1e-300"]);
+    assert!(!ok);
+    assert!(
+        stderr.contains("--sample 1e-300 s must be at least the time step 0.0002 s"),
+        "{stderr}"
+    );
+    let (ok, _, stderr) = dbtd(&["simulate", "-q", "--duration", "1e300"]);
+    assert!(!ok);
+    assert!(
+        stderr.contains("a run of 1e300 s at dt = 0.0002 s takes 5e303 internal steps, more than the 1099511627776 (2^40) a run may take"),
+        "{stderr}"
+    );
+    for (args, longest) in [
+        (&["simulate", "-q", "--duration", "-1e300"][..], 0),
+        (
+            &["simulate", "-q", "--set", "m=1e-300", "--duration", "1"][..],
+            0,
+        ),
+        (
+            &["simulate", "-q", "--window", "0:1e300", "--duration", "1"][..],
+            0,
+        ),
+    ] {
+        let (ok, _, stderr) = dbtd(args);
+        assert!(!ok, "{args:?}");
+        let digits = stderr
+            .split(|c: char| !c.is_ascii_digit())
+            .map(str::len)
+            .max()
+            .unwrap_or(longest);
+        assert!(digits <= 17, "{args:?}: {stderr}");
+        assert!(!stderr.contains("0.000e0"), "{stderr}");
+    }
+}
+
+/// Found from outside (session 14): `--vary wob_kn=...` was refused with "no parameter is
+/// named wob_kn; did you mean wob_kn?": the sweep takes every name `--set` takes, in its
+/// units.
+#[test]
+fn sweeps_vary_the_names_set_takes_in_their_units() {
+    let dir = scratch("alias");
+    let csv = dir.join("w.csv");
+    let (ok, _, stderr) = dbtd(&[
+        "sweep",
+        "--vary",
+        "wob_kn=40,60",
+        "--vary",
+        "rop_m_per_h=12",
+        "--duration",
+        "0.5",
+        "-q",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let header: Vec<&str> = text.lines().next().unwrap().split(',').collect();
+    assert_eq!(&header[..2], ["wob_kn", "rop_m_per_h"]);
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let row = text.lines().find(|l| l.starts_with("60,12,")).expect("row");
+    let cells: Vec<&str> = row.split(',').collect();
+    // The same case by --set, in the same units.
+    let json = dir.join("s.json");
+    let (ok, _, stderr) = dbtd(&[
+        "simulate",
+        "-q",
+        "--duration",
+        "0.5",
+        "--set",
+        "wob_kn=60",
+        "--set",
+        "rop_m_per_h=12",
+        "--summary",
+        json.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    // (the numbers as written: serde_json's parser may round a double's last digit)
+    let text = std::fs::read_to_string(&json).unwrap();
+    assert!(text.contains("\"wob_input_n\": 60000.0"), "{text}");
+    for key in ["mean_rpm", "mean_rop_m_per_h", "ssi"] {
+        let cell = cells[col(key)];
+        assert!(
+            text.contains(&format!("\"{key}\": {cell},")),
+            "{key} = {cell}: {text}"
+        );
+    }
+    // Values no case could run are refused in the units typed.
+    let (ok, _, stderr) = dbtd(&[
+        "sweep",
+        "--vary",
+        "wob_kn=-1",
+        "--duration",
+        "0.1",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(!ok);
+    assert!(
+        stderr.contains("--vary wob_kn -1 kN must not be negative"),
+        "{stderr}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Found from outside (session 14): with the default steady start a slow top drive under the
+/// default hook speed (5 r/min at 18 m/h) failed its first step with "the bit bounce grows
+/// without bound"; the steady state it asks for is out of reach, and the message says so
+/// and what to do. From rest the same case runs.
+#[test]
+fn a_steady_start_out_of_reach_is_refused_in_its_terms() {
+    let (ok, _, stderr) = dbtd(&["simulate", "-q", "--rpm", "5", "--duration", "0.1"]);
+    assert!(!ok);
+    assert!(
+        stderr.contains("(5 r/min) and v0 = 0.005 m/s (18 m/h) give a steady start (start = 0) that cuts 15 mm per blade")
+            && stderr.contains("start from rest (start = 1)")
+            && !stderr.contains("grows without bound"),
+        "{stderr}"
+    );
+    for args in [
+        &[
+            "simulate",
+            "-q",
+            "--rpm",
+            "5",
+            "--set",
+            "start=1",
+            "--duration",
+            "0.1",
+        ][..],
+        &[
+            "simulate",
+            "-q",
+            "--rpm",
+            "5",
+            "--axial",
+            "wob",
+            "--duration",
+            "0.1",
+        ][..],
+    ] {
+        let (ok, _, stderr) = dbtd(args);
+        assert!(ok, "{args:?}: {stderr}");
+    }
+}

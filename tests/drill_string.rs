@@ -531,3 +531,37 @@ fn an_axial_runaway_is_an_error_not_a_number() {
     assert!((s.bit().z - s.state().z_hook).abs() <= 1.0 + 1e-12);
     assert!((s.time() - time).abs() < 1e-9);
 }
+
+/// Found from outside (session 14), as for the core (tests/limits.rs): a steady start out
+/// of reach (5 r/min under 18 m/h) is refused when the string is made, not by its first
+/// step; from rest the same string runs.
+#[test]
+fn a_steady_start_out_of_reach_is_refused_when_the_string_is_made() {
+    let p = Params {
+        omega0: 5.0 * RPM,
+        ..Params::default()
+    };
+    for n in [1, 8] {
+        match DrillString::new(StringConfig::from_params(&p, n)) {
+            Err(e @ DrillStringError::SteadyStartOutOfReach { .. }) => {
+                let msg = e.to_string();
+                assert!(
+                    msg.contains("(5 r/min)") && msg.contains("start from rest"),
+                    "{msg}"
+                );
+            }
+            Err(e) => panic!("{n} elements: {e}"),
+            Ok(_) => panic!("{n} elements: made"),
+        }
+        let rest = Params {
+            start: StartMode::Rest,
+            ..p
+        };
+        assert!(DrillString::new(StringConfig::from_params(&rest, n)).is_ok());
+        let fine = Params {
+            omega0: 40.0 * RPM,
+            ..p
+        };
+        assert!(DrillString::new(StringConfig::from_params(&fine, n)).is_ok());
+    }
+}

@@ -937,6 +937,14 @@ fn extreme() -> impl Strategy<Value = f64> {
     ]
 }
 
+/// The C API's message of the last failed call on this thread.
+fn last_message() -> String {
+    // SAFETY: always a valid NUL-terminated string.
+    unsafe { std::ffi::CStr::from_ptr(dbtd::capi::dbtd_last_error_message()) }
+        .to_string_lossy()
+        .into_owned()
+}
+
 /// A parameter set that passes validation must build, step and report honestly, within
 /// the memory budget.
 fn check_params(p: &Params) {
@@ -953,12 +961,17 @@ fn check_params(p: &Params) {
     // SAFETY: valid pointers.
     let s = unsafe { dbtd_model_create(&c, &mut h) };
     not_panic(s, "dbtd_model_create");
-    // Valid parameters build a model, unless its very first state is not finite (then
-    // the C API says so); refused ones never do.
+    // Valid parameters build a model, unless its very first state is not finite or its
+    // steady start lies beyond the axial runaway limit (then the C API says so); refused
+    // ones never do.
     match valid {
         Ok(()) => assert!(
-            s == dbtd_status::Ok || s == dbtd_status::OutputNotFinite,
-            "valid parameters, {s:?}"
+            s == dbtd_status::Ok
+                || s == dbtd_status::OutputNotFinite
+                || (s == dbtd_status::ParamOutOfRange
+                    && last_message().contains("give a steady start")),
+            "valid parameters, {s:?}: {}",
+            last_message()
         ),
         Err(e) => assert!(s != dbtd_status::Ok, "{e} yet created"),
     }

@@ -350,3 +350,69 @@ fn messages_give_huge_and_tiny_values_in_exponent_form() {
     .to_string();
     assert!(e.contains("1e-300") && longest_digit_run(&e) <= 17, "{e}");
 }
+
+/// Found from outside (session 14): with the default steady start and imposed ROP, a top
+/// drive below about 9.2 r/min under the default 18 m/h (a depth per revolution that grows
+/// as 1 / omega0, and past d_ac the penalty force) put the spring beyond the axial
+/// runaway limit at t = 0, so the model was created and its first step failed with "the
+/// bit bounce grows without bound". Creation now refuses it in its own terms, through the
+/// C API with PARAM_OUT_OF_RANGE; every case it accepts takes its first second of steps
+/// without that failure, and from rest or with the imposed WOB the refused cases run.
+#[test]
+fn a_steady_start_out_of_reach_is_refused_at_creation() {
+    use dbtd::model::{AxialDrive, ModelError, ModelKind, RPM, StartMode};
+    let (mut refused, mut accepted) = (0, 0);
+    for model in [ModelKind::Dbtd, ModelKind::Rgd] {
+        for quarter in 20..=60 {
+            let rpm = quarter as f64 * 0.25;
+            let p = Params {
+                model,
+                omega0: rpm * RPM,
+                ..Params::default()
+            };
+            match Model::new(p) {
+                Err(ParamError::SteadyStartOutOfReach { stretch, limit, .. }) => {
+                    refused += 1;
+                    assert!(stretch.abs() > limit, "{rpm} r/min");
+                    for other in [
+                        Params {
+                            start: StartMode::Rest,
+                            ..p
+                        },
+                        Params {
+                            axial_drive: AxialDrive::Wob,
+                            ..p
+                        },
+                    ] {
+                        let mut m = Model::new(other).expect("from rest or with the WOB held");
+                        m.advance(0.2).expect("runs");
+                    }
+                }
+                Ok(mut m) => {
+                    accepted += 1;
+                    match m.advance(1.0) {
+                        Ok(()) => {}
+                        Err(e @ ModelError::AxialRunaway { .. }) => panic!("{rpm} r/min: {e}"),
+                        Err(e) => panic!("{rpm} r/min: {e}"),
+                    }
+                }
+                Err(e) => panic!("{rpm} r/min: {e}"),
+            }
+        }
+    }
+    assert!(
+        refused > 0 && accepted > 0,
+        "{refused} refused, {accepted} accepted"
+    );
+    // Through the C API, in its terms.
+    let mut c = c_defaults();
+    set(&mut c, "omega0", 5.0 * RPM);
+    let (s, h) = create(&c);
+    assert_eq!(s, dbtd_status::ParamOutOfRange);
+    assert!(h.is_null());
+    let msg = last_error();
+    assert!(
+        msg.contains("(5 r/min)") && msg.contains("start from rest (start = 1)"),
+        "{msg}"
+    );
+}

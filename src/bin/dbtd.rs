@@ -13,6 +13,7 @@ mod params_io;
 mod recorder;
 
 use clap::{Parser, Subcommand, ValueEnum};
+use dbtd::model::num::Num;
 use dbtd::model::{AxialDrive, M_PER_H, MAX_BLADES, ModelKind, Params, RPM};
 use dbtd::plot::{RunFigure, SweepFigure};
 use dbtd::provenance::{Provenance, short};
@@ -308,13 +309,14 @@ fn build_params(
     if !(case.duration.is_finite() && case.duration > 0.0) {
         return Err(format!(
             "--duration {} must be a positive number of seconds",
-            case.duration
+            Num(case.duration)
         ));
     }
     if !(case.sample.is_finite() && case.sample >= p.dt) {
         return Err(format!(
             "--sample {} s must be at least the time step {} s",
-            case.sample, p.dt
+            Num(case.sample),
+            Num(p.dt)
         ));
     }
     Ok(p)
@@ -603,7 +605,7 @@ fn run_sweep(args: SweepArgs) -> Result<(), String> {
     ] {
         if let Some(t) = text {
             let axis = Axis::parse(name, t)?;
-            check_named_axis(&base, &axis)?;
+            check_named_axis(&base, &axis, &format!("--{name}"))?;
             axes.push(axis);
         }
     }
@@ -612,10 +614,12 @@ fn run_sweep(args: SweepArgs) -> Result<(), String> {
             .split_once('=')
             .ok_or_else(|| format!("--vary {item:?}: expected NAME=VALUES"))?;
         let name = name.trim();
-        if dbtd::model::Params::info(name).is_err() && !matches!(name, "rpm" | "rop" | "wob") {
+        if dbtd::model::Params::info(name).is_err() && dbtd::sweep::unit_axis(name).is_none() {
             return Err(format!("--vary {item:?}: {}", names::unknown(name)));
         }
-        axes.push(Axis::parse(name, values)?);
+        let axis = Axis::parse(name, values)?;
+        check_named_axis(&base, &axis, &format!("--vary {name}"))?;
+        axes.push(axis);
     }
     if axes.is_empty() {
         return Err("nothing to sweep: give --rpm, --wob, --rop, --model or --vary".into());
@@ -708,25 +712,23 @@ fn run_sweep(args: SweepArgs) -> Result<(), String> {
     Ok(())
 }
 
-/// Refuses a value of `--rpm`, `--rop` or `--wob` that no case could run, in its units.
-fn check_named_axis(base: &Params, axis: &dbtd::sweep::Axis) -> Result<(), String> {
-    let (param, scale, unit) = match axis.name.as_str() {
-        "rpm" => ("omega0", RPM, "r/min"),
-        "rop" => ("v0", M_PER_H, "m/h"),
-        "wob" => ("w0", 1.0, "N"),
-        _ => return Ok(()),
+/// Refuses a value of an axis in the command line's units (`--rpm`, `--rop`, `--wob`, or
+/// `--vary` of an alias such as `wob_kn`; `flag` is what the user wrote) that no case could
+/// run, in those units.
+fn check_named_axis(base: &Params, axis: &dbtd::sweep::Axis, flag: &str) -> Result<(), String> {
+    let Some((param, scale, unit)) = dbtd::sweep::unit_axis(&axis.name) else {
+        return Ok(());
     };
-    let flag = format!("--{}", axis.name);
     for &v in &axis.values {
-        if axis.name == "rpm" && v < 0.0 {
+        if param == "omega0" && v < 0.0 {
             return Err(format!(
-                "--rpm {} r/min: the top drive turns forward only (0 r/min or more)",
+                "{flag} {} r/min: the top drive turns forward only (0 r/min or more)",
                 short(v)
             ));
         }
         let mut p = *base;
         let mut origins = Origins::default();
-        origins.note(param, flag.clone(), scale, unit);
+        origins.note(param, flag.to_string(), scale, unit);
         p.set(param, v * scale)
             .and_then(|_| p.validate())
             .map_err(|e| origins.explain(&e))?;

@@ -39,12 +39,13 @@ impl From<ParamError> for Failure {
             ParamError::NotFinite { .. } => dbtd_status::ParamNotFinite,
             ParamError::NotPositive { .. } => dbtd_status::ParamNotPositive,
             ParamError::Negative { .. } => dbtd_status::ParamNegative,
-            // A blade angle out of its order or range, a count other than n_blades, or the
-            // law's terms beyond what doubles can sum.
+            // A blade angle out of its order or range, a count other than n_blades, the
+            // law's terms beyond what doubles can sum, or a steady start out of reach.
             ParamError::OutOfRange { .. }
             | ParamError::BladeAngle { .. }
             | ParamError::BladeAngleCount { .. }
-            | ParamError::LawOverflow { .. } => dbtd_status::ParamOutOfRange,
+            | ParamError::LawOverflow { .. }
+            | ParamError::SteadyStartOutOfReach { .. } => dbtd_status::ParamOutOfRange,
             ParamError::NotMultipleOfBlades { .. } => dbtd_status::ParamNotMultipleOfBlades,
             ParamError::NotInteger { .. } => dbtd_status::ParamNotInteger,
             ParamError::UnknownName(_) => dbtd_status::UnknownParameter,
@@ -555,6 +556,17 @@ mod tests {
         .into();
         assert_eq!(law.status, dbtd_status::ParamOutOfRange);
         assert!(law.message.contains("mu"), "{}", law.message);
+        let steady: Failure = ParamError::SteadyStartOutOfReach {
+            omega0: 0.5,
+            v0: 0.005,
+            depth: 0.016,
+            fz: 2.8e7,
+            stretch: -45.0,
+            limit: 1.08,
+        }
+        .into();
+        assert_eq!(steady.status, dbtd_status::ParamOutOfRange);
+        assert!(steady.message.contains("start = 1"), "{}", steady.message);
     }
 
     #[test]

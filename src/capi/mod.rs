@@ -58,8 +58,9 @@ pub enum dbtd_status {
     /// A parameter must not be negative (core: `ParamError::Negative`).
     ParamNegative = 8,
     /// A parameter lies outside its range (core: `ParamError::OutOfRange`; also a blade
-    /// angle out of its rules, `BladeAngle` and `BladeAngleCount`, and a bit-rock law
-    /// term too large to sum, `LawOverflow`).
+    /// angle out of its rules, `BladeAngle` and `BladeAngleCount`, a bit-rock law term
+    /// too large to sum, `LawOverflow`, and a steady start whose spring stretch is beyond
+    /// the axial runaway limit, `SteadyStartOutOfReach`).
     ParamOutOfRange = 9,
     /// `angular_nodes` is not a multiple of `n_blades` (core:
     /// `ParamError::NotMultipleOfBlades`).

@@ -30,11 +30,12 @@
 
 use super::bit_node::{self, BitNode, LateralSupport, NodeLoads};
 use super::contact::{Kinematics, Loads};
-use super::num::Num;
-use super::params::{MIN_DT, Params, StartMode};
+use super::num::{Num, short};
+use super::params::{M_PER_H, MIN_DT, Params, RPM, StartMode};
 use super::persist::{self, SnapshotError, SnapshotKind};
 use super::stepper::{
-    Clock, Inputs, MAX_STEPS_PER_CALL, START_TIME_RESOLUTION, resolves_step, time_spacing,
+    Clock, Inputs, MAX_STEPS_PER_CALL, START_TIME_RESOLUTION, resolves_step, runaway_stretch,
+    time_spacing,
 };
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -619,6 +620,16 @@ pub enum DrillStringError {
     ClockResolution { time: f64, dt: f64 },
     /// A snapshot was refused.
     Snapshot(SnapshotError),
+    /// The steady start (`start = 0`) puts the bit `stretch` (m) from the hook, beyond the
+    /// `limit` (m) of the axial runaway rule, under the rock force `fz` (N) at the nominal
+    /// speeds `omega0` (rad/s) and `v0` (m/s): the first step could only fail.
+    SteadyStartOutOfReach {
+        omega0: f64,
+        v0: f64,
+        fz: f64,
+        stretch: f64,
+        limit: f64,
+    },
 }
 
 impl fmt::Display for DrillStringError {
@@ -633,8 +644,10 @@ impl fmt::Display for DrillStringError {
                 substeps,
             } => write!(
                 f,
-                "the stiffest drill-string element needs steps of {stable_step:.3e} s, {substeps:.0} sub-steps \
-                 per internal step dt = {dt} s (at most {MAX_SUBSTEPS}): use fewer elements or a smaller dt"
+                "the stiffest drill-string element needs steps of {stable_step:.3e} s, {:.0} sub-steps \
+                 per internal step dt = {} s (at most {MAX_SUBSTEPS}): use fewer elements or a smaller dt",
+                Num(*substeps),
+                Num(*dt)
             ),
             DrillStringError::BadInput { name, value } => {
                 write!(
@@ -663,21 +676,48 @@ impl fmt::Display for DrillStringError {
                 substeps,
             } => write!(
                 f,
-                "advancing the drill string {duration} s at dt = {dt} s needs {:e} sub-steps ({substeps} per internal step), \
-                 more than the {MAX_STEPS_PER_CALL:e} one call may take (split it into shorter calls)",
-                duration / dt * *substeps as f64
+                "advancing the drill string {} s at dt = {} s needs {:.4e} sub-steps ({substeps} per internal step), \
+                 more than the {} one call may take (split it into shorter calls)",
+                Num(*duration),
+                Num(*dt),
+                duration / dt * *substeps as f64,
+                Num(MAX_STEPS_PER_CALL)
             ),
             DrillStringError::NonFinite { time, variable } => write!(
                 f,
-                "the drill-string step from t = {time} s made {variable} non-finite; the state was kept"
+                "the drill-string step from t = {} s made {variable} non-finite; the state was kept",
+                Num(*time)
             ),
             DrillStringError::ClockResolution { time, dt } => write!(
                 f,
-                "time {time} s is too large for the drill string's dt = {dt} s: doubles there are {} s apart, \
+                "time {} s is too large for the drill string's dt = {} s: doubles there are {} s apart, \
                  more than {START_TIME_RESOLUTION} dt, so the clock cannot count the steps (use a start time nearer zero)",
-                time_spacing(*time)
+                Num(*time),
+                Num(*dt),
+                Num(time_spacing(*time))
             ),
             DrillStringError::Snapshot(e) => e.fmt(f),
+            DrillStringError::SteadyStartOutOfReach {
+                omega0,
+                v0,
+                fz,
+                stretch,
+                limit,
+            } => write!(
+                f,
+                "the drill string's steady start (start = 0) at omega0 = {} rad/s ({} r/min) and \
+                 v0 = {} m/s ({} m/h) meets a rock force of {} N, which puts the bit {} m from \
+                 the hook, beyond the {} m at which a step stops the run as an axial runaway, so \
+                 no run could start: start from rest (start = 1), hold the hook load instead, or \
+                 turn faster or lower the hook speed",
+                Num(*omega0),
+                short(omega0 / RPM),
+                Num(*v0),
+                short(v0 / M_PER_H),
+                short(*fz),
+                short(*stretch),
+                short(*limit)
+            ),
         }
     }
 }
@@ -886,6 +926,17 @@ impl DrillString {
             state.omega.fill(s.omega0);
             // The start perturbation, at the bit as in the core.
             state.omega[n - 1] = s.omega0 + s.omega_kick;
+            let (stretch, limit) = (z, runaway_stretch(s.w0, elements.axial_stiffness()));
+            // (a NaN stretch is out of reach too)
+            if stretch.is_nan() || stretch.abs() > limit {
+                return Err(DrillStringError::SteadyStartOutOfReach {
+                    omega0: s.omega0,
+                    v0: s.v0,
+                    fz: s.fz0,
+                    stretch,
+                    limit,
+                });
+            }
         }
         Ok(DrillString {
             inputs: Inputs::constant(s.omega0, s.v0, s.w0),
@@ -1160,7 +1211,7 @@ impl DrillString {
         let stretch = self.state.z[self.state.z.len() - 1] - self.state.z_hook;
         if stretch.abs() > 1.0 {
             let w0 = self.inputs.at(t0 + h).2;
-            if stretch.abs() > 1.0 + w0.abs() / self.elements.axial_stiffness() {
+            if stretch.abs() > runaway_stretch(w0, self.elements.axial_stiffness()) {
                 std::mem::swap(&mut self.state, &mut self.backup);
                 self.flows = flows;
                 return Err(DrillStringError::AxialRunaway { time: t0, stretch });

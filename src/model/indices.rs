@@ -16,8 +16,11 @@
 use rustfft::{FftPlanner, num_complex::Complex};
 use serde::Serialize;
 
+/// Fewest samples a series needs for a dominant frequency (shorter ones give 0).
+pub const MIN_SPECTRUM_SAMPLES: usize = 4;
+
 /// Dominant frequency of `signal` sampled every `dt` seconds, Hz (0 if it is constant or
-/// shorter than 4 samples).
+/// shorter than [`MIN_SPECTRUM_SAMPLES`]).
 pub fn dominant_frequency(signal: &[f64], dt: f64) -> f64 {
     dominant_frequency_with(&mut FftPlanner::new(), signal, dt)
 }
@@ -81,7 +84,7 @@ fn dominant_frequency_in(
     dt: f64,
 ) -> f64 {
     let n = signal.len();
-    if n < 4 || dt.is_nan() || dt <= 0.0 {
+    if n < MIN_SPECTRUM_SAMPLES || dt.is_nan() || dt <= 0.0 {
         return 0.0;
     }
     let Some(mean) = signal_mean(signal) else {

@@ -35,8 +35,8 @@ pub use bitrock::{
 pub use contact::{Contact, Kinematics, Loads};
 pub use drill_string::{BitLoads, DrillString, DrillStringError, Section, StringConfig};
 pub use params::{
-    AxialDrive, BLADE_ANGLE_NAMES, Bound, M_PER_H, MAX_BLADES, MIN_DT, ModelKind, PARAMETERS,
-    ParamError, ParamInfo, ParamKind, Params, RPM, StartMode,
+    ALIASES, AxialDrive, BLADE_ANGLE_NAMES, Bound, M_PER_H, MAX_BLADES, MIN_DT, ModelKind,
+    PARAMETERS, ParamError, ParamInfo, ParamKind, Params, RPM, StartMode,
 };
 pub use persist::SnapshotError;
 pub use stepper::{BitState, Inputs, LateralWall, Model, ModelError, Outputs};

@@ -3,7 +3,7 @@
 //! Every parameter has a name, a unit and a description in [`PARAMETERS`], the one table
 //! that the command-line tool, the FMU and the C API read, so that they cannot drift apart.
 
-use super::num::Num;
+use super::num::{Num, short};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -216,6 +216,15 @@ fn lateral_stick_since_v6<'de, D: serde::Deserializer<'de>>(d: D) -> Result<bool
 pub const RPM: f64 = std::f64::consts::PI / 30.0;
 /// Metres per hour to m/s.
 pub const M_PER_H: f64 = 1.0 / 3600.0;
+
+/// Names the tools (command line, parameter files, sweeps) take for a parameter in the
+/// drilling engineer's units: (name, SI parameter, SI value per unit, unit).
+pub const ALIASES: &[(&str, &str, f64, &str)] = &[
+    ("rpm", "omega0", RPM, "r/min"),
+    ("rop_m_per_h", "v0", M_PER_H, "m/h"),
+    ("wob_kn", "w0", 1e3, "kN"),
+    ("wob_n", "w0", 1.0, "N"),
+];
 /// Default start perturbation of the bit speed, rad/s (about 0.5 r/min).
 pub const OMEGA_KICK: f64 = 0.05;
 /// Largest start perturbation of the bit speed accepted, rad/s.
@@ -327,6 +336,18 @@ pub enum ParamError {
         from: &'static str,
         value: f64,
     },
+    /// The steady start (`start = 0`) at the nominal top-drive speed `omega0` (rad/s) and
+    /// hook speed `v0` (m/s) cuts `depth` (m) per blade against a rock force `fz` (N)
+    /// that stretches the axial spring `stretch` (m), beyond the `limit` (m) at which a
+    /// step stops the run as an axial runaway: the first step could only fail.
+    SteadyStartOutOfReach {
+        omega0: f64,
+        v0: f64,
+        depth: f64,
+        fz: f64,
+        stretch: f64,
+        limit: f64,
+    },
 }
 
 impl fmt::Display for ParamError {
@@ -412,9 +433,14 @@ impl fmt::Display for ParamError {
             } if *max_dt < MIN_DT => write!(
                 f,
                 "parameter dt = {} s is too large for the {mode} mode (set by {from}): the \
-                 integration would be unstable; the largest stable dt, {max_dt:.3e} s, is below \
+                 integration would be unstable; the largest stable dt, {}, is below \
                  the smallest dt allowed ({MIN_DT:e} s): make {from} less extreme",
-                Num(*dt)
+                Num(*dt),
+                if *max_dt > 0.0 {
+                    format!("{max_dt:.3e} s")
+                } else {
+                    "0 s to double precision".to_string()
+                }
             ),
             ParamError::UnstableStep {
                 dt,
@@ -432,6 +458,29 @@ impl fmt::Display for ParamError {
                 "parameters {from} make {what} of one blade at the law's limits {value:e}, \
                  too large for the law's sums over the blades to stay finite numbers: make \
                  them less extreme"
+            ),
+            ParamError::SteadyStartOutOfReach {
+                omega0,
+                v0,
+                depth,
+                fz,
+                stretch,
+                limit,
+            } => write!(
+                f,
+                "parameters omega0 = {} rad/s ({} r/min) and v0 = {} m/s ({} m/h) give a steady \
+                 start (start = 0) that cuts {} mm per blade against a rock force of {} N: the \
+                 axial spring would be stretched {} m, beyond the {} m at which a step stops the \
+                 run as an axial runaway, so no run could start; start from rest (start = 1), \
+                 impose the weight on bit (axial_drive = 1), or turn faster or lower the hook speed",
+                Num(*omega0),
+                short(omega0 / RPM),
+                Num(*v0),
+                short(v0 / M_PER_H),
+                short(depth * 1e3),
+                short(*fz),
+                short(*stretch),
+                short(*limit)
             ),
         }
     }

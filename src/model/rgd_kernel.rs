@@ -17,7 +17,7 @@ use super::bitrock::MAX_COMMIT_ROTATION;
 use super::contact::{FaceLaw, Loads};
 use super::nodes::MAX_NODE;
 use super::params::{AxialDrive, ModelKind, Params};
-use super::stepper::{BitState, Inputs, string_drive};
+use super::stepper::{BitState, Inputs, runaway_stretch, string_drive};
 use std::f64::consts::TAU;
 
 /// What the RGD step needs of the parameters, derived once.
@@ -46,7 +46,7 @@ impl RgdKernel {
         let layout = super::blades::BladeLayout::of(p);
         (p.model == ModelKind::Rgd && layout.is_equal()).then(|| RgdKernel {
             n: layout.n() as f64,
-            max_stretch: 1.0 + p.w0.abs() / p.k_a,
+            max_stretch: runaway_stretch(p.w0, p.k_a),
             max_theta: MAX_NODE as f64 * TAU / p.angular_nodes as f64,
             node: bit_node::BitNode {
                 mass: p.m,

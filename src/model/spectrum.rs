@@ -145,8 +145,13 @@ impl StreamingSpectrum {
         (self.ring.capacity() + self.power.capacity()) * std::mem::size_of::<f64>()
     }
 
+    /// Samples pushed so far.
+    pub fn samples(&self) -> u64 {
+        self.count
+    }
+
     /// The dominant frequency of the series, Hz (0 if it is constant, only round-off or
-    /// shorter than 4 samples); a series that fits the cap is transformed as a whole
+    /// shorter than [`indices::MIN_SPECTRUM_SAMPLES`]); a series that fits the cap is transformed as a whole
     /// ([`Transforms::dominant_frequency`]).
     pub fn dominant_frequency(mut self) -> f64 {
         if let Some(c) = self.constant {
@@ -154,7 +159,7 @@ impl StreamingSpectrum {
             // it, without storing it, unless it carries more than round-off.
             let n = self.count as usize;
             if self.count <= self.cap as u64
-                && (n < 4
+                && (n < indices::MIN_SPECTRUM_SAMPLES
                     || self.dt.is_nan()
                     || self.dt <= 0.0
                     || indices::signal_mean_of(std::iter::repeat_n(c, n), n).is_none())

@@ -18,7 +18,7 @@ use super::bitrock::{BitRock, steady_drilling, steady_rop};
 pub use super::bitrock::{CONTACT_THRESHOLD, lateral_contacts};
 use super::contact::{Contact, Kinematics, Loads, penalty_damping};
 use super::lateral_stick;
-use super::num::Num;
+use super::num::{Num, short};
 use super::params::{AxialDrive, MAX_BLADES, ModelKind, ParamError, Params, StartMode};
 use super::rgd_kernel::RgdKernel;
 use serde::{Deserialize, Serialize};
@@ -40,6 +40,38 @@ pub(crate) fn string_drive(
     };
     let t = -p.c_t * (k.omega - omega0) - p.k_t * (k.theta - s.phi);
     (f, t)
+}
+
+/// The axial stretch z - z_hook (m) beyond which a step stops the run as an axial runaway
+/// (a bit bounce growing without bound): a metre beyond the static stretch of the weight
+/// `w0` (N) on the axial stiffness `k_axial` (N/m).
+#[inline(always)]
+pub(crate) fn runaway_stretch(w0: f64, k_axial: f64) -> f64 {
+    1.0 + w0.abs() / k_axial
+}
+
+/// The steady start of `p` (validated) when it is out of reach: with the imposed ROP the
+/// spring carries W0 less the rock's force at the steady depth of cut, and a stretch beyond
+/// [`runaway_stretch`] would stop the first step (a slow top drive under a fast hook: the
+/// depth per revolution, and with it the force, grows as 1 / omega0).
+fn check_steady_start(p: &Params) -> Result<(), ParamError> {
+    if p.start != StartMode::Steady || p.omega0 <= 0.0 || p.axial_drive != AxialDrive::Rop {
+        return Ok(());
+    }
+    let (depth, fz, _) = steady_drilling(p);
+    let stretch = (p.w0 - fz) / p.k_a;
+    let limit = runaway_stretch(p.w0, p.k_a);
+    if stretch.abs() <= limit {
+        return Ok(());
+    }
+    Err(ParamError::SteadyStartOutOfReach {
+        omega0: p.omega0,
+        v0: p.v0,
+        depth,
+        fz,
+        stretch,
+        limit,
+    })
 }
 
 /// Top-drive and hook inputs, possibly varying linearly in time between settings.
@@ -281,10 +313,11 @@ impl fmt::Display for ModelError {
             }
             ModelError::TooManySteps { duration, dt } => write!(
                 f,
-                "advancing {} s at dt = {} s needs {:e} internal steps, more than the {MAX_STEPS_PER_CALL:e} one call may take (split it into shorter calls)",
+                "advancing {} s at dt = {} s needs {} internal steps, more than the {} one call may take (split it into shorter calls)",
                 Num(*duration),
                 Num(*dt),
-                duration / dt
+                short(duration / dt),
+                Num(MAX_STEPS_PER_CALL)
             ),
             ModelError::StartTime { start, dt } => write!(
                 f,
@@ -423,6 +456,7 @@ impl Model {
     /// A model at t = 0 with the parameters' nominal inputs and initial state.
     pub fn new(params: Params) -> Result<Model, ParamError> {
         params.validate()?;
+        check_steady_start(&params)?;
         let p = params;
         let mut state = BitState {
             kin: Kinematics {
@@ -927,7 +961,7 @@ impl Model {
             });
         }
         let stretch = k1.z - z_hook;
-        if stretch.abs() > 1.0 + p.w0.abs() / p.k_a {
+        if stretch.abs() > runaway_stretch(p.w0, p.k_a) {
             return Err(ModelError::AxialRunaway {
                 time: time(),
                 stretch,

@@ -2,17 +2,9 @@
 //! the command line's own names in its units (`rpm`, `rop_m_per_h`, `wob_kn`, `wob_n`),
 //! the nearest names for a typo, and errors told in the units the user typed.
 
-use dbtd::model::{M_PER_H, PARAMETERS, ParamError, Params, RPM};
+pub use dbtd::model::ALIASES;
+use dbtd::model::{PARAMETERS, ParamError, Params};
 use dbtd::provenance::short;
-
-/// A command-line name for a parameter in other units: (name, SI parameter, SI value per
-/// unit, unit).
-pub const ALIASES: &[(&str, &str, f64, &str)] = &[
-    ("rpm", "omega0", RPM, "r/min"),
-    ("rop_m_per_h", "v0", M_PER_H, "m/h"),
-    ("wob_kn", "w0", 1e3, "kN"),
-    ("wob_n", "w0", 1.0, "N"),
-];
 
 /// Where a parameter's value came from, to word an error in the same terms: the label the
 /// user wrote (`--rpm`, `rpm in p.toml`, `--set v0`), the SI value per unit and the unit.
@@ -161,6 +153,7 @@ pub fn set(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use dbtd::model::RPM;
 
     #[test]
     fn nearest_names() {
