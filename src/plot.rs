@@ -7,6 +7,7 @@
 //! model without lateral motion (RGD) gets no lateral panels.
 
 use crate::model::indices::Whirl;
+use crate::model::num::Num;
 use crate::model::{PARAMETERS, RPM};
 use crate::provenance::{Provenance, short};
 use crate::run::Series;
@@ -222,8 +223,12 @@ fn lines_at<DB: DrawingBackend>(
                 (pw as f64 - 16.0 - 66.0).max(1.0),
                 (ph as f64 - 16.0 - 40.0 - 30.0).max(1.0),
             );
-            let names: Vec<&str> = series.iter().map(|s| s.name).collect();
-            let (box_w, box_h) = legend_box(&names, series.len(), 14.0);
+            let names: Vec<&str> = series
+                .iter()
+                .map(|s| s.name)
+                .filter(|n| !n.is_empty())
+                .collect();
+            let (box_w, box_h) = legend_box(&names, names.len(), 14.0);
             legend_place(series, xr, yr, (box_w / w, box_h / h))
         }
     };
@@ -262,7 +267,8 @@ fn lines_at<DB: DrawingBackend>(
                     .draw_series(LineSeries::new(run.clone(), color.stroke_width(width)))
                     .map_err(err)?
             };
-            if first {
+            // (a series without a name, such as the one model of a sweep, has no entry)
+            if first && !s.name.is_empty() {
                 // The symbol drawn as the series is: a dashed series gets two dashes.
                 let gap = if s.dashed { (7, 11) } else { (18, 18) };
                 anno.label(s.name).legend(move |(x, y)| {
@@ -279,7 +285,7 @@ fn lines_at<DB: DrawingBackend>(
             }
         }
     }
-    if series.len() > 1 {
+    if series.len() > 1 && series.iter().any(|s| !s.name.is_empty()) {
         chart
             .configure_series_labels()
             .background_style(WHITE.mix(0.85))
@@ -880,6 +886,10 @@ pub fn plot_run(s: &Series, fig: &RunFigure, path: &Path) -> Result<(), String> 
     )
 }
 
+/// Largest magnitude of a value read from a CSV that the figures draw: scaled to their
+/// units (up to 3600 times, m/s to m/h) it stays finite.
+const DRAWABLE: f64 = 1e300;
+
 /// Reads the rows of a run CSV one at a time, keeping the columns a figure needs.
 pub struct RunReader {
     keep: bool,
@@ -929,28 +939,53 @@ impl RunReader {
         }
         self.rows += 1;
         let cells: Vec<&str> = line.split(',').collect();
-        let get = |i: usize| -> Result<f64, String> {
+        let row = self.rows;
+        // Every cell a number the figure can draw in its units (mm, r/min, m/h: within
+        // [`DRAWABLE`]); only the lateral depth may be empty or NaN (no contact).
+        let get = |i: usize, gaps: bool| -> Result<f64, String> {
             let c = cells.get(i).copied().unwrap_or("");
-            if c.is_empty() {
-                Ok(f64::NAN)
+            let v = if c.is_empty() {
+                f64::NAN
             } else {
                 c.parse()
-                    .map_err(|_| format!("row {}: {c:?} is not a number", self.rows))
+                    .map_err(|_| format!("row {row}: {c:?} is not a number"))?
+            };
+            if (v.is_nan() && gaps) || v.abs() <= DRAWABLE {
+                Ok(v)
+            } else {
+                let what = if c.is_empty() {
+                    "an empty cell".to_string()
+                } else {
+                    format!("{c:?}")
+                };
+                Err(format!(
+                    "row {row}, column {}: {what} is not a number the figure can draw (finite, \
+                     within 1e300)",
+                    i + 1
+                ))
             }
         };
-        let t = get(cols[0])?;
+        let t = get(cols[0], false)?;
+        if row > 1 && t <= self.last_time {
+            return Err(format!(
+                "row {row}: time {} s does not follow the previous row's {} s (a run's times \
+                 increase)",
+                Num(t),
+                Num(self.last_time)
+            ));
+        }
         self.last_time = t;
         if self.keep {
             let s = &mut self.series;
             s.t.push(t);
-            s.omega.push(get(cols[1])?);
-            s.vx.push(get(cols[2])?);
-            s.rpm.push(get(cols[3])?);
-            s.vz.push(get(cols[4])?);
-            s.d_a.push(get(cols[5])?);
-            s.d_l.push(get(cols[6])?);
-            s.x.push(get(cols[7])?);
-            s.y.push(get(cols[8])?);
+            s.omega.push(get(cols[1], false)?);
+            s.vx.push(get(cols[2], false)?);
+            s.rpm.push(get(cols[3], false)?);
+            s.vz.push(get(cols[4], false)?);
+            s.d_a.push(get(cols[5], false)?);
+            s.d_l.push(get(cols[6], true)?);
+            s.x.push(get(cols[7], false)?);
+            s.y.push(get(cols[8], false)?);
         }
         Ok(())
     }
@@ -1025,7 +1060,13 @@ pub fn read_sweep_csv(path: &Path) -> Result<Table, String> {
         columns: header.clone(),
         values: header.iter().map(|h| (h.clone(), Vec::new())).collect(),
     };
-    for line in lines.filter(|l| !l.is_empty()) {
+    // The swept columns, before the summary's, must be numbers (or models); a failed case
+    // leaves its summary empty.
+    let swept = header
+        .iter()
+        .position(|h| h == crate::sweep::SUMMARY_COLUMNS[0])
+        .unwrap_or(header.len());
+    for (row, line) in lines.filter(|l| !l.is_empty()).enumerate() {
         let cells = match line.find(",\"") {
             Some(i) => &line[..i],
             None => line,
@@ -1036,7 +1077,19 @@ pub fn read_sweep_csv(path: &Path) -> Result<Table, String> {
             let v = match c {
                 "dbtd" => 0.0,
                 "rgd" => 1.0,
-                _ => c.parse().unwrap_or(f64::NAN),
+                // (a summary's words, such as the whirl, are not drawn)
+                _ if i >= swept => c.parse().unwrap_or(f64::NAN),
+                _ => match c.parse::<f64>() {
+                    Ok(v) if v.abs() <= DRAWABLE => v,
+                    _ => {
+                        return Err(format!(
+                            "{}: row {}, column {h}: {c:?} is not a number the figure can draw \
+                             (finite, within 1e300)",
+                            path.display(),
+                            row + 1
+                        ));
+                    }
+                },
             };
             t.values.get_mut(h).expect("column").push(v);
         }

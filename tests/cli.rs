@@ -1025,3 +1025,143 @@ fn a_steady_start_out_of_reach_is_refused_in_its_terms() {
         assert!(ok, "{args:?}: {stderr}");
     }
 }
+
+/// Found from outside (session 14): `dbtd plot` drew a run CSV with NaN or 1e308 in the
+/// centre's x (a trajectory of nothing, "whirl backward (NaN turns)"), took times that run
+/// backwards, and read a word in a swept column as a missing value. The cells a figure
+/// draws must be numbers it can draw; only the lateral depth may be empty (no contact),
+/// and a sweep's summary cells may be empty (a failed case) or words (the whirl).
+#[test]
+fn plot_refuses_cells_it_cannot_draw() {
+    let dir = scratch("cells");
+    let csv = dir.join("run.csv");
+    let (ok, _, stderr) = dbtd(&[
+        "simulate",
+        "-q",
+        "--duration",
+        "0.2",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    let with = |f: &dyn Fn(usize, &str) -> String| -> String {
+        let mut out = vec![lines[0].to_string()];
+        out.extend(lines[1..].iter().enumerate().map(|(i, l)| f(i, l)));
+        out.join("\n") + "\n"
+    };
+    // Column 2 is x [m]; the last one d_l4, the first d_l1 four from the end.
+    let set_cell = |l: &str, col: usize, v: &str| {
+        let mut c: Vec<String> = l.split(',').map(String::from).collect();
+        c[col] = v.into();
+        c.join(",")
+    };
+    let d_l1 = lines[0]
+        .split(',')
+        .position(|h| h.starts_with("d_l1"))
+        .unwrap();
+    for (name, body, want) in [
+        (
+            "nan",
+            with(&|i, l| {
+                if i == 3 {
+                    set_cell(l, 1, "NaN")
+                } else {
+                    l.into()
+                }
+            }),
+            "row 4, column 2: \"NaN\" is not a number the figure can draw",
+        ),
+        (
+            "huge",
+            with(&|i, l| {
+                if i == 3 {
+                    set_cell(l, 1, "1e308")
+                } else {
+                    l.into()
+                }
+            }),
+            "row 4, column 2: \"1e308\"",
+        ),
+        (
+            "empty",
+            with(&|i, l| if i == 3 { set_cell(l, 1, "") } else { l.into() }),
+            "row 4, column 2: an empty cell",
+        ),
+        (
+            "back",
+            with(&|i, l| {
+                if i == 3 {
+                    set_cell(l, 0, "0")
+                } else {
+                    l.into()
+                }
+            }),
+            "row 4: time 0 s does not follow the previous row's 0.002 s",
+        ),
+    ] {
+        let path = dir.join(format!("{name}.csv"));
+        std::fs::write(&path, body).unwrap();
+        let png = dir.join(format!("{name}.png"));
+        let (ok, _, stderr) = dbtd(&[
+            "plot",
+            "--out",
+            png.to_str().unwrap(),
+            path.to_str().unwrap(),
+        ]);
+        assert!(!ok, "{name} drawn");
+        assert!(stderr.contains(want), "{name}: {stderr}");
+        assert!(!png.exists(), "{name}");
+    }
+    // No contact: the lateral depth may be empty.
+    let gaps = dir.join("gaps.csv");
+    std::fs::write(&gaps, with(&|_, l| set_cell(l, d_l1, ""))).unwrap();
+    let png = dir.join("gaps.png");
+    let (ok, _, stderr) = dbtd(&[
+        "plot",
+        "--out",
+        png.to_str().unwrap(),
+        gaps.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    // A sweep: a failed case (empty summary) and the whirl's words are read, a word in a
+    // swept column is refused.
+    let sweep = dir.join("sweep.csv");
+    let (ok, _, stderr) = dbtd(&[
+        "sweep",
+        "-q",
+        "--rpm",
+        "1e-3,60",
+        "--duration",
+        "0.3",
+        "--out",
+        sweep.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    let png = dir.join("sweep.png");
+    let (ok, _, stderr) = dbtd(&[
+        "plot",
+        "--out",
+        png.to_str().unwrap(),
+        sweep.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    let table = std::fs::read_to_string(&sweep)
+        .unwrap()
+        .replace("\n60,", "\nabc,");
+    let bad = dir.join("bad.csv");
+    std::fs::write(&bad, table).unwrap();
+    let (ok, _, stderr) = dbtd(&[
+        "plot",
+        "--out",
+        png.to_str().unwrap(),
+        bad.to_str().unwrap(),
+    ]);
+    assert!(!ok);
+    assert!(
+        stderr.contains("row 2, column rpm: \"abc\" is not a number"),
+        "{stderr}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
