@@ -965,7 +965,7 @@ impl RunReader {
                 ))
             }
         };
-        let t = get(cols[0], false)?;
+        let t = get(cols[0], false)?; // (finite: `get` refuses NaN here)
         if row > 1 && t <= self.last_time {
             return Err(format!(
                 "row {row}: time {} s does not follow the previous row's {} s (a run's times \

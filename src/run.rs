@@ -608,9 +608,10 @@ pub fn simulate_into(
             given: cfg.window_given,
         });
     };
-    let stepped = step_and_sample(model, &cfg, (w_start, w_end), points, recorder, progress);
+    let window = ((w_start, w_end), points);
+    let stepped = step_and_sample(model, &cfg, total, window, recorder, progress);
     let flushed = recorder.finish();
-    let (model, stats, samples, first_stick, total) = stepped?;
+    let (model, stats, samples, first_stick) = stepped?;
     flushed?;
     let summary_memory_bytes =
         stats.memory_bytes() + samples.vz.memory_bytes() + samples.vx.memory_bytes();
@@ -632,21 +633,20 @@ pub fn simulate_into(
 }
 
 /// The stepping loop of [`simulate_into`]: the final model, the window's statistics and
-/// samples, the first stuck time and the steps taken.
-type Stepped = (Model, WindowStats, WindowSamples, Option<f64>, u64);
+/// samples, and the first stuck time.
+type Stepped = (Model, WindowStats, WindowSamples, Option<f64>);
 
 fn step_and_sample(
     mut model: Model,
     cfg: &RunConfig,
-    (w_start, w_end): (f64, f64),
-    (w_first, w_last): (u64, u64),
+    total: u64,
+    ((w_start, w_end), (w_first, w_last)): ((f64, f64), (u64, u64)),
     recorder: &mut dyn Recorder,
     mut progress: impl FnMut(f64),
 ) -> Result<Stepped, RunError> {
     let params = *model.params();
     let dt = params.dt;
     let every = ((cfg.sample_interval / dt).round() as u64).max(1);
-    let total = (cfg.duration / dt).round() as u64;
     recorder.start(&params)?;
     let window_points = ((w_end - w_start) / dt).round() as u64 + 1;
     // The three spectra's transforms (as their segments complete and at the end): one
@@ -662,7 +662,6 @@ fn step_and_sample(
         vx: StreamingSpectrum::new(sample_dt, room).sharing(&work),
     };
     drop(work);
-    // The steps before the window, in it and after it (the first and last possibly empty).
     let (lateral, moves) = (model.can_stick_laterally(), model.moves_laterally());
     let mut run = Loop {
         model: &mut model,
@@ -678,6 +677,7 @@ fn step_and_sample(
         last_sample: None,
     };
     let (st, sa, pr) = (&mut stats, &mut samples, &mut progress);
+    // The steps before the window (possibly none), in it (at least one) and after it.
     let stepped = (|| {
         run.steps::<false, false, false, false>(0, w_first, st, sa, pr)?;
         let range = (w_first, w_last + 1);
@@ -696,7 +696,7 @@ fn step_and_sample(
     stepped?;
     let first_stick = run.first_stick;
     progress(1.0);
-    Ok((model, stats, samples, first_stick, total))
+    Ok((model, stats, samples, first_stick))
 }
 
 /// The state of the stepping loop of [`step_and_sample`] between its stretches.
