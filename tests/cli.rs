@@ -893,6 +893,19 @@ fn messages_give_extreme_values_as_typed_and_the_runs_own_limit() {
         stderr.contains("a run of 1e300 s at dt = 0.0002 s takes 5e303 internal steps, more than the 1099511627776 (2^40) a run may take"),
         "{stderr}"
     );
+    for (args, want) in [
+        (
+            &["simulate", "-q", "--set", "=1"][..],
+            "--set \"=1\": expected NAME=VALUE",
+        ),
+        (
+            &["sweep", "--vary", " =1,2", "--out", "x.csv"][..],
+            "--vary \" =1,2\": expected NAME=VALUES",
+        ),
+    ] {
+        let (ok, _, stderr) = dbtd(args);
+        assert!(!ok && stderr.contains(want), "{args:?}: {stderr}");
+    }
     for (args, longest) in [
         (&["simulate", "-q", "--duration", "-1e300"][..], 0),
         (

@@ -490,3 +490,31 @@ fn log_stick_reports_the_axial_motion_too() {
         "{axial:?}"
     );
 }
+
+/// Found from outside (session 14): the FMUs' refusals spelled a value of 1e300 out in
+/// 301 digits (setting an output, a drill-string parameter beyond its range).
+#[test]
+fn refusals_give_extreme_values_in_exponent_form() {
+    let api = Api::load();
+    let longest_digit_run = |s: &str| {
+        s.split(|c: char| !c.is_ascii_digit())
+            .map(str::len)
+            .max()
+            .unwrap_or(0)
+    };
+    let f = Fmu::new(&api, FmuKind::Dbtd);
+    assert_eq!(f.start(0.0, |_| {}), OK);
+    assert_ne!(f.set(&["WOB"], &[1e300]), OK);
+    assert!(has(&f, ERROR, "WOB (value reference"), "{:?}", f.messages());
+    assert!(has(&f, ERROR, "= 1e300 is an output"), "{:?}", f.messages());
+    let s = Fmu::new(&api, FmuKind::DrillString);
+    assert_ne!(s.set(&["pipe_length"], &[1e300]), OK);
+    assert!(
+        has(&s, ERROR, "parameter pipe_length = 1e300 must lie in"),
+        "{:?}",
+        s.messages()
+    );
+    for m in f.messages().iter().chain(&s.messages()) {
+        assert!(longest_digit_run(&m.text) <= 17, "{}", m.text);
+    }
+}

@@ -349,6 +349,62 @@ fn messages_give_huge_and_tiny_values_in_exponent_form() {
     .unwrap_err()
     .to_string();
     assert!(e.contains("1e-300") && longest_digit_run(&e) <= 17, "{e}");
+    // The C API's refusals (found in session 14): an input beyond its range, a target
+    // time before the model's, an argument that must be positive.
+    let (st, h) = create(&c_defaults());
+    assert_eq!(st, dbtd_status::Ok);
+    // SAFETY: a live handle.
+    let st = unsafe { dbtd_model_set_inputs(h, 1e300, 0.005, 5e4) };
+    assert_eq!(st, dbtd_status::InvalidArgument);
+    let e = last_error();
+    assert!(e.contains("`omega0` = 1e300 rad/s"), "{e}");
+    // SAFETY: a live handle.
+    let st = unsafe { dbtd_model_advance_to(h, -1e300) };
+    assert_eq!(st, dbtd_status::BadDuration);
+    let e = last_error();
+    assert!(e.contains("target time -1e300 s"), "{e}");
+    // SAFETY: owned here.
+    unsafe { dbtd_model_free(h) };
+    let mut f = 0.0;
+    let x = [0.0, 1.0, 0.0, 1.0];
+    // SAFETY: four samples and a local output.
+    let st = unsafe { dbtd::capi::indices::dbtd_dominant_frequency(x.as_ptr(), 4, -1e300, &mut f) };
+    assert_eq!(st, dbtd_status::InvalidArgument);
+    let e = last_error();
+    assert!(e.contains("`dt` = -1e300 must be greater than zero"), "{e}");
+    assert!(longest_digit_run(&e) <= 17, "{e}");
+}
+
+/// Found from outside (session 14): a whole number beyond what an integer parameter holds
+/// (`regen_order = 1e10` in a parameter file, `n_blades = -3`) was refused as "must be a
+/// whole number"; it is out of the parameter's range, and the message gives the range.
+#[test]
+fn whole_numbers_beyond_an_integer_parameter_are_out_of_its_range() {
+    let mut p = Params::default();
+    for (name, v, min, max) in [
+        ("regen_order", 1e10, 1.0, 1000.0),
+        ("n_blades", -3.0, 1.0, 16.0),
+        ("angular_nodes", 1e300, 64.0, 1e6),
+    ] {
+        match p.set(name, v) {
+            Err(e @ ParamError::OutOfRange { .. }) => {
+                let ParamError::OutOfRange {
+                    min: lo, max: hi, ..
+                } = e
+                else {
+                    unreachable!()
+                };
+                assert_eq!((lo, hi), (min, max), "{name}");
+                assert!(!e.to_string().contains("whole"), "{e}");
+            }
+            other => panic!("{name} = {v}: {other:?}"),
+        }
+    }
+    assert!(matches!(
+        p.set("n_blades", 2.5),
+        Err(ParamError::NotInteger { .. })
+    ));
+    assert_eq!(p, Params::default());
 }
 
 /// Found from outside (session 14): with the default steady start and imposed ROP, a top

@@ -234,6 +234,7 @@ fn apply_sets(p: &mut Params, origins: &mut Origins, items: &[String]) -> Result
     for item in items {
         let (name, value) = item
             .split_once('=')
+            .filter(|(name, _)| !name.trim().is_empty())
             .ok_or_else(|| format!("--set {item:?}: expected NAME=VALUE"))?;
         let value: f64 = value
             .trim()
@@ -612,6 +613,7 @@ fn run_sweep(args: SweepArgs) -> Result<(), String> {
     for item in &args.vary {
         let (name, values) = item
             .split_once('=')
+            .filter(|(name, _)| !name.trim().is_empty())
             .ok_or_else(|| format!("--vary {item:?}: expected NAME=VALUES"))?;
         let name = name.trim();
         if dbtd::model::Params::info(name).is_err() && dbtd::sweep::unit_axis(name).is_none() {

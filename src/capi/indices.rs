@@ -4,6 +4,7 @@
 use super::boundary::{Failure, SizedStruct, finite, guard, try_out, try_slice, write_sized};
 use super::dbtd_status;
 use crate::model::indices::{self, Cycles, Whirl};
+use crate::model::num::Num;
 
 /// Checks a recorded series: every sample finite.
 fn samples<'a>(name: &str, s: &'a [f64]) -> Result<&'a [f64], Failure> {
@@ -35,7 +36,7 @@ fn positive(name: &str, v: f64) -> Result<f64, Failure> {
     } else {
         Err(Failure::new(
             dbtd_status::InvalidArgument,
-            format!("argument `{name}` = {v} must be greater than zero"),
+            format!("argument `{name}` = {} must be greater than zero", Num(v)),
         ))
     }
 }

@@ -8,6 +8,7 @@ use super::boundary::{
 use super::dbtd_status;
 use super::handle::{self, Handle, clear, give, opaque};
 use super::params::{dbtd_params, write_params};
+use crate::model::num::Num;
 use crate::model::{Model, Outputs};
 
 /// An instance of the whole model (string, bit and bit-rock history). Opaque: create it
@@ -137,7 +138,8 @@ fn input_in_range(name: &str, value: f64, max: f64, unit: &str) -> CResult {
         return Err(Failure::new(
             dbtd_status::InvalidArgument,
             format!(
-                "input `{name}` = {value} {unit} is beyond the accepted range -{max}..={max} {unit}"
+                "input `{name}` = {} {unit} is beyond the accepted range -{max}..={max} {unit}",
+                Num(value)
             ),
         ));
     }
@@ -171,7 +173,7 @@ fn honest_outputs(m: &Model) -> Result<dbtd_outputs, Failure> {
             dbtd_status::OutputNotFinite,
             format!(
                 "output {name} would be {v} at t = {} s: the model's values are too large",
-                o.time
+                Num(o.time)
             ),
         )),
     }
@@ -334,7 +336,11 @@ pub unsafe extern "C" fn dbtd_model_advance_to(model: *mut dbtd_model, t: f64) -
             if t < now - 1e-6 * m.params().dt {
                 return Err(Failure::new(
                     dbtd_status::BadDuration,
-                    format!("target time {t} s lies before the model's time {now} s"),
+                    format!(
+                        "target time {} s lies before the model's time {} s",
+                        Num(t),
+                        Num(now)
+                    ),
                 ));
             }
             Ok(m.advance_to(t)?)

@@ -15,6 +15,7 @@ use super::variables::{
     input_starts, set_core_parameters,
 };
 use crate::model::bitrock::same_params;
+use crate::model::num::Num;
 use crate::model::persist::decode_payload;
 use crate::model::{BitRock, Contact, Kinematics, Loads, Params, steady_drilling};
 use serde::{Deserialize, Serialize};
@@ -449,7 +450,10 @@ impl FmuModel for BitRockSim {
         Ok(StepNotes {
             stick: stick_note(end, held_before, held_after, "held"),
             contact: (new_events > 0).then(|| {
-                format!("t = {end} s: {new_events} lateral contact event(s), {total} in all")
+                format!(
+                    "t = {} s: {new_events} lateral contact event(s), {total} in all",
+                    Num(end)
+                )
             }),
         })
     }

@@ -18,6 +18,7 @@ use crate::model::drill_string::{
     AxialDrive, BitLoads, Build, DrillString, Lumped, MAX_ELEMENTS, Section, Start, StaticRanges,
     StringConfig,
 };
+use crate::model::num::Num;
 use crate::model::persist::decode_payload;
 use crate::model::{Params, StartMode, steady_drilling};
 use serde::{Deserialize, Serialize};
@@ -752,14 +753,18 @@ impl FmuModel for DrillStringSim {
             let info = &table()[i];
             if info.ty == ScalarType::Integer && x.fract() != 0.0 {
                 return Err(Refusal::error(format!(
-                    "parameter {} = {x} must be a whole number",
-                    info.name
+                    "parameter {} = {} must be a whole number",
+                    info.name,
+                    Num(x)
                 )));
             }
             if x < info.min || x > info.max {
                 return Err(Refusal::error(format!(
-                    "parameter {} = {x} must lie in [{}, {}]",
-                    info.name, info.min, info.max
+                    "parameter {} = {} must lie in [{}, {}]",
+                    info.name,
+                    Num(x),
+                    Num(info.min),
+                    Num(info.max)
                 )));
             }
             p[i] = x;

@@ -6,6 +6,7 @@ use super::logging::{Category, Logger};
 use super::seam::{FmuKind, FmuModel, StepFailure};
 use super::types::Fmi2Status;
 use super::variables::{Binding, ScalarType, Variable};
+use crate::model::num::Num;
 use crate::model::stepper::{START_TIME_RESOLUTION, time_spacing};
 use serde::{Deserialize, Serialize};
 
@@ -324,7 +325,7 @@ impl Instance {
         let mut inputs = Vec::new();
         for (&vr, &value) in vrs.iter().zip(values) {
             let var = self.lookup(vr, ty)?;
-            let what = || format!("{} (value reference {vr}) = {value}", var.name);
+            let what = || format!("{} (value reference {vr}) = {}", var.name, Num(value));
             if !value.is_finite() {
                 return Err(Refusal::error(format!("{} is not a finite number", what())));
             }
@@ -437,7 +438,12 @@ impl Instance {
                 self.phase = Phase::StepFailed;
                 return Err(Refusal {
                     status: Fmi2Status::Discard,
-                    message: format!("step from {t} to {end} failed at t = {time} s: {message}"),
+                    message: format!(
+                        "step from {} to {} failed at t = {} s: {message}",
+                        Num(t),
+                        Num(end),
+                        Num(time)
+                    ),
                 });
             }
         };
@@ -458,7 +464,9 @@ impl Instance {
             return Err(Refusal {
                 status: Fmi2Status::Discard,
                 message: format!(
-                    "the step from {t} to {end} made output {} = {value}, not finite",
+                    "the step from {} to {} made output {} = {value}, not finite",
+                    Num(t),
+                    Num(end),
                     bad.name
                 ),
             });

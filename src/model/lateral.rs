@@ -69,6 +69,7 @@
 
 use super::blades::BladeLayout;
 use super::nodes::{AngleGrid, RingSpan, floor_i64, nearest_small};
+use super::num::Num;
 use super::params::MAX_BLADES;
 use serde::{Deserialize, Serialize};
 use std::cell::Cell;
@@ -1969,7 +1970,10 @@ impl LateralHistory {
             ));
         }
         if let Some(i) = self.pull.iter().position(|&e| !(0.0..=p.r).contains(&e)) {
-            return Err(format!("lateral history pull-back {i} is {}", self.pull[i]));
+            return Err(format!(
+                "lateral history pull-back {i} is {}",
+                Num(self.pull[i])
+            ));
         }
         Ok(())
     }

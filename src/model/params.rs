@@ -856,9 +856,20 @@ impl ParamInfo {
         }
         match self.kind {
             ParamKind::Real => Ok(()),
+            // A whole number beyond what the parameter holds (negative, or 1e10 for
+            // regen_order) is out of its range, not "not whole".
             ParamKind::Integer
-                if value.fract() == 0.0 && (0.0..=u32::MAX as f64).contains(&value) =>
+                if value.fract() == 0.0 && !(0.0..=u32::MAX as f64).contains(&value) =>
             {
+                self.bound.check(self.name, value)?;
+                Err(ParamError::OutOfRange {
+                    name: self.name,
+                    value,
+                    min: 0.0,
+                    max: u32::MAX as f64,
+                })
+            }
+            ParamKind::Integer if value.fract() == 0.0 => {
                 // The modes are enumerations: a value outside them has no meaning to store.
                 if matches!(self.name, "model" | "start" | "axial_drive") {
                     return self.bound.check(self.name, value);

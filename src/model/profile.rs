@@ -12,6 +12,7 @@
 
 use super::blades::BladeLayout;
 use super::nodes::AngleGrid;
+use super::num::Num;
 use serde::{Deserialize, Serialize};
 
 /// The axial cutting profile.
@@ -316,7 +317,7 @@ impl AxialProfile {
             ));
         }
         if let Some(i) = self.u.iter().position(|u| !u.is_finite()) {
-            return Err(format!("axial profile height {i} is {}", self.u[i]));
+            return Err(format!("axial profile height {i} is {}", Num(self.u[i])));
         }
         Ok(())
     }
