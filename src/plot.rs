@@ -890,10 +890,14 @@ pub fn plot_run(s: &Series, fig: &RunFigure, path: &Path) -> Result<(), String> 
 /// units (up to 3600 times, m/s to m/h) it stays finite.
 const DRAWABLE: f64 = 1e300;
 
+/// The columns of a run CSV a figure reads (by the name before the unit), in the order
+/// the reader keeps them.
+const RUN_COLUMNS: [&str; 9] = ["time", "omega", "vx", "rpm", "vz", "d_a1", "d_l1", "x", "y"];
+
 /// Reads the rows of a run CSV one at a time, keeping the columns a figure needs.
 pub struct RunReader {
     keep: bool,
-    columns: Option<[usize; 9]>,
+    columns: Option<[usize; RUN_COLUMNS.len()]>,
     series: Series,
     last_time: f64,
     rows: usize,
@@ -921,17 +925,11 @@ impl RunReader {
                     .position(|h| h.split(' ').next() == Some(name))
                     .ok_or_else(|| format!("no column {name}"))
             };
-            self.columns = Some([
-                col("time")?,
-                col("omega")?,
-                col("vx")?,
-                col("rpm")?,
-                col("vz")?,
-                col("d_a1")?,
-                col("d_l1")?,
-                col("x")?,
-                col("y")?,
-            ]);
+            let mut columns = [0; RUN_COLUMNS.len()];
+            for (c, name) in columns.iter_mut().zip(RUN_COLUMNS) {
+                *c = col(name)?;
+            }
+            self.columns = Some(columns);
             return Ok(());
         };
         if line.trim().is_empty() {
@@ -941,9 +939,10 @@ impl RunReader {
         let cells: Vec<&str> = line.split(',').collect();
         let row = self.rows;
         // Every cell a number the figure can draw in its units (mm, r/min, m/h: within
-        // [`DRAWABLE`]); only the lateral depth may be empty or NaN (no contact).
-        let get = |i: usize, gaps: bool| -> Result<f64, String> {
-            let c = cells.get(i).copied().unwrap_or("");
+        // [`DRAWABLE`]); only the lateral depth may be empty or NaN (no contact). `k` is
+        // the column's place in [`RUN_COLUMNS`].
+        let get = |k: usize, gaps: bool| -> Result<f64, String> {
+            let c = cells.get(cols[k]).copied().unwrap_or("");
             let v = if c.is_empty() {
                 f64::NAN
             } else {
@@ -961,11 +960,11 @@ impl RunReader {
                 Err(format!(
                     "row {row}, column {}: {what} is not a number the figure can draw (finite, \
                      within 1e300)",
-                    i + 1
+                    RUN_COLUMNS[k]
                 ))
             }
         };
-        let t = get(cols[0], false)?; // (finite: `get` refuses NaN here)
+        let t = get(0, false)?; // (finite: `get` refuses NaN here)
         if row > 1 && t <= self.last_time {
             return Err(format!(
                 "row {row}: time {} s does not follow the previous row's {} s (a run's times \
@@ -978,14 +977,14 @@ impl RunReader {
         if self.keep {
             let s = &mut self.series;
             s.t.push(t);
-            s.omega.push(get(cols[1], false)?);
-            s.vx.push(get(cols[2], false)?);
-            s.rpm.push(get(cols[3], false)?);
-            s.vz.push(get(cols[4], false)?);
-            s.d_a.push(get(cols[5], false)?);
-            s.d_l.push(get(cols[6], true)?);
-            s.x.push(get(cols[7], false)?);
-            s.y.push(get(cols[8], false)?);
+            s.omega.push(get(1, false)?);
+            s.vx.push(get(2, false)?);
+            s.rpm.push(get(3, false)?);
+            s.vz.push(get(4, false)?);
+            s.d_a.push(get(5, false)?);
+            s.d_l.push(get(6, true)?);
+            s.x.push(get(7, false)?);
+            s.y.push(get(8, false)?);
         }
         Ok(())
     }

@@ -4,7 +4,7 @@
 //! and sorted by the inputs when the sweep ends. The settings are recorded beside the
 //! table ([`Provenance`]); a resume with other settings is refused.
 
-use crate::model::{ALIASES, M_PER_H, Params, RPM};
+use crate::model::{ALIASES, M_PER_H, Params};
 use crate::provenance::Provenance;
 use crate::run::{RunConfig, simulate};
 use std::collections::HashSet;
@@ -116,19 +116,13 @@ pub fn unit_axis(name: &str) -> Option<(&'static str, f64, &'static str)> {
     }
 }
 
-/// Applies one axis value to the parameters.
+/// Applies one axis value to the parameters (an axis in other units scaled to SI).
 fn apply(p: &mut Params, name: &str, value: f64) -> Result<(), String> {
-    match name {
-        "rpm" => p.omega0 = value * RPM,
-        "rop" => p.v0 = value * M_PER_H,
-        "wob" => p.w0 = value,
-        other => match unit_axis(other) {
-            Some((param, scale, _)) => p.set(param, value * scale),
-            None => p.set(other, value),
-        }
-        .map_err(|e| e.to_string())?,
+    match unit_axis(name) {
+        Some((param, scale, _)) => p.set(param, value * scale),
+        None => p.set(name, value),
     }
-    Ok(())
+    .map_err(|e| e.to_string())
 }
 
 /// Text of a value in the CSV (models by name, numbers in shortest round-trip form).

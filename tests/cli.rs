@@ -1084,7 +1084,7 @@ fn plot_refuses_cells_it_cannot_draw() {
                     l.into()
                 }
             }),
-            "row 4, column 2: \"NaN\" is not a number the figure can draw",
+            "row 4, column x: \"NaN\" is not a number the figure can draw",
         ),
         (
             "huge",
@@ -1095,12 +1095,12 @@ fn plot_refuses_cells_it_cannot_draw() {
                     l.into()
                 }
             }),
-            "row 4, column 2: \"1e308\"",
+            "row 4, column x: \"1e308\"",
         ),
         (
             "empty",
             with(&|i, l| if i == 3 { set_cell(l, 1, "") } else { l.into() }),
-            "row 4, column 2: an empty cell",
+            "row 4, column x: an empty cell",
         ),
         (
             "back",

@@ -50,30 +50,6 @@ pub(crate) fn runaway_stretch(w0: f64, k_axial: f64) -> f64 {
     1.0 + w0.abs() / k_axial
 }
 
-/// The steady start of `p` (validated) when it is out of reach: with the imposed ROP the
-/// spring carries W0 less the rock's force at the steady depth of cut, and a stretch beyond
-/// [`runaway_stretch`] would stop the first step (a slow top drive under a fast hook: the
-/// depth per revolution, and with it the force, grows as 1 / omega0).
-fn check_steady_start(p: &Params) -> Result<(), ParamError> {
-    if p.start != StartMode::Steady || p.omega0 <= 0.0 || p.axial_drive != AxialDrive::Rop {
-        return Ok(());
-    }
-    let (depth, fz, _) = steady_drilling(p);
-    let stretch = (p.w0 - fz) / p.k_a;
-    let limit = runaway_stretch(p.w0, p.k_a);
-    if stretch.abs() <= limit {
-        return Ok(());
-    }
-    Err(ParamError::SteadyStartOutOfReach {
-        omega0: p.omega0,
-        v0: p.v0,
-        depth,
-        fz,
-        stretch,
-        limit,
-    })
-}
-
 /// Top-drive and hook inputs, possibly varying linearly in time between settings.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Inputs {
@@ -456,7 +432,6 @@ impl Model {
     /// A model at t = 0 with the parameters' nominal inputs and initial state.
     pub fn new(params: Params) -> Result<Model, ParamError> {
         params.validate()?;
-        check_steady_start(&params)?;
         let p = params;
         let mut state = BitState {
             kin: Kinematics {
@@ -471,13 +446,27 @@ impl Model {
             state.kin.y = 0.0;
         }
         if p.start == StartMode::Steady && p.omega0 > 0.0 {
-            let (_, fz, tb) = steady_drilling(&p);
+            let (depth, fz, tb) = steady_drilling(&p);
             // With the imposed WOB the spring and damper stay at their static stretch,
             // counted as zero; with the imposed ROP the spring carries W0 - F_z.
             state.kin.z = match p.axial_drive {
                 AxialDrive::Rop => (p.w0 - fz) / p.k_a,
                 AxialDrive::Wob => 0.0,
             };
+            // Beyond the runaway limit the first step could only fail (a slow top drive
+            // under a fast hook: the depth per revolution, and the force, grow as
+            // 1 / omega0); a NaN stretch is out of reach too.
+            let limit = runaway_stretch(p.w0, p.k_a);
+            if state.kin.z.is_nan() || state.kin.z.abs() > limit {
+                return Err(ParamError::SteadyStartOutOfReach {
+                    omega0: p.omega0,
+                    v0: p.v0,
+                    depth,
+                    fz,
+                    stretch: state.kin.z,
+                    limit,
+                });
+            }
             state.kin.theta = -tb / p.k_t;
             state.kin.vz = steady_rop(&p);
             // The start perturbation: the bit turns omega_kick faster than steady.
