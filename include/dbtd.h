@@ -145,7 +145,9 @@ typedef enum dbtd_status {
     DBTD_STATUS_PARAM_NOT_MULTIPLE_OF_BLADES = 10,
     /**
      * An integer or switch parameter is not a whole number, or a switch is not 0 or 1
-     * (core: `ParamError::NotInteger`).
+     * (core: `ParamError::NotInteger`), or it is a whole number that no `uint32_t` field
+     * holds, such as -1 (core: `ParamError::IntegerOutOfRange`, whose message gives the
+     * parameter's range).
      */
     DBTD_STATUS_PARAM_NOT_INTEGER = 11,
     /**

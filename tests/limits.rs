@@ -377,7 +377,8 @@ fn messages_give_huge_and_tiny_values_in_exponent_form() {
 
 /// Found from outside (session 14): a whole number beyond what an integer parameter holds
 /// (`regen_order = 1e10` in a parameter file, `n_blades = -3`) was refused as "must be a
-/// whole number"; it is out of the parameter's range, and the message gives the range.
+/// whole number"; the message now gives the parameter's range (the C API's status stays
+/// PARAM_NOT_INTEGER, as tests/c/errors.c has it).
 #[test]
 fn whole_numbers_beyond_an_integer_parameter_are_out_of_its_range() {
     let mut p = Params::default();
@@ -387,8 +388,8 @@ fn whole_numbers_beyond_an_integer_parameter_are_out_of_its_range() {
         ("angular_nodes", 1e300, 64.0, 1e6),
     ] {
         match p.set(name, v) {
-            Err(e @ ParamError::OutOfRange { .. }) => {
-                let ParamError::OutOfRange {
+            Err(e @ ParamError::IntegerOutOfRange { .. }) => {
+                let ParamError::IntegerOutOfRange {
                     min: lo, max: hi, ..
                 } = e
                 else {

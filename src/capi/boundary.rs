@@ -47,7 +47,10 @@ impl From<ParamError> for Failure {
             | ParamError::LawOverflow { .. }
             | ParamError::SteadyStartOutOfReach { .. } => dbtd_status::ParamOutOfRange,
             ParamError::NotMultipleOfBlades { .. } => dbtd_status::ParamNotMultipleOfBlades,
-            ParamError::NotInteger { .. } => dbtd_status::ParamNotInteger,
+            // (a whole number no uint32_t field holds: the status it has always had)
+            ParamError::NotInteger { .. } | ParamError::IntegerOutOfRange { .. } => {
+                dbtd_status::ParamNotInteger
+            }
             ParamError::UnknownName(_) => dbtd_status::UnknownParameter,
             ParamError::MemoryBudget { .. } => dbtd_status::ParamMemoryBudget,
             ParamError::UnstableStep { .. } => dbtd_status::ParamUnstableStep,

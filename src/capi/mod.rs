@@ -66,7 +66,9 @@ pub enum dbtd_status {
     /// `ParamError::NotMultipleOfBlades`).
     ParamNotMultipleOfBlades = 10,
     /// An integer or switch parameter is not a whole number, or a switch is not 0 or 1
-    /// (core: `ParamError::NotInteger`).
+    /// (core: `ParamError::NotInteger`), or it is a whole number that no `uint32_t` field
+    /// holds, such as -1 (core: `ParamError::IntegerOutOfRange`, whose message gives the
+    /// parameter's range).
     ParamNotInteger = 11,
     /// A duration is not positive, a target time lies before the model's time, or the call
     /// would take more than 2^27 internal steps (split it into shorter calls).

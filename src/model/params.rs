@@ -300,6 +300,15 @@ pub enum ParamError {
     },
     /// The value must be a whole number (or 0/1 for a switch).
     NotInteger { name: &'static str, value: f64 },
+    /// A whole number that the integer parameter cannot hold (negative, or beyond a
+    /// `uint32_t`), outside the parameter's range `min..=max`. The C API reports it as
+    /// `PARAM_NOT_INTEGER`, as it always has; the message gives the range.
+    IntegerOutOfRange {
+        name: &'static str,
+        value: f64,
+        min: f64,
+        max: f64,
+    },
     /// No parameter has this name.
     UnknownName(String),
     /// The histories these parameters imply need more memory than the budget
@@ -371,6 +380,12 @@ impl fmt::Display for ParamError {
                 write!(f, "parameter {name} = {} must not be negative", Num(*value))
             }
             ParamError::OutOfRange {
+                name,
+                value,
+                min,
+                max,
+            }
+            | ParamError::IntegerOutOfRange {
                 name,
                 value,
                 min,
@@ -861,12 +876,15 @@ impl ParamInfo {
             ParamKind::Integer
                 if value.fract() == 0.0 && !(0.0..=u32::MAX as f64).contains(&value) =>
             {
-                self.bound.check(self.name, value)?;
-                Err(ParamError::OutOfRange {
+                let (min, max) = match self.bound {
+                    Bound::Range(min, max) => (min, max),
+                    _ => (0.0, u32::MAX as f64),
+                };
+                Err(ParamError::IntegerOutOfRange {
                     name: self.name,
                     value,
-                    min: 0.0,
-                    max: u32::MAX as f64,
+                    min,
+                    max,
                 })
             }
             ParamKind::Integer if value.fract() == 0.0 => {

@@ -195,7 +195,8 @@ static void check_parameters(void) {
     CHECK_ERROR(dbtd_params_set(&p, "k_t", NAN), DBTD_STATUS_PARAM_NOT_FINITE, "k_t");
     CHECK_ERROR(dbtd_params_set(&p, "k_t", INFINITY), DBTD_STATUS_PARAM_NOT_FINITE, "k_t");
     CHECK_ERROR(dbtd_params_set(&p, "n_blades", 2.5), DBTD_STATUS_PARAM_NOT_INTEGER, "n_blades");
-    CHECK_ERROR(dbtd_params_set(&p, "n_blades", -1.0), DBTD_STATUS_PARAM_NOT_INTEGER, "n_blades");
+    /* A whole number no uint32_t holds: the status it always had, the range in the message. */
+    CHECK_ERROR(dbtd_params_set(&p, "n_blades", -1.0), DBTD_STATUS_PARAM_NOT_INTEGER, "n_blades = -1 is outside 1..=16");
     CHECK_ERROR(dbtd_params_set(&p, "lateral_cutting", 2.0), DBTD_STATUS_PARAM_NOT_INTEGER, "lateral_cutting");
     CHECK_ERROR(dbtd_params_set(&p, "model", 2.0), DBTD_STATUS_PARAM_OUT_OF_RANGE, "model");
     /* A refused set leaves the struct unchanged. */
