@@ -8,6 +8,8 @@
 
 pub mod capi;
 pub mod fmi2;
+#[cfg(feature = "cli")]
+pub mod input;
 pub mod model;
 #[cfg(feature = "cli")]
 pub mod plot;

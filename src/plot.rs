@@ -53,6 +53,31 @@ fn with_backend(
     draw_svg: impl Fn(DrawingArea<SVGBackend, Shift>) -> Result<(), String>,
 ) -> Result<(), String> {
     ensure_font()?;
+    // The file first, so that a path that cannot be written says why in the system's
+    // words (the image encoder's error reads as a Rust value); removed if drawing fails.
+    if matches!(
+        path.extension()
+            .and_then(|e| e.to_str())
+            .map(|e| e.to_ascii_lowercase())
+            .as_deref(),
+        Some("png" | "svg")
+    ) {
+        std::fs::File::create(path).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    }
+    let drawn = draw_to(path, size, draw, draw_svg);
+    if drawn.is_err() {
+        std::fs::remove_file(path).ok();
+    }
+    drawn
+}
+
+/// [`with_backend`] once the file can be written.
+fn draw_to(
+    path: &Path,
+    size: (u32, u32),
+    draw: impl Fn(DrawingArea<BitMapBackend, Shift>) -> Result<(), String>,
+    draw_svg: impl Fn(DrawingArea<SVGBackend, Shift>) -> Result<(), String>,
+) -> Result<(), String> {
     match path
         .extension()
         .and_then(|e| e.to_str())
@@ -64,14 +89,14 @@ fn with_backend(
             root.fill(&WHITE).map_err(err)?;
             draw(root.clone())?;
             root.present()
-                .map_err(|e| format!("cannot write {}: {e:?}", path.display()))
+                .map_err(|e| format!("cannot write {}: {e}", path.display()))
         }
         Some("svg") => {
             let root = SVGBackend::new(path, size).into_drawing_area();
             root.fill(&WHITE).map_err(err)?;
             draw_svg(root.clone())?;
             root.present()
-                .map_err(|e| format!("cannot write {}: {e:?}", path.display()))
+                .map_err(|e| format!("cannot write {}: {e}", path.display()))
         }
         _ => Err(format!("{}: figures are .png or .svg", path.display())),
     }
@@ -1008,8 +1033,7 @@ impl RunReader {
 
 /// Reads a run's CSV as written by `dbtd simulate --out`.
 pub fn read_run_csv(path: &Path) -> Result<Series, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let text = crate::input::read_text(path, crate::input::MAX_TABLE)?;
     let mut r = RunReader::new(true);
     for line in text.lines() {
         r.line(line)
@@ -1046,8 +1070,7 @@ impl Table {
 
 /// Reads a sweep CSV as written by `dbtd sweep`.
 pub fn read_sweep_csv(path: &Path) -> Result<Table, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let text = crate::input::read_text(path, crate::input::MAX_TABLE)?;
     let mut lines = text.lines();
     let header: Vec<String> = lines
         .next()

@@ -89,7 +89,10 @@ impl Provenance {
     /// Reads the record beside `table`, if there is one.
     pub fn read_for(table: &Path) -> Result<Option<Provenance>, String> {
         let path = Self::path_for(table);
-        match std::fs::read_to_string(&path) {
+        if !path.exists() {
+            return Ok(None);
+        }
+        match crate::input::read_text(&path, crate::input::MAX_SMALL_FILE) {
             Ok(text) => serde_json::from_str(&text)
                 .map(Some)
                 .map_err(|e| format!("{} is not a dbtd record: {e}", path.display())),

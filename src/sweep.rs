@@ -202,6 +202,7 @@ pub fn run_sweep(
     let header_line = header.join(",");
     // Resume: the cases already written (by their input cells).
     let mut done = HashSet::new();
+    crate::input::check(csv_path, crate::input::MAX_TABLE)?;
     let existing = std::fs::read_to_string(csv_path).ok();
     if let Some(text) = &existing {
         let mut lines = text.lines();
@@ -295,8 +296,7 @@ pub fn run_sweep(
 /// Sorts the rows of the CSV by their first `inputs` cells (models by name, numbers by
 /// value, the first column slowest) and rewrites it in place (through a temporary file).
 pub fn sort_table(csv_path: &Path, inputs: usize) -> Result<(), String> {
-    let text = std::fs::read_to_string(csv_path)
-        .map_err(|e| format!("cannot read {}: {e}", csv_path.display()))?;
+    let text = crate::input::read_text(csv_path, crate::input::MAX_TABLE)?;
     let mut lines = text.lines();
     let Some(header) = lines.next() else {
         return Ok(());
@@ -381,7 +381,7 @@ pub fn integer_column(name: &str) -> bool {
 /// Writes the CSV's rows as a JSON array of objects (numbers as numbers, the columns of
 /// [`integer_column`] as JSON integers).
 fn write_json(csv_path: &Path, json_path: &Path) -> Result<(), String> {
-    let text = std::fs::read_to_string(csv_path).map_err(|e| e.to_string())?;
+    let text = crate::input::read_text(csv_path, crate::input::MAX_TABLE)?;
     let mut lines = text.lines();
     let header: Vec<&str> = lines.next().unwrap_or("").split(',').collect();
     let rows: Vec<serde_json::Value> = lines

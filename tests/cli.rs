@@ -1178,3 +1178,68 @@ fn plot_refuses_cells_it_cannot_draw() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// Found from outside (session 14): `dbtd sweep --out /dev/full` never returned (resuming,
+/// it read the device's endless bytes), and `dbtd plot /dev/zero` or `--params /dev/zero`
+/// read until memory ran out. The files the tool reads must be regular files of a bounded
+/// size. And a figure that cannot be written said so as a Rust value
+/// ("BackendError(DrawingError(ImageError(IoError(Os { ...").
+#[test]
+fn devices_are_refused_as_inputs_and_unwritable_figures_say_why() {
+    for dev in ["/dev/zero", "/dev/full"] {
+        if !std::path::Path::new(dev).exists() {
+            continue;
+        }
+        for args in [
+            &["plot", "--out", "never.png", dev][..],
+            &["simulate", "-q", "--duration", "0.1", "--params", dev][..],
+            &[
+                "sweep",
+                "-q",
+                "--rpm",
+                "40",
+                "--duration",
+                "0.1",
+                "--out",
+                dev,
+            ][..],
+        ] {
+            let (ok, _, stderr) = dbtd(args);
+            assert!(!ok, "{args:?}");
+            assert!(
+                stderr.contains(&format!("{dev} is not a regular file")),
+                "{args:?}: {stderr}"
+            );
+        }
+    }
+    let dir = scratch("unwritable");
+    let csv = dir.join("run.csv");
+    let (ok, _, stderr) = dbtd(&[
+        "simulate",
+        "-q",
+        "--duration",
+        "0.1",
+        "--out",
+        csv.to_str().unwrap(),
+    ]);
+    assert!(ok, "{stderr}");
+    for ext in ["png", "svg"] {
+        let out = dir.join("missing").join(format!("f.{ext}"));
+        let (ok, _, stderr) = dbtd(&[
+            "plot",
+            "--out",
+            out.to_str().unwrap(),
+            csv.to_str().unwrap(),
+        ]);
+        assert!(!ok);
+        assert!(
+            stderr.contains("cannot write") && stderr.contains("No such file or directory"),
+            "{stderr}"
+        );
+        assert!(
+            !stderr.contains("Os {") && !stderr.contains("Error("),
+            "{stderr}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -566,8 +566,7 @@ fn run_simulate(args: SimulateArgs) -> Result<(), String> {
 
 fn run_plot(args: PlotArgs) -> Result<(), String> {
     check_figure("--out", &args.out)?;
-    let head = std::fs::read_to_string(&args.input)
-        .map_err(|e| format!("cannot read {}: {e}", args.input.display()))?;
+    let head = dbtd::input::read_text(&args.input, dbtd::input::MAX_TABLE)?;
     let first = head.lines().next().unwrap_or("");
     let record = Provenance::read_for(&args.input)?;
     if first.starts_with("time [s]") {

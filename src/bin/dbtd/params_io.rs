@@ -8,8 +8,7 @@ use std::path::Path;
 /// Reads a TOML or JSON parameter file over `p`, noting the origins of the values set by
 /// the command line's names.
 pub fn read_file(path: &Path, p: &mut Params, origins: &mut Origins) -> Result<(), String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+    let text = dbtd::input::read_text(path, dbtd::input::MAX_SMALL_FILE)?;
     let bad = |e: String| format!("bad parameter file {}: {e}", path.display());
     let is_json =
         path.extension().is_some_and(|e| e == "json") || text.trim_start().starts_with('{');
