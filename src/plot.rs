@@ -45,7 +45,9 @@ fn err<E: std::fmt::Debug>(e: E) -> String {
     format!("drawing failed: {e:?}")
 }
 
-/// Draws with the backend the extension asks for.
+/// Draws with the backend the extension asks for. The file is made first, so that a path
+/// that cannot be written says why in the system's words (the image encoder's error reads
+/// as a Rust value), and removed if drawing fails.
 fn with_backend(
     path: &Path,
     size: (u32, u32),
@@ -53,53 +55,34 @@ fn with_backend(
     draw_svg: impl Fn(DrawingArea<SVGBackend, Shift>) -> Result<(), String>,
 ) -> Result<(), String> {
     ensure_font()?;
-    // The file first, so that a path that cannot be written says why in the system's
-    // words (the image encoder's error reads as a Rust value); removed if drawing fails.
-    if matches!(
-        path.extension()
-            .and_then(|e| e.to_str())
-            .map(|e| e.to_ascii_lowercase())
-            .as_deref(),
-        Some("png" | "svg")
-    ) {
-        std::fs::File::create(path).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-    }
-    let drawn = draw_to(path, size, draw, draw_svg);
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(|e| e.to_ascii_lowercase());
+    let svg = match ext.as_deref() {
+        Some("png") => false,
+        Some("svg") => true,
+        _ => return Err(format!("{}: figures are .png or .svg", path.display())),
+    };
+    let cannot_write = |e: &dyn std::fmt::Display| format!("cannot write {}: {e}", path.display());
+    std::fs::File::create(path).map_err(|e| cannot_write(&e))?;
+    let drawn = if svg {
+        let root = SVGBackend::new(path, size).into_drawing_area();
+        root.fill(&WHITE)
+            .map_err(err)
+            .and_then(|_| draw_svg(root.clone()))
+            .and_then(|_| root.present().map_err(|e| cannot_write(&e)))
+    } else {
+        let root = BitMapBackend::new(path, size).into_drawing_area();
+        root.fill(&WHITE)
+            .map_err(err)
+            .and_then(|_| draw(root.clone()))
+            .and_then(|_| root.present().map_err(|e| cannot_write(&e)))
+    };
     if drawn.is_err() {
         std::fs::remove_file(path).ok();
     }
     drawn
-}
-
-/// [`with_backend`] once the file can be written.
-fn draw_to(
-    path: &Path,
-    size: (u32, u32),
-    draw: impl Fn(DrawingArea<BitMapBackend, Shift>) -> Result<(), String>,
-    draw_svg: impl Fn(DrawingArea<SVGBackend, Shift>) -> Result<(), String>,
-) -> Result<(), String> {
-    match path
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(|e| e.to_ascii_lowercase())
-        .as_deref()
-    {
-        Some("png") => {
-            let root = BitMapBackend::new(path, size).into_drawing_area();
-            root.fill(&WHITE).map_err(err)?;
-            draw(root.clone())?;
-            root.present()
-                .map_err(|e| format!("cannot write {}: {e}", path.display()))
-        }
-        Some("svg") => {
-            let root = SVGBackend::new(path, size).into_drawing_area();
-            root.fill(&WHITE).map_err(err)?;
-            draw_svg(root.clone())?;
-            root.present()
-                .map_err(|e| format!("cannot write {}: {e}", path.display()))
-        }
-        _ => Err(format!("{}: figures are .png or .svg", path.display())),
-    }
 }
 
 fn range(v: impl Iterator<Item = f64>) -> (f64, f64) {
@@ -1031,9 +1014,9 @@ impl RunReader {
     }
 }
 
-/// Reads a run's CSV as written by `dbtd simulate --out`.
-pub fn read_run_csv(path: &Path) -> Result<Series, String> {
-    let text = crate::input::read_text(path, crate::input::MAX_TABLE)?;
+/// A run's CSV as written by `dbtd simulate --out`, read from `path` (named in the
+/// messages).
+pub fn parse_run_csv(text: &str, path: &Path) -> Result<Series, String> {
     let mut r = RunReader::new(true);
     for line in text.lines() {
         r.line(line)
@@ -1070,7 +1053,14 @@ impl Table {
 
 /// Reads a sweep CSV as written by `dbtd sweep`.
 pub fn read_sweep_csv(path: &Path) -> Result<Table, String> {
-    let text = crate::input::read_text(path, crate::input::MAX_TABLE)?;
+    parse_sweep_csv(
+        &crate::input::read_text(path, crate::input::MAX_TABLE)?,
+        path,
+    )
+}
+
+/// A sweep CSV already read from `path` (named in the messages).
+pub fn parse_sweep_csv(text: &str, path: &Path) -> Result<Table, String> {
     let mut lines = text.lines();
     let header: Vec<String> = lines
         .next()

@@ -89,9 +89,7 @@ impl Provenance {
     /// Reads the record beside `table`, if there is one.
     pub fn read_for(table: &Path) -> Result<Option<Provenance>, String> {
         let path = Self::path_for(table);
-        if !path.exists() {
-            return Ok(None);
-        }
+        // (a missing or unreadable record is no record)
         match crate::input::read_text(&path, crate::input::MAX_SMALL_FILE) {
             Ok(text) => serde_json::from_str(&text)
                 .map(Some)

@@ -566,11 +566,12 @@ fn run_simulate(args: SimulateArgs) -> Result<(), String> {
 
 fn run_plot(args: PlotArgs) -> Result<(), String> {
     check_figure("--out", &args.out)?;
-    let head = dbtd::input::read_text(&args.input, dbtd::input::MAX_TABLE)?;
-    let first = head.lines().next().unwrap_or("");
+    // (read once: the first line says which table it is)
+    let text = dbtd::input::read_text(&args.input, dbtd::input::MAX_TABLE)?;
+    let first = text.lines().next().unwrap_or("");
     let record = Provenance::read_for(&args.input)?;
     if first.starts_with("time [s]") {
-        let s = dbtd::plot::read_run_csv(&args.input)?;
+        let s = dbtd::plot::parse_run_csv(&text, &args.input)?;
         let name = args
             .input
             .file_name()
@@ -578,7 +579,7 @@ fn run_plot(args: PlotArgs) -> Result<(), String> {
         let fig = RunFigure::from_record(record.as_ref(), &s, &name);
         dbtd::plot::plot_run(&s, &fig, &args.out)
     } else {
-        let t = dbtd::plot::read_sweep_csv(&args.input)?;
+        let t = dbtd::plot::parse_sweep_csv(&text, &args.input)?;
         let fig = SweepFigure::from_record(record.as_ref(), &t)?;
         dbtd::plot::plot_sweep(&t, &fig, &args.out)
     }
